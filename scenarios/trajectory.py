@@ -1,0 +1,160 @@
+"""The trajectory schema every model emits and the comparisons consume.
+
+A trajectory is a :class:`pandas.DataFrame`, one row per output time of the
+scenario's grid, with the columns below (``docs/trajectory.md``) and
+``df.attrs`` metadata (``scenario``, ``scenario_hash``, ``model``,
+``model_settings``, ``package_version``, ``wall_time_s``). Model-specific extra
+columns carry a model prefix (``ref_``, ``exu_``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from scenarios.schema import Scenario
+
+#: column -> (unit, description); frames as in docs/conventions.md
+BASE_COLUMNS: dict[str, tuple[str, str]] = {
+    "t_s": ("s", "time since the start of the scenario"),
+    "orbit_fraction": ("1", "t / orbital period"),
+    "roll_rad": ("rad", "roll psi of the hub relative to the orbital frame"),
+    "yaw_rad": ("rad", "yaw lambda of the hub relative to the orbital frame"),
+    "pitch_rad": ("rad", "pitch phi of the hub relative to the orbital frame, unwrapped"),
+    "omega_x_radps": ("rad/s", "inertial angular velocity of the hub, hub x component"),
+    "omega_y_radps": ("rad/s", "inertial angular velocity of the hub, hub y component"),
+    "omega_z_radps": ("rad/s", "inertial angular velocity of the hub, hub z component"),
+    "H_x_Nms": ("N m s", "system angular momentum about the system CM, inertial X"),
+    "H_y_Nms": ("N m s", "system angular momentum about the system CM, inertial Y"),
+    "H_z_Nms": ("N m s", "system angular momentum about the system CM, inertial Z"),
+}
+
+BOOM_COLUMN_TEMPLATES: dict[str, tuple[str, str]] = {
+    "boom{i}_length_m": ("m", "deployed length of boom i"),
+    "boom{i}_tip_v_m": ("m", "tip deflection along boom y_i, relative to the undeformed boom line"),
+    "boom{i}_tip_w_m": ("m", "tip deflection along boom z_i, relative to the undeformed boom line"),
+}
+
+MODEL_PREFIXES = {"reference": "ref_", "exudyn": "exu_"}
+
+
+def boom_columns(i: int) -> list[str]:
+    """Column names of boom ``i`` (1-based)."""
+    return [tpl.format(i=i) for tpl in BOOM_COLUMN_TEMPLATES]
+
+
+def required_columns(n_booms: int) -> list[str]:
+    cols = list(BASE_COLUMNS)
+    for i in range(1, n_booms + 1):
+        cols += boom_columns(i)
+    return cols
+
+
+def column_unit(column: str) -> str:
+    if column in BASE_COLUMNS:
+        return BASE_COLUMNS[column][0]
+    for tpl, (unit, _) in BOOM_COLUMN_TEMPLATES.items():
+        head, tail = tpl.split("{i}")
+        if column.startswith(head) and column.endswith(tail) and column[len(head) : -len(tail)].isdigit():
+            return unit
+    return ""
+
+
+class TrajectoryError(ValueError):
+    """A trajectory does not follow the schema."""
+
+
+def validate(df: pd.DataFrame, scenario: Scenario | None = None) -> None:
+    """Raise :class:`TrajectoryError` unless ``df`` follows the schema (and the scenario's grid)."""
+    n_booms = len(scenario.booms) if scenario is not None else _count_booms(df)
+    missing = [c for c in required_columns(n_booms) if c not in df.columns]
+    if missing:
+        raise TrajectoryError(f"missing columns {missing}")
+    known = set(required_columns(n_booms))
+    stray = [c for c in df.columns if c not in known and not c.startswith(tuple(MODEL_PREFIXES.values()))]
+    if stray:
+        raise TrajectoryError(f"columns {stray} are neither schema columns nor model-prefixed extras")
+    for key in ("scenario", "model"):
+        if key not in df.attrs:
+            raise TrajectoryError(f"attrs[{key!r}] missing")
+    if scenario is not None:
+        t_expected = scenario.times_s()
+        t = df["t_s"].to_numpy()
+        if t.shape != t_expected.shape or not np.allclose(t, t_expected, rtol=0, atol=1e-9 * max(1.0, t_expected[-1])):
+            raise TrajectoryError("t_s does not match the scenario's output grid")
+
+
+def _count_booms(df: pd.DataFrame) -> int:
+    n = 0
+    while f"boom{n + 1}_length_m" in df.columns:
+        n += 1
+    return n
+
+
+def metadata(scenario: Scenario, model: str, settings: Mapping[str, Any], wall_time_s: float) -> dict[str, Any]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        pkg_version = version("deploying-boom-xval")
+    except PackageNotFoundError:  # running from a source tree
+        pkg_version = "0+unknown"
+    return {
+        "scenario": scenario.name,
+        "scenario_hash": scenario.content_hash,
+        "model": model,
+        "model_settings": dict(settings),
+        "package_version": pkg_version,
+        "wall_time_s": float(wall_time_s),
+        "n_booms": len(scenario.booms),
+    }
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write via a temporary file in the same folder and rename, so readers never see half a file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write(df: pd.DataFrame, out_dir: Path) -> tuple[Path, Path]:
+    """Write ``trajectory.parquet`` and ``meta.json`` atomically into ``out_dir``."""
+    import io
+
+    out_dir = Path(out_dir)
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    traj = out_dir / "trajectory.parquet"
+    meta = out_dir / "meta.json"
+    atomic_write_bytes(traj, buf.getvalue())
+    atomic_write_bytes(meta, (json.dumps(df.attrs, indent=2, sort_keys=True, default=str) + "\n").encode())
+    return traj, meta
+
+
+def read(path: Path) -> pd.DataFrame:
+    """Read a trajectory parquet file; ``attrs`` come from the parquet metadata or a ``meta.json`` beside it."""
+    import pandas as pd
+
+    path = Path(path)
+    df = pd.read_parquet(path)
+    meta = path.with_name("meta.json")
+    if not df.attrs and meta.exists():
+        df.attrs.update(json.loads(meta.read_text()))
+    return df
