@@ -304,7 +304,9 @@ class BoomSpec:
             times = t.float_list("deploy_profile_t_s")
             lengths = t.float_list("deploy_profile_length_m")
             if len(times) != len(lengths):
-                raise ScenarioError(f"{t.key('deploy_profile_length_m')}: must have as many entries as deploy_profile_t_s")
+                raise ScenarioError(
+                    f"{t.key('deploy_profile_length_m')}: must have as many entries as deploy_profile_t_s"
+                )
             if any(b <= a for a, b in zip(times, times[1:])):
                 raise ScenarioError(f"{t.key('deploy_profile_t_s')}: times must increase strictly")
             if times[0] < 0.0:
@@ -326,7 +328,9 @@ class BoomSpec:
             rate = t.float("deploy_rate_mps", 0.0, min=0.0)
             t0 = t.float("deploy_start_s", 0.0, min=0.0)
             if Lf > L0 and rate <= 0.0:
-                raise ScenarioError(f"{t.key('deploy_rate_mps')}: must be positive when length_final_m > length_start_m")
+                raise ScenarioError(
+                    f"{t.key('deploy_rate_mps')}: must be positive when length_final_m > length_start_m"
+                )
             if Lf > L0:
                 profile = DeploymentProfile((t0, t0 + (Lf - L0) / rate), (L0, Lf))
             else:
@@ -430,9 +434,13 @@ class ReferenceOptions:
     cm_shift: bool = True  # system CM moves with deployment and deflection
     offsets: bool = True  # attachment offsets sigma_i (false: booms attached at the hub CM)
     rtol: float = 1e-8
-    atol: float = 1e-10
+    atol_attitude: float = 1e-10  # quaternion components (~ rad)
+    atol_rate_radps: float = 1e-13  # hub angular velocity
+    atol_deflection_m: float = 1e-6  # modal amplitudes
+    atol_deflection_rate_mps: float = 1e-6  # modal rates
     method: str = "LSODA"
     quadrature_points: int = 16  # Gauss points per boom for the modal integrals
+    shape_functions: str = "eigen"  # "eigen": cantilever eigenfunctions; "polynomial": xi^2, xi^3, ...
 
     @classmethod
     def from_table(cls, t: _Table) -> ReferenceOptions:
@@ -442,9 +450,13 @@ class ReferenceOptions:
             cm_shift=t.bool("cm_shift", True),
             offsets=t.bool("offsets", True),
             rtol=t.float("rtol", 1e-8, positive=True),
-            atol=t.float("atol", 1e-10, positive=True),
+            atol_attitude=t.float("atol_attitude", 1e-10, positive=True),
+            atol_rate_radps=t.float("atol_rate_radps", 1e-13, positive=True),
+            atol_deflection_m=t.float("atol_deflection_m", 1e-6, positive=True),
+            atol_deflection_rate_mps=t.float("atol_deflection_rate_mps", 1e-6, positive=True),
             method=t.str("method", "LSODA", choices=("LSODA", "Radau", "BDF", "DOP853", "RK45")),
             quadrature_points=t.int("quadrature_points", 16, min=4),
+            shape_functions=t.str("shape_functions", "eigen", choices=("eigen", "polynomial")),
         )
         if opts.modes_per_direction > 8:
             raise ScenarioError(f"{t.key('modes_per_direction')}: at most 8 modes are supported")

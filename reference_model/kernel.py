@@ -1,0 +1,430 @@
+"""Compiled core of the reference model: Kane's equations by Gauss quadrature.
+
+One function, :func:`assemble`, evaluates ``M(x, t)``, ``f(x, t)`` and the
+coefficient of the deployment accelerations ``f_Udot`` exactly as derived in
+``docs/reference-model.md`` (equation numbers in the comments). It is written
+as plain loops so numba compiles it; with numba absent it runs as (slow) Python.
+
+Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
+
+* per boom ``b``: ``n_modes[b]`` (0 = rigid), ``q_off[b]`` (offset of its
+  amplitudes in ``a``), ``rho[b]``, ``EI[b, 0:2]`` (v, w), ``L_total[b]``,
+  ``sigma[b]`` (attachment point, hub axes), ``C[b]`` (columns e_x, e_y, e_z),
+  ``prof_t[b, :prof_n[b]]`` / ``prof_L[b, ...]`` the deployment table;
+* the shared basis at ``G`` Gauss points: ``xi``, ``wt``, ``phi``, ``dphi``,
+  ``ddphi`` (G, n), ``fs`` (G, n, n) the foreshortening integrals, ``K`` (n, n);
+* ``orbit = [mu, p, e, n_mean, M0, gravity]``, ``hub = [m_h, M_total]``,
+  ``I_h`` (3, 3), ``flags = [foreshortening, cm_shift]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba is a hard dependency in pyproject; the fallback keeps the code importable for reading
+    from numba import njit
+except ImportError:  # pragma: no cover
+
+    def njit(*args, **kwargs):
+        if args and callable(args[0]):
+            return args[0]
+        return lambda f: f
+
+
+@njit(cache=True)
+def profile_length_rate(t, prof_t, prof_L, n_pts):
+    """Piecewise-linear L(t), held outside the table; rate right-continuous."""
+    if t <= prof_t[0]:
+        return prof_L[0], (prof_L[1] - prof_L[0]) / (prof_t[1] - prof_t[0]) if t == prof_t[0] else 0.0
+    if t >= prof_t[n_pts - 1]:
+        return prof_L[n_pts - 1], 0.0
+    k = 0
+    while prof_t[k + 1] <= t:
+        k += 1
+    rate = (prof_L[k + 1] - prof_L[k]) / (prof_t[k + 1] - prof_t[k])
+    return prof_L[k] + rate * (t - prof_t[k]), rate
+
+
+@njit(cache=True)
+def kepler_position(t, orbit):
+    """Orbit radius and true anomaly at t: ``orbit = [mu, p, e, n_mean, M0, gravity]``."""
+    p, e, nm, M0 = orbit[1], orbit[2], orbit[3], orbit[4]
+    M = M0 + nm * t
+    E = M + e * math.sin(M)
+    for _ in range(50):
+        dE = (E - e * math.sin(E) - M) / (1.0 - e * math.cos(E))
+        E -= dE
+        if abs(dE) < 1e-15 * (1.0 + abs(E)):
+            break
+    beta = e / (1.0 + math.sqrt(1.0 - e * e))
+    nu = E + 2.0 * math.atan2(beta * math.sin(E), 1.0 - beta * math.cos(E))
+    return p / (1.0 + e * math.cos(nu)), nu
+
+
+@njit(cache=True)
+def dcm_from_quat(q):
+    """``C_BN`` of a scalar-first quaternion (docs/conventions.md; same as scenarios.frames)."""
+    nq = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    q0, q1, q2, q3 = q[0] / nq, q[1] / nq, q[2] / nq, q[3] / nq
+    C = np.empty((3, 3))
+    C[0, 0] = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
+    C[0, 1] = 2.0 * (q1 * q2 + q0 * q3)
+    C[0, 2] = 2.0 * (q1 * q3 - q0 * q2)
+    C[1, 0] = 2.0 * (q1 * q2 - q0 * q3)
+    C[1, 1] = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+    C[1, 2] = 2.0 * (q2 * q3 + q0 * q1)
+    C[2, 0] = 2.0 * (q1 * q3 + q0 * q2)
+    C[2, 1] = 2.0 * (q2 * q3 - q0 * q1)
+    C[2, 2] = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+    return C
+
+
+@njit(cache=True)
+def cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@njit(cache=True)
+def boom_points(t, a, adot, b, n_modes, q_off, rho, L_total, sigma, C, prof_t, prof_L, prof_n,
+                xi, wt, phi, dphi, ddphi, fs, foreshortening):  # fmt: skip
+    """Quadrature-point kinematics of boom b in hub axes (doc section 2).
+
+    Returns W (G,), p, pdot, pddot_rest, pddot_U (G, 3), A (G, 3, 2n), L, U.
+    """
+    G = xi.shape[0]
+    n = n_modes[b]
+    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+    W = np.empty(G)
+    p = np.empty((G, 3))
+    pd = np.empty((G, 3))
+    pdd = np.empty((G, 3))
+    pddU = np.empty((G, 3))
+    A = np.zeros((G, 3, 2 * n))
+    Cb = C[b]
+    o = q_off[b]
+    pb = np.empty(3)
+    pdb = np.empty(3)
+    pddb = np.empty(3)
+    pddUb = np.empty(3)
+    for g in range(G):
+        x = xi[g]
+        W[g] = rho[b] * L * wt[g]
+        xid = U * (1.0 - x) / L  # (2.2) material rate of xi
+        xidd = -2.0 * U * U * (1.0 - x) / (L * L)  # (2.3) without the dU/dt part
+        xidd_U = (1.0 - x) / L
+        pb[0] = L * x
+        pdb[0] = U
+        pddb[0] = 0.0
+        pddUb[0] = 1.0
+        S = 0.0
+        GA = 0.0
+        S1 = 0.0
+        S1d = 0.0
+        S2 = 0.0
+        adGad = 0.0
+        for d in range(2):  # d = 0: v along e_y, d = 1: w along e_z
+            base = o + d * n
+            f0 = 0.0
+            f1 = 0.0
+            f2 = 0.0
+            r0 = 0.0
+            r1 = 0.0
+            for k in range(n):
+                ak = a[base + k]
+                rk = adot[base + k]
+                f0 += phi[g, k] * ak
+                f1 += dphi[g, k] * ak
+                f2 += ddphi[g, k] * ak
+                r0 += phi[g, k] * rk
+                r1 += dphi[g, k] * rk
+                A[g, 1 + d, d * n + k] = phi[g, k]
+            pb[1 + d] = f0  # (2.4)
+            pdb[1 + d] = r0 + xid * f1
+            pddb[1 + d] = 2.0 * xid * r1 + xid * xid * f2 + xidd * f1
+            pddUb[1 + d] = xidd_U * f1
+            if foreshortening:
+                for j in range(n):
+                    Ga = 0.0
+                    for k in range(n):
+                        Ga += fs[g, j, k] * a[base + k]
+                        adGad += adot[base + j] * fs[g, j, k] * adot[base + k]
+                    S += a[base + j] * Ga
+                    GA += Ga * adot[base + j]
+                    A[g, 0, d * n + j] = -Ga / L  # (2.7) d(pdot_x)/d(adot)
+                S1 += f1 * f1
+                S1d += f1 * r1
+                S2 += 2.0 * f2 * f1
+        if foreshortening and n > 0:
+            c = 0.5 / L  # (2.5) u_f = c S
+            cd = -c * U / L
+            cdd = 2.0 * c * U * U / (L * L)
+            cdd_U = -c / L
+            DS = 2.0 * GA + xid * S1
+            DDS = 2.0 * adGad + 4.0 * xid * S1d + xidd * S1 + xid * xid * S2
+            pb[0] -= c * S
+            pdb[0] -= cd * S + c * DS
+            pddb[0] -= cdd * S + 2.0 * cd * DS + c * DDS
+            pddUb[0] -= cdd_U * S + c * xidd_U * S1
+        for i in range(3):
+            p[g, i] = sigma[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
+            pd[g, i] = Cb[i, 0] * pdb[0] + Cb[i, 1] * pdb[1] + Cb[i, 2] * pdb[2]
+            pdd[g, i] = Cb[i, 0] * pddb[0] + Cb[i, 1] * pddb[1] + Cb[i, 2] * pddb[2]
+            pddU[g, i] = Cb[i, 0] * pddUb[0] + Cb[i, 1] * pddUb[1] + Cb[i, 2] * pddUb[2]
+    # partial velocities to hub axes
+    Ah = np.zeros((G, 3, 2 * n))
+    for g in range(G):
+        for i in range(3):
+            for m in range(2 * n):
+                acc = 0.0
+                for j in range(3):
+                    acc += Cb[i, j] * A[g, j, m]
+                Ah[g, i, m] = acc
+    return W, p, pd, pdd, pddU, Ah, L, U
+
+
+@njit(cache=True)
+def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
+             xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags):  # fmt: skip
+    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4); returns (M, f, fU, H_B, r_c)."""
+    nb = n_modes.shape[0]
+    n_q = 0
+    for b in range(nb):
+        n_q += 2 * n_modes[b]
+    n_u = 3 + n_q
+    q = y[0:4]
+    w = y[4:7].copy()
+    a = y[7 : 7 + n_q]
+    adot = y[7 + n_q : 7 + 2 * n_q]
+    C_BN = dcm_from_quat(q)
+    foreshortening = flags[0] != 0.0
+    cm = flags[1]
+    M_tot = hub[1]
+    m_h = hub[0]
+
+    # gravity gradient: mu / R^3 and the local vertical in hub axes (doc 3.1)
+    ng2 = 0.0
+    o_hat = np.zeros(3)
+    if orbit[5] != 0.0:
+        R, nu = kepler_position(t, orbit)
+        ng2 = orbit[0] / R**3
+        oN = np.array([math.cos(nu), math.sin(nu), 0.0])
+        for i in range(3):
+            o_hat[i] = C_BN[i, 0] * oN[0] + C_BN[i, 1] * oN[1] + C_BN[i, 2] * oN[2]
+
+    G = xi.shape[0]
+    n_max = 0
+    for b in range(nb):
+        n_max = max(n_max, n_modes[b])
+    Ws = np.zeros((nb, G))
+    P = np.zeros((nb, G, 3))
+    PD = np.zeros((nb, G, 3))
+    PDD = np.zeros((nb, G, 3))
+    PDDU = np.zeros((nb, G, 3))
+    AA = np.zeros((nb, G, 3, 2 * n_max))
+    Ls = np.zeros(nb)
+    Us = np.zeros(nb)
+    for b in range(nb):
+        W, p, pd, pdd, pddU, A, L, U = boom_points(
+            t, a, adot, b, n_modes, q_off, rho, L_total, sigma, C, prof_t, prof_L, prof_n,
+            xi, wt, phi, dphi, ddphi, fs, foreshortening,
+        )  # fmt: skip
+        Ws[b] = W
+        P[b] = p
+        PD[b] = pd
+        PDD[b] = pdd
+        PDDU[b] = pddU
+        AA[b, :, :, : 2 * n_modes[b]] = A
+        Ls[b] = L
+        Us[b] = U
+
+    # system CM and its rates (doc 2.8-2.10); stowed mass rho (L_total - L) at sigma
+    r_c = np.zeros(3)
+    rd_c = np.zeros(3)
+    rdd_c = np.zeros(3)
+    rdd_cU = np.zeros((nb, 3))
+    Abar = np.zeros((nb, 3, 2 * n_max))
+    m_stow = np.zeros(nb)
+    for b in range(nb):
+        m_stow[b] = rho[b] * (L_total[b] - Ls[b])
+        for i in range(3):
+            r_c[i] += m_stow[b] * sigma[b, i]
+            rdd_c[i] += rho[b] * Us[b] * Us[b] * C[b, i, 0]  # momentum flux of emerging material
+            for g in range(G):
+                r_c[i] += Ws[b, g] * P[b, g, i]
+                rd_c[i] += Ws[b, g] * PD[b, g, i]
+                rdd_c[i] += Ws[b, g] * PDD[b, g, i]
+                rdd_cU[b, i] += Ws[b, g] * PDDU[b, g, i] * cm / M_tot
+                for m in range(2 * n_modes[b]):
+                    Abar[b, i, m] += Ws[b, g] * AA[b, g, i, m] * cm / M_tot
+    r_c *= cm / M_tot
+    rd_c *= cm / M_tot
+    rdd_c *= cm / M_tot
+
+    M = np.zeros((n_u, n_u))
+    f = np.zeros(n_u)
+    fU = np.zeros((n_u, nb))
+    H = np.zeros(3)
+
+    # hub: rotation about its own CM, gravity-gradient torque 3 (mu/R^3) o x I o (doc 4.3)
+    Iw = I_h @ w
+    Io = I_h @ o_hat
+    c1 = cross(w, Iw)
+    c2 = cross(o_hat, Io)
+    for i in range(3):
+        H[i] += Iw[i]
+        f[i] += -c1[i] + 3.0 * ng2 * c2[i]
+        for j in range(3):
+            M[i, j] += I_h[i, j]
+    # point masses fixed in B: hub CM at -r_c, stowed masses at sigma - r_c.
+    # Terms in the CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2).
+    for pm in range(nb + 1):
+        if pm == 0:
+            m = m_h
+            r = -r_c
+        else:
+            m = m_stow[pm - 1]
+            r = sigma[pm - 1] - r_c
+        if m == 0.0:
+            continue
+        rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+        ro = r[0] * o_hat[0] + r[1] * o_hat[1] + r[2] * o_hat[2]
+        wxr = cross(w, r)
+        acc = cross(w, wxr)
+        gr = ng2 * (3.0 * ro * o_hat - r)
+        tq = cross(r, acc - gr)
+        hv = cross(r, wxr - rd_c)
+        for i in range(3):
+            f[i] -= m * tq[i]
+            H[i] += m * hv[i]
+            for j in range(3):
+                M[i, j] += m * ((rr if i == j else 0.0) - r[i] * r[j])
+
+    for b in range(nb):
+        n = n_modes[b]
+        o = 3 + q_off[b]
+        root = sigma[b] - r_c
+        thrust = rho[b] * Us[b] * Us[b] * C[b, :, 0]
+        tq = cross(root, thrust)
+        for i in range(3):
+            f[i] -= tq[i]  # momentum given to the emerging material (doc 4.4)
+        AtW_sum = np.zeros((3, 2 * n))
+        w0, w1, w2 = w[0], w[1], w[2]
+        cr0 = w1 * rd_c[2] - w2 * rd_c[1]
+        cr1 = w2 * rd_c[0] - w0 * rd_c[2]
+        cr2 = w0 * rd_c[1] - w1 * rd_c[0]
+        for g in range(G):
+            W = Ws[b, g]
+            x0 = P[b, g, 0] - r_c[0]
+            x1 = P[b, g, 1] - r_c[1]
+            x2 = P[b, g, 2] - r_c[2]
+            v0, v1, v2 = PD[b, g, 0], PD[b, g, 1], PD[b, g, 2]
+            # omega x r'
+            o0 = w1 * x2 - w2 * x1
+            o1 = w2 * x0 - w0 * x2
+            o2 = w0 * x1 - w1 * x0
+            # (4.5) acceleration without CM-rate terms: w x (w x r') + 2 w x pdot + pddot_rest
+            h0 = w1 * o2 - w2 * o1 + 2.0 * (w1 * v2 - w2 * v1) + PDD[b, g, 0]
+            h1 = w2 * o0 - w0 * o2 + 2.0 * (w2 * v0 - w0 * v2) + PDD[b, g, 1]
+            h2 = w0 * o1 - w1 * o0 + 2.0 * (w0 * v1 - w1 * v0) + PDD[b, g, 2]
+            ro = x0 * o_hat[0] + x1 * o_hat[1] + x2 * o_hat[2]
+            g0 = ng2 * (3.0 * ro * o_hat[0] - x0)
+            g1 = ng2 * (3.0 * ro * o_hat[1] - x1)
+            g2 = ng2 * (3.0 * ro * o_hat[2] - x2)
+            e0, e1, e2 = h0 - g0, h1 - g1, h2 - g2
+            f[0] -= W * (x1 * e2 - x2 * e1)
+            f[1] -= W * (x2 * e0 - x0 * e2)
+            f[2] -= W * (x0 * e1 - x1 * e0)
+            u0, u1, u2 = PDDU[b, g, 0], PDDU[b, g, 1], PDDU[b, g, 2]
+            fU[0, b] -= W * (x1 * u2 - x2 * u1)
+            fU[1, b] -= W * (x2 * u0 - x0 * u2)
+            fU[2, b] -= W * (x0 * u1 - x1 * u0)
+            # angular momentum about the CM: r' x (w x r' + pdot - rdot_c)
+            s0, s1, s2 = o0 + v0 - rd_c[0], o1 + v1 - rd_c[1], o2 + v2 - rd_c[2]
+            H[0] += W * (x1 * s2 - x2 * s1)
+            H[1] += W * (x2 * s0 - x0 * s2)
+            H[2] += W * (x0 * s1 - x1 * s0)
+            rr = x0 * x0 + x1 * x1 + x2 * x2
+            M[0, 0] += W * (rr - x0 * x0)
+            M[1, 1] += W * (rr - x1 * x1)
+            M[2, 2] += W * (rr - x2 * x2)
+            M[0, 1] -= W * x0 * x1
+            M[1, 0] -= W * x0 * x1
+            M[0, 2] -= W * x0 * x2
+            M[2, 0] -= W * x0 * x2
+            M[1, 2] -= W * x1 * x2
+            M[2, 1] -= W * x1 * x2
+            if n == 0:
+                continue
+            # (4.6) full acceleration for the elastic rows adds -2 w x rdot_c - rddot_c
+            e0 -= 2.0 * cr0 + rdd_c[0]
+            e1 -= 2.0 * cr1 + rdd_c[1]
+            e2 -= 2.0 * cr2 + rdd_c[2]
+            for m in range(2 * n):
+                A0, A1, A2 = AA[b, g, 0, m], AA[b, g, 1, m], AA[b, g, 2, m]
+                c0 = x1 * A2 - x2 * A1
+                c1 = x2 * A0 - x0 * A2
+                c2 = x0 * A1 - x1 * A0
+                M[0, o + m] += W * c0
+                M[1, o + m] += W * c1
+                M[2, o + m] += W * c2
+                M[o + m, 0] += W * c0
+                M[o + m, 1] += W * c1
+                M[o + m, 2] += W * c2
+                f[o + m] -= W * (A0 * e0 + A1 * e1 + A2 * e2)
+                fU[o + m, b] -= W * (A0 * u0 + A1 * u1 + A2 * u2)
+                AtW_sum[0, m] += W * A0
+                AtW_sum[1, m] += W * A1
+                AtW_sum[2, m] += W * A2
+                for l in range(m, 2 * n):
+                    val = W * (A0 * AA[b, g, 0, l] + A1 * AA[b, g, 1, l] + A2 * AA[b, g, 2, l])
+                    M[o + m, o + l] += val
+                    if l != m:
+                        M[o + l, o + m] += val
+        if n == 0:
+            continue
+        # CM-shift coupling between booms (doc 4.7) and strain energy (3.2)
+        for m in range(2 * n):
+            for bj in range(nb):
+                oj = 3 + q_off[bj]
+                s = 0.0
+                for i in range(3):
+                    s += AtW_sum[i, m] * rdd_cU[bj, i]
+                fU[o + m, bj] += s
+                for l in range(2 * n_modes[bj]):
+                    s = 0.0
+                    for i in range(3):
+                        s += AtW_sum[i, m] * Abar[bj, i, l]
+                    M[o + m, oj + l] -= s
+        L3 = Ls[b] ** 3
+        for d in range(2):
+            for k in range(n):
+                s = 0.0
+                for l in range(n):
+                    s += K[k, l] * a[q_off[b] + d * n + l]
+                f[o + d * n + k] -= EI[b, d] * s / L3
+    return M, f, fU, H, r_c
+
+
+@njit(cache=True)
+def rhs(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
+        xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags):  # fmt: skip
+    """State derivative ``[q', omega', a', adot']`` (doc 5.1)."""
+    M, f, fU, H, r_c = assemble(
+        t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
+        xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
+    )  # fmt: skip
+    udot = np.linalg.solve(M, f)
+    n_q = (y.shape[0] - 7) // 2
+    q = y[0:4]
+    w = y[4:7]
+    out = np.empty_like(y)
+    out[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2])
+    out[1] = 0.5 * (q[0] * w[0] - q[3] * w[1] + q[2] * w[2])
+    out[2] = 0.5 * (q[3] * w[0] + q[0] * w[1] - q[1] * w[2])
+    out[3] = 0.5 * (-q[2] * w[0] + q[1] * w[1] + q[0] * w[2])
+    out[4:7] = udot[:3]
+    out[7 : 7 + n_q] = y[7 + n_q :]
+    out[7 + n_q :] = udot[3:]
+    return out

@@ -1,0 +1,139 @@
+"""The reference model's data: the scenario turned into the arrays of the compiled kernel.
+
+Symbols follow ``docs/reference-model.md``: ``p`` position of a mass element
+from the hub CM O_0 (hub axes), ``r_c`` the system CM from O_0, ``A`` partial
+velocities of boom points w.r.t. the modal rates. Generalised speeds
+``u = (omega_BN_B, adot_1, ..., adot_N)``; Kane's equations ``M du/dt = f``.
+
+State vector ``y = [q_BN (4, scalar first), omega_BN_B (3), a (n_q), adot (n_q)]``,
+``a`` the modal amplitudes (metres) of all flexible booms, per boom ``n`` for v
+then ``n`` for w.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from reference_model import kernel
+from reference_model.shapes import ShapeBasis, basis
+from scenarios.schema import BoomSpec, Scenario
+
+
+@dataclass
+class BoomModel:
+    """Constant data of one boom."""
+
+    spec: BoomSpec
+    index: int
+    flexible: bool
+    n: int  # modes per direction (0 for a rigid boom)
+    q_slice: slice  # this boom's amplitudes in the stacked a-vector
+    sigma_B: NDArray[np.float64]  # attachment point from O_0 (zero with offsets off)
+    C_Bb: NDArray[np.float64]  # boom axes -> hub axes (columns e_x, e_y, e_z)
+
+
+class ReferenceModel:
+    """Kane's equations for hub + N deploying booms, evaluated by Gauss quadrature."""
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        opts = scenario.reference
+        self.opts = opts
+        self.orbit = scenario.orbit.kepler
+        n = opts.modes_per_direction
+        points = max(opts.quadrature_points, 4 * n + 8)
+        # one basis for all flexible booms; rigid booms use its Gauss points too (exact for their integrands)
+        self.basis: ShapeBasis = basis(opts.shape_functions, n, points)
+        self.booms: list[BoomModel] = []
+        start = 0
+        for i, spec in enumerate(scenario.booms):
+            nb = 0 if spec.rigid else n
+            self.booms.append(
+                BoomModel(
+                    spec=spec,
+                    index=i,
+                    flexible=not spec.rigid,
+                    n=nb,
+                    q_slice=slice(start, start + 2 * nb),
+                    sigma_B=np.array(spec.attach_m) if opts.offsets else np.zeros(3),
+                    C_Bb=spec.axes_B.T.copy(),
+                )
+            )
+            start += 2 * nb
+        self.n_q = start
+        self.n_u = 3 + self.n_q
+        self.n_y = 7 + 2 * self.n_q
+        self.hub_mass = scenario.hub.mass_kg
+        self.hub_inertia = scenario.hub.inertia
+        self.total_mass = scenario.total_mass_kg
+        self._args = self._pack()
+
+    def _pack(self) -> tuple:
+        """Arrays in the order of :func:`kernel.assemble`'s arguments."""
+        sc, B, nb = self.scenario, self.basis, len(self.booms)
+        k_max = max([len(b.spec.profile.t_s) for b in self.booms] + [2])
+        prof_t = np.zeros((nb, k_max))
+        prof_L = np.zeros((nb, k_max))
+        for b in self.booms:
+            k = len(b.spec.profile.t_s)
+            prof_t[b.index, :k] = b.spec.profile.t_s
+            prof_L[b.index, :k] = b.spec.profile.length_m
+        kep = self.orbit
+        return (
+            np.array([b.n for b in self.booms], dtype=np.int64),
+            np.array([b.q_slice.start for b in self.booms], dtype=np.int64),
+            np.array([b.spec.density_kgpm for b in self.booms], dtype=float),
+            np.array([[b.spec.bending_stiffness_v_Nm2, b.spec.bending_stiffness_w_Nm2] for b in self.booms]).reshape(
+                nb, 2
+            ),
+            np.array([b.spec.total_length_m for b in self.booms], dtype=float),
+            np.array([b.sigma_B for b in self.booms], dtype=float).reshape(nb, 3),
+            np.array([b.C_Bb for b in self.booms], dtype=float).reshape(nb, 3, 3),
+            prof_t,
+            prof_L,
+            np.array([len(b.spec.profile.t_s) for b in self.booms], dtype=np.int64),
+            B.xi,
+            B.weight,
+            np.ascontiguousarray(B.phi),
+            np.ascontiguousarray(B.dphi),
+            np.ascontiguousarray(B.ddphi),
+            np.ascontiguousarray(B.foreshortening),
+            np.ascontiguousarray(B.stiffness),
+            np.array(
+                [
+                    kep.mu_m3ps2,
+                    kep.semi_latus_rectum_m,
+                    kep.eccentricity,
+                    kep.mean_motion_radps,
+                    kep._mean_anomaly0_rad,
+                    1.0 if sc.orbit.gravity else 0.0,
+                ]
+            ),
+            np.array([sc.hub.mass_kg, sc.total_mass_kg]),
+            np.ascontiguousarray(sc.hub.inertia),
+            np.array([1.0 if self.opts.foreshortening else 0.0, 1.0 if self.opts.cm_shift else 0.0]),
+        )
+
+    def lengths(self, t: float) -> NDArray[np.float64]:
+        return np.array([b.spec.profile.length_at(t) for b in self.booms], dtype=float)
+
+    def rates(self, t: float) -> NDArray[np.float64]:
+        return np.array([b.spec.profile.rate_at(t) for b in self.booms], dtype=float)
+
+    def unpack(self, y: NDArray[np.float64]):
+        return y[0:4], y[4:7], y[7 : 7 + self.n_q], y[7 + self.n_q :]
+
+    def assemble(self, t: float, y: NDArray[np.float64]):
+        """``(M, f, f_Udot, H_B, r_c)`` of Kane's equations at (t, y); see :func:`kernel.assemble`."""
+        return kernel.assemble(float(t), np.ascontiguousarray(y, dtype=float), *self._args)
+
+    def rhs(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        return kernel.rhs(float(t), y, *self._args)
+
+    def angular_momentum_N(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """System angular momentum about the system CM, inertial components (doc eq. 4.1)."""
+        _, _, _, H_B, _ = self.assemble(t, y)
+        return kernel.dcm_from_quat(np.ascontiguousarray(y[0:4])).T @ H_B

@@ -1,0 +1,129 @@
+"""Admissible functions of xi = s / L(t) for the assumed-mode booms, and their modal integrals.
+
+Two bases (``docs/reference-model.md`` section 3):
+
+* ``"eigen"``: clamped-free Euler-Bernoulli eigenfunctions, normalised to
+  ``int_0^1 phi_k^2 dxi = 1`` (the paper's choice);
+* ``"polynomial"``: ``phi_k = xi^(k+1)``, admissible but not eigenfunctions, so
+  Rayleigh-Ritz frequencies converge from above as modes are added.
+
+Everything here is dimensionless; the boom length enters in ``model.py``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import brentq
+
+
+@cache
+def cantilever_beta(k: int) -> float:
+    """k-th root (1-based) of ``cos(b) cosh(b) = -1``: 1.8751, 4.6941, 7.8548, ..."""
+    guess = (2 * k - 1) * np.pi / 2
+    return float(brentq(lambda b: np.cos(b) + 1.0 / np.cosh(b), guess - 0.6, guess + 0.6, xtol=1e-15))
+
+
+def _eigen(beta: float, xi: NDArray[np.float64], order: int) -> NDArray[np.float64]:
+    """d^order/dxi^order of cosh(bx) - cos(bx) - sigma (sinh(bx) - sin(bx)), overflow-safe.
+
+    ``cosh - sigma sinh = ((1 - sigma) e^x + (1 + sigma) e^-x) / 2`` with
+    ``1 - sigma`` computed without cancellation.
+    """
+    x = beta * xi
+    denom = np.sinh(beta) + np.sin(beta)
+    one_minus_sigma = (np.sin(beta) - np.cos(beta) - np.exp(-beta)) / denom
+    one_plus_sigma = 2.0 - one_minus_sigma
+    sigma = 1.0 - one_minus_sigma
+    ep, em = np.exp(x - 0.0), np.exp(-x)
+    # hyperbolic part H(x) = cosh x - sigma sinh x; its derivatives alternate cosh/sinh combos
+    if order % 2 == 0:
+        hyp = 0.5 * (one_minus_sigma * ep + one_plus_sigma * em)
+    else:
+        hyp = 0.5 * (one_minus_sigma * ep - one_plus_sigma * em)
+    # trigonometric part T(x) = -cos x + sigma sin x
+    trig_derivs = (-np.cos(x) + sigma * np.sin(x), np.sin(x) + sigma * np.cos(x))
+    trig = trig_derivs[order % 2] * (1.0 if order % 4 < 2 else -1.0)
+    return beta**order * (hyp + trig)
+
+
+@dataclass(frozen=True)
+class ShapeBasis:
+    """Shape functions and derivatives sampled at Gauss points, with the modal integrals."""
+
+    kind: str
+    n: int
+    xi: NDArray[np.float64]  # (G,) Gauss points on [0, 1]
+    weight: NDArray[np.float64]  # (G,) weights, sum 1
+    phi: NDArray[np.float64]  # (G, n)
+    dphi: NDArray[np.float64]  # (G, n) d phi / d xi
+    ddphi: NDArray[np.float64]  # (G, n)
+    foreshortening: NDArray[np.float64]  # (G, n, n)  G_jk(xi) = int_0^xi phi_j' phi_k' dxi'
+    tip: NDArray[np.float64]  # (n,) phi(1)
+    mass: NDArray[np.float64]  # (n, n) int phi phi^T
+    stiffness: NDArray[np.float64]  # (n, n) int phi'' phi''^T
+
+    def project(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Least-squares (L2 on [0, 1]) coefficients of a function sampled at the Gauss points."""
+        rhs = (self.weight[:, None] * self.phi).T @ values
+        return np.linalg.solve(self.mass, rhs)
+
+
+def evaluate(kind: str, n: int, xi: NDArray[np.float64], order: int) -> NDArray[np.float64]:
+    """``d^order phi_k / dxi^order`` at ``xi`` for k = 1..n, shape (len(xi), n)."""
+    xi = np.asarray(xi, dtype=float)
+    out = np.empty((xi.size, n))
+    for k in range(1, n + 1):
+        if kind == "eigen":
+            beta = cantilever_beta(k)
+            out[:, k - 1] = _eigen(beta, xi, order) / _eigen_norm(k)
+        elif kind == "polynomial":
+            p = k + 1
+            coef = float(np.prod(np.arange(p, p - order, -1))) if order else 1.0
+            out[:, k - 1] = coef * xi ** (p - order) if p >= order else 0.0
+        else:
+            raise ValueError(f"unknown shape basis {kind!r}")
+    return out
+
+
+@cache
+def _eigen_norm(k: int) -> float:
+    x, w = np.polynomial.legendre.leggauss(64)
+    xi = 0.5 * (x + 1.0)
+    f = _eigen(cantilever_beta(k), xi, 0)
+    return float(np.sqrt(0.5 * np.sum(w * f * f)))
+
+
+@cache
+def basis(kind: str, n: int, points: int) -> ShapeBasis:
+    """Basis sampled at ``points`` Gauss-Legendre points, with precomputed modal integrals."""
+    x, w = np.polynomial.legendre.leggauss(points)
+    xi, weight = 0.5 * (x + 1.0), 0.5 * w
+    phi, dphi, ddphi = (evaluate(kind, n, xi, k) for k in (0, 1, 2))
+    # G(xi_g) = int_0^xi_g phi' phi'^T by a 32-point rule on [0, xi_g] (integrand smooth)
+    xs, ws = np.polynomial.legendre.leggauss(32)
+    fs = np.empty((points, n, n))
+    for g, xg in enumerate(xi):
+        sub = 0.5 * xg * (xs + 1.0)
+        d = evaluate(kind, n, sub, 1)
+        fs[g] = (0.5 * xg * ws[:, None] * d).T @ d
+    # modal integrals on a finer rule so they do not depend on `points`
+    xf, wf = np.polynomial.legendre.leggauss(64)
+    xif, wtf = 0.5 * (xf + 1.0), 0.5 * wf
+    pf, ddf = evaluate(kind, n, xif, 0), evaluate(kind, n, xif, 2)
+    return ShapeBasis(
+        kind=kind,
+        n=n,
+        xi=xi,
+        weight=weight,
+        phi=phi,
+        dphi=dphi,
+        ddphi=ddphi,
+        foreshortening=fs,
+        tip=evaluate(kind, n, np.array([1.0]), 0)[0],
+        mass=(wtf[:, None] * pf).T @ pf,
+        stiffness=(wtf[:, None] * ddf).T @ ddf,
+    )

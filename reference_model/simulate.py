@@ -1,0 +1,294 @@
+"""``simulate(scenario) -> Trajectory`` for the reference model.
+
+Integration: scipy's ``solve_ivp`` with error control, asked for the scenario's
+output grid; the time line is cut at every deployment start/stop (the rate
+jumps there) and the impulsive change of the generalised speeds is applied at
+each cut (``docs/reference-model.md`` section 5).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from reference_model.model import ReferenceModel
+from scenarios import trajectory as traj_schema
+from scenarios.frames import (
+    angles_from_dcm,
+    dcm_body_from_orbital,
+    dcm_from_quaternion,
+    euler_rate_matrix,
+    quaternion_from_dcm,
+)
+from scenarios.schema import Scenario
+from scenarios.shapes import first_mode_shape
+
+#: a modal deflection beyond this fraction of the boom length leaves the model's validity
+DEFLECTION_LIMIT_FRACTION = 0.5
+#: number of points drawn along each boom in the ``ref_boom{i}_shape{j}_*`` extras
+SHAPE_POINTS = 9
+
+
+class ReferenceModelError(RuntimeError):
+    """Integration failed; ``partial`` holds the trajectory up to ``t_s``."""
+
+    def __init__(self, message: str, t_s: float, state: NDArray[np.float64], partial: pd.DataFrame | None):
+        super().__init__(message)
+        self.t_s = t_s
+        self.state = state
+        self.partial = partial
+
+
+def initial_state(model: ReferenceModel) -> NDArray[np.float64]:
+    """State at t = 0 from the scenario's attitude, rates and initial boom deflections (docs/conventions.md)."""
+    sc = model.scenario
+    ini = sc.initial
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    C_ON = model.orbit.dcm_orbital_from_inertial(0.0)
+    thetadot = float(model.orbit.true_anomaly_rate_radps(0.0))
+    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
+    omega = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
+    y = np.zeros(model.n_y)
+    y[0:4] = quaternion_from_dcm(C_BO @ C_ON)
+    y[4:7] = omega
+    for b in model.booms:
+        if not b.flexible:
+            continue
+        B = model.basis
+        L0 = float(b.spec.profile.length_at(0.0))
+        U0 = b.spec.profile.rate_at(0.0)
+        shape, _ = first_mode_shape(B.xi)
+        a = np.concatenate(
+            (
+                B.project(b.spec.tip_v_initial_fraction * L0 * shape),
+                B.project(b.spec.tip_w_initial_fraction * L0 * shape),
+            )
+        )
+        # zero transverse material velocity relative to the hub: phi.adot = -xi_dot phi'.a
+        xid = U0 * (1.0 - B.xi) / L0
+        n = b.n
+        adot = np.concatenate((B.project(-xid * (B.dphi @ a[:n])), B.project(-xid * (B.dphi @ a[n:]))))
+        y[7 + b.q_slice.start : 7 + b.q_slice.stop] = a
+        y[7 + model.n_q + b.q_slice.start : 7 + model.n_q + b.q_slice.stop] = adot
+    return y
+
+
+def _extras_columns(model: ReferenceModel) -> list[str]:
+    cols = []
+    for b in model.booms:
+        i = b.index + 1
+        for d in ("v", "w"):
+            cols += [f"ref_boom{i}_a{d}{k + 1}_m" for k in range(b.n)]
+        for j in range(SHAPE_POINTS):
+            cols += [f"ref_boom{i}_shape{j}_{c}_m" for c in "xyz"]
+    return cols
+
+
+def _outputs(model: ReferenceModel, t: float, y: NDArray[np.float64]) -> tuple[list[float], list[float]]:
+    """Schema columns (pitch still wrapped) and extras of one state."""
+    q, w, a, adot = model.unpack(y)
+    C_BN = dcm_from_quaternion(q)
+    C_BO = C_BN @ model.orbit.dcm_orbital_from_inertial(t).T
+    roll, yaw, pitch = angles_from_dcm(C_BO)
+    row = [t, t / model.orbit.period_s, float(roll), float(yaw), float(pitch), *w]
+    extras: list[float] = []
+    Ls, _Us = model.lengths(t), model.rates(t)
+    xi_draw = np.linspace(0.0, 1.0, SHAPE_POINTS)
+    for b in model.booms:
+        L = Ls[b.index]
+        if b.flexible:
+            n = b.n
+            ai = a[b.q_slice]
+            tip_v, tip_w = float(model.basis.tip @ ai[:n]), float(model.basis.tip @ ai[n:])
+            extras += list(ai)
+        else:
+            tip_v = tip_w = 0.0
+        row += [L, tip_v, tip_w]
+        extras += list(_shape_points(model, b, L, a[b.q_slice], xi_draw).ravel())
+    H = model.angular_momentum_N(t, y)
+    return row + list(H), extras
+
+
+def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64], xi: NDArray[np.float64]):
+    """Deformed boom line at ``xi`` (hub axes, from O_0), foreshortening included, for drawing."""
+    from reference_model.shapes import evaluate
+
+    pts_b = np.zeros((xi.size, 3))
+    pts_b[:, 0] = L * xi
+    if b.flexible:
+        n = b.n
+        phi = evaluate(model.opts.shape_functions, n, xi, 0)
+        pts_b[:, 1] = phi @ a[:n]
+        pts_b[:, 2] = phi @ a[n:]
+        if model.opts.foreshortening:
+            # u_f(xi) = (1/2L) int_0^xi (phi'.a)^2 summed over directions, by the trapezoid rule on a fine grid
+            fine = np.linspace(0.0, 1.0, 257)
+            d = evaluate(model.opts.shape_functions, n, fine, 1)
+            slope2 = (d @ a[:n]) ** 2 + (d @ a[n:]) ** 2
+            cum = np.concatenate(([0.0], np.cumsum(0.5 * (slope2[1:] + slope2[:-1]) * np.diff(fine))))
+            pts_b[:, 0] -= np.interp(xi, fine, cum) / (2.0 * L)
+    return b.sigma_B + pts_b @ b.C_Bb.T
+
+
+def _breakpoints(scenario: Scenario, t_end: float) -> list[float]:
+    cuts = {0.0, t_end}
+    for boom in scenario.booms:
+        cuts.update(t for t in boom.profile.breakpoints_s if 0.0 < t < t_end)
+    return sorted(cuts)
+
+
+def _apply_rate_jump(model: ReferenceModel, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Impulsive change of the generalised speeds where dL/dt jumps: M du = f_Udot dU (doc 5.2)."""
+    eps = 1e-9 * max(1.0, abs(t))
+    dU = np.array([b.spec.profile.rate_at(t + eps) - b.spec.profile.rate_at(t - eps) for b in model.booms])
+    if not np.any(dU):
+        return y
+    M, _, fU, _, _ = model.assemble(t, y)
+    du = np.linalg.solve(M, fU @ dU)
+    y = y.copy()
+    y[4:7] += du[:3]
+    y[7 + model.n_q :] += du[3:]
+    return y
+
+
+def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
+    """Run the reference model on the scenario's output grid and return a schema trajectory."""
+    t_wall = time.perf_counter()
+    model = ReferenceModel(scenario)
+    opts = scenario.reference
+    times = scenario.times_s()
+    t_end = float(times[-1])
+    cuts = _breakpoints(scenario, t_end)
+    y = initial_state(model)
+    rows: list[list[float]] = []
+    extras: list[list[float]] = []
+    atol = np.concatenate(
+        (
+            np.full(4, opts.atol_attitude),
+            np.full(3, opts.atol_rate_radps),
+            np.full(model.n_q, opts.atol_deflection_m),
+            np.full(model.n_q, opts.atol_deflection_rate_mps),
+        )
+    )
+    defl_limit = np.zeros(model.n_q)
+    for b in model.booms:
+        defl_limit[b.q_slice] = DEFLECTION_LIMIT_FRACTION * b.spec.total_length_m
+
+    # chunks of about 1/40 of the run let a long run show progress and keep its finished part on failure
+    chunk = max(t_end / 40.0, scenario.output.step_s)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=t_end, unit="s", desc=f"reference {scenario.name}", leave=False)
+
+    def frame(k_rows: int) -> pd.DataFrame:
+        return _to_frame(model, scenario, rows[:k_rows], extras[:k_rows], time.perf_counter() - t_wall)
+
+    t_done = 0.0
+    for seg_start, seg_end in zip(cuts[:-1], cuts[1:]):
+        if seg_start > 0.0:
+            y = _apply_rate_jump(model, seg_start, y)
+        t0 = seg_start
+        while t0 < seg_end - 1e-12 * max(1.0, seg_end):
+            t1 = min(seg_end, t0 + chunk)
+            last = t1 >= t_end
+            mask = (times >= t0 - 1e-9) & ((times < t1 - 1e-9) | (last & (times <= t1 + 1e-9)))
+            mask &= times >= (rows[-1][0] + 1e-9 if rows else -1.0)
+            t_eval = times[mask]
+            sol = solve_ivp(model.rhs, (t0, t1), y, method=opts.method, t_eval=t_eval, rtol=opts.rtol, atol=atol)
+            n_ok = sol.t.size
+            reason = ""
+            if sol.status != 0:
+                reason = f"the integrator failed ({sol.message})"
+                t_fail = float(sol.t[-1]) if n_ok else t0
+            bad = ~np.all(np.isfinite(sol.y), axis=0)
+            if model.n_q:
+                bad |= np.any(np.abs(sol.y[7 : 7 + model.n_q]) > defl_limit[:, None], axis=0)
+            if np.any(bad):
+                n_ok = int(np.argmax(bad))
+                t_fail = float(sol.t[n_ok])
+                reason = (
+                    f"a boom deflection exceeded {DEFLECTION_LIMIT_FRACTION:.0%} of its length (the solution diverged)"
+                )
+            for k in range(n_ok):
+                r, e = _outputs(model, float(sol.t[k]), sol.y[:, k])
+                rows.append(r)
+                extras.append(e)
+            if reason:
+                raise ReferenceModelError(
+                    f"reference model, scenario {scenario.name!r}: {reason} at t = {t_fail:.3f} s",
+                    t_fail,
+                    sol.y[:, n_ok] if sol.t.size > n_ok else y,
+                    frame(len(rows)) if rows else None,
+                )
+            y = _final_state(model, sol, t0, t1, y, opts, atol)
+            if bar is not None:
+                bar.update(t1 - t_done)
+            t_done = t1
+            t0 = t1
+    if bar is not None:
+        bar.close()
+    df = frame(len(rows))
+    traj_schema.validate(df, scenario)
+    return df
+
+
+def _final_state(model, sol, t0, t1, y0, opts, atol) -> NDArray[np.float64]:
+    """State at the chunk end; t_eval may not include it, so integrate from the last output if needed."""
+    if sol.t.size and abs(sol.t[-1] - t1) < 1e-12 * max(1.0, t1):
+        return sol.y[:, -1].copy()
+    start_t = float(sol.t[-1]) if sol.t.size else t0
+    start_y = sol.y[:, -1] if sol.t.size else y0
+    if t1 - start_t <= 0.0:
+        return np.asarray(start_y).copy()
+    tail = solve_ivp(model.rhs, (start_t, t1), start_y, method=opts.method, rtol=opts.rtol, atol=atol)
+    if tail.status != 0:
+        raise ReferenceModelError(
+            f"integrator failed at t = {tail.t[-1]:.3f} s: {tail.message}", tail.t[-1], tail.y[:, -1], None
+        )
+    return tail.y[:, -1].copy()
+
+
+def _to_frame(model: ReferenceModel, scenario: Scenario, rows, extras, wall_s: float) -> pd.DataFrame:
+    n_b = len(model.booms)
+    cols = [
+        "t_s",
+        "orbit_fraction",
+        "roll_rad",
+        "yaw_rad",
+        "pitch_rad",
+        "omega_x_radps",
+        "omega_y_radps",
+        "omega_z_radps",
+    ]
+    for i in range(1, n_b + 1):
+        cols += traj_schema.boom_columns(i)
+    cols += ["H_x_Nms", "H_y_Nms", "H_z_Nms"]
+    df = pd.DataFrame(np.array(rows, dtype=float).reshape(len(rows), len(cols)), columns=cols)
+    if len(df):
+        df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
+    ex_cols = _extras_columns(model)
+    ex = pd.DataFrame(np.array(extras, dtype=float).reshape(len(extras), len(ex_cols)), columns=ex_cols)
+    df = pd.concat([df, ex], axis=1)
+    settings = {
+        "modes_per_direction": scenario.reference.modes_per_direction,
+        "shape_functions": scenario.reference.shape_functions,
+        "foreshortening": scenario.reference.foreshortening,
+        "cm_shift": scenario.reference.cm_shift,
+        "offsets": scenario.reference.offsets,
+        "rtol": scenario.reference.rtol,
+        "atol_attitude": scenario.reference.atol_attitude,
+        "atol_rate_radps": scenario.reference.atol_rate_radps,
+        "atol_deflection_m": scenario.reference.atol_deflection_m,
+        "atol_deflection_rate_mps": scenario.reference.atol_deflection_rate_mps,
+        "method": scenario.reference.method,
+        "quadrature_points": scenario.reference.quadrature_points,
+    }
+    df.attrs.update(traj_schema.metadata(scenario, "reference", settings, wall_s))
+    return df
