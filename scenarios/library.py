@@ -43,12 +43,30 @@ def parse_override(text: str) -> tuple[str, Any]:
     return key, parsed
 
 
+#: keys that exclude each other within one table: setting one by override drops the other
+EXCLUSIVE_KEYS = {
+    "duration_s": ("duration_orbits",),
+    "duration_orbits": ("duration_s",),
+    **{f"{a}_rate_radps": (f"{a}_rate_thetadot",) for a in ("roll", "yaw", "pitch")},
+    **{f"{a}_rate_thetadot": (f"{a}_rate_radps",) for a in ("roll", "yaw", "pitch")},
+    "deploy_profile_t_s": ("deploy_rate_mps", "deploy_start_s"),
+    "deploy_rate_mps": ("deploy_profile_t_s", "deploy_profile_length_m"),
+}
+
+
+def _set(table: dict[str, Any], key: str, value: Any) -> None:
+    for other in EXCLUSIVE_KEYS.get(key, ()):
+        table.pop(other, None)
+    table[key] = value
+
+
 def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str, Any]]) -> dict[str, Any]:
     """Return a copy of a raw scenario table with dotted-key overrides applied.
 
     ``booms.*.key`` sets every boom, ``booms.2.key`` the second boom (1-based),
     ``booms.NAME.key`` the boom of that name. Validation happens afterwards,
-    exactly as for a file.
+    exactly as for a file. Setting one of two exclusive keys (``output.duration_s``
+    and ``output.duration_orbits``, a rate in rad/s and in theta') drops the other.
     """
     data = copy.deepcopy(dict(raw))
     for item in overrides:
@@ -71,7 +89,7 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
                 if not targets:
                     raise ScenarioError(f"--set {key}: no boom named {sel!r}")
             for boom in targets:
-                boom[parts[2]] = value
+                _set(boom, parts[2], value)
             continue
         node = data
         for part in parts[:-1]:
@@ -79,7 +97,7 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
             if not isinstance(child, dict):
                 raise ScenarioError(f"--set {key}: {part!r} is not a table")
             node = child
-        node[parts[-1]] = value
+        _set(node, parts[-1], value)
     return data
 
 

@@ -35,11 +35,13 @@ class _Table:
         self.data = dict(data)
         self.path = path
         self.used: set[str] = set()
+        self.known: set[str] = set()
 
     def key(self, name: str) -> str:
         return f"{self.path}.{name}" if self.path else name
 
     def has(self, name: str) -> bool:
+        self.known.add(name)
         return name in self.data
 
     def _get(self, name: str, default: Any) -> Any:
@@ -121,7 +123,7 @@ class _Table:
     def finish(self) -> None:
         unknown = sorted(set(self.data) - self.used)
         if unknown:
-            raise ScenarioError(f"{self.key(unknown[0])}: unknown key (known: {sorted(self.used)})")
+            raise ScenarioError(f"{self.key(unknown[0])}: unknown key (known: {sorted(self.used | self.known)})")
 
 
 _REQUIRED = object()
@@ -436,8 +438,8 @@ class ReferenceOptions:
     rtol: float = 1e-8
     atol_attitude: float = 1e-10  # quaternion components (~ rad)
     atol_rate_radps: float = 1e-13  # hub angular velocity
-    atol_deflection_m: float = 1e-6  # modal amplitudes
-    atol_deflection_rate_mps: float = 1e-6  # modal rates
+    atol_deflection_m: float = 1e-7  # modal amplitudes
+    atol_deflection_rate_mps: float = 1e-7  # modal rates
     method: str = "LSODA"
     quadrature_points: int = 16  # Gauss points per boom for the modal integrals
     shape_functions: str = "eigen"  # "eigen": cantilever eigenfunctions; "polynomial": xi^2, xi^3, ...
@@ -452,8 +454,8 @@ class ReferenceOptions:
             rtol=t.float("rtol", 1e-8, positive=True),
             atol_attitude=t.float("atol_attitude", 1e-10, positive=True),
             atol_rate_radps=t.float("atol_rate_radps", 1e-13, positive=True),
-            atol_deflection_m=t.float("atol_deflection_m", 1e-6, positive=True),
-            atol_deflection_rate_mps=t.float("atol_deflection_rate_mps", 1e-6, positive=True),
+            atol_deflection_m=t.float("atol_deflection_m", 1e-7, positive=True),
+            atol_deflection_rate_mps=t.float("atol_deflection_rate_mps", 1e-7, positive=True),
             method=t.str("method", "LSODA", choices=("LSODA", "Radau", "BDF", "DOP853", "RK45")),
             quadrature_points=t.int("quadrature_points", 16, min=4),
             shape_functions=t.str("shape_functions", "eigen", choices=("eigen", "polynomial")),
@@ -469,28 +471,36 @@ class ExudynOptions:
     """Options of the Exudyn ANCF model (see ``docs/exudyn-model.md``)."""
 
     elements_per_boom: int = 16  # elements of a fully deployed boom
-    step_s: float = 2.0  # time step once deployed
+    step_s: float = 2.0  # time step once deployed (the solver uses output_step / m <= this)
     min_step_s: float = 0.01  # lower bound of the deployment-phase step rule
     steps_per_bending_period: float = 20.0  # deployment-phase rule: h <= T1(L) / this
     spectral_radius: float = 0.85  # generalized-alpha numerical damping
-    axial_stiffness_N: float | None = None  # override of the boom's EA for this model
+    axial_stiffness_N: float | None = 1.0e5  # EA used for every flexible boom (None: the boom's own EA)
     newton_relative_tolerance: float = 1e-10
-    newton_absolute_tolerance: float = 1e-10
+    newton_absolute_tolerance: float = 1e-7
+    linear_solver: str = "EigenSparse"  # Exudyn LinearSolverType: EigenSparse or EXUdense
 
     @classmethod
     def from_table(cls, t: _Table) -> ExudynOptions:
+        ea = t.opt_float("axial_stiffness_N", positive=True) if t.has("axial_stiffness_N") else 1.0e5
+        if t.has("boom_axial_stiffness") and t.bool("boom_axial_stiffness"):
+            ea = None
+        t.used.add("boom_axial_stiffness")
         opts = cls(
             elements_per_boom=t.int("elements_per_boom", 16, min=1),
             step_s=t.float("step_s", 2.0, positive=True),
             min_step_s=t.float("min_step_s", 0.01, positive=True),
             steps_per_bending_period=t.float("steps_per_bending_period", 20.0, positive=True),
             spectral_radius=t.float("spectral_radius", 0.85, min=0.0),
-            axial_stiffness_N=t.opt_float("axial_stiffness_N", positive=True),
+            axial_stiffness_N=ea,
             newton_relative_tolerance=t.float("newton_relative_tolerance", 1e-10, positive=True),
-            newton_absolute_tolerance=t.float("newton_absolute_tolerance", 1e-10, positive=True),
+            newton_absolute_tolerance=t.float("newton_absolute_tolerance", 1e-7, positive=True),
+            linear_solver=t.str("linear_solver", "EigenSparse", choices=("EigenSparse", "EXUdense")),
         )
         if opts.spectral_radius > 1.0:
             raise ScenarioError(f"{t.key('spectral_radius')}: must be in [0, 1], got {opts.spectral_radius}")
+        if opts.min_step_s > opts.step_s:
+            raise ScenarioError(f"{t.key('min_step_s')}: {opts.min_step_s} s exceeds step_s = {opts.step_s} s")
         t.finish()
         return opts
 
