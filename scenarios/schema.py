@@ -479,6 +479,7 @@ class ExudynOptions:
     newton_relative_tolerance: float = 1e-10
     newton_absolute_tolerance: float = 1e-7
     linear_solver: str = "EigenSparse"  # Exudyn LinearSolverType: EigenSparse or EXUdense
+    lobatto_axial_integration: bool = True  # ANCF useReducedOrderIntegration = 2 (else 0, full Gauss)
 
     @classmethod
     def from_table(cls, t: _Table) -> ExudynOptions:
@@ -496,6 +497,7 @@ class ExudynOptions:
             newton_relative_tolerance=t.float("newton_relative_tolerance", 1e-10, positive=True),
             newton_absolute_tolerance=t.float("newton_absolute_tolerance", 1e-7, positive=True),
             linear_solver=t.str("linear_solver", "EigenSparse", choices=("EigenSparse", "EXUdense")),
+            lobatto_axial_integration=t.bool("lobatto_axial_integration", True),
         )
         if opts.spectral_radius > 1.0:
             raise ScenarioError(f"{t.key('spectral_radius')}: must be in [0, 1], got {opts.spectral_radius}")

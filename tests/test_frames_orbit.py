@@ -112,6 +112,6 @@ def test_orbital_frame_from_state_matches_true_anomaly_rotation():
 
 
 def test_paper_orbit_period():
-    """6000 km altitude circular orbit: period 13 705 s (the figure the issue and the paper's 0.05 orbit = 685 s use)."""
+    """6000 km altitude circular orbit: period 13 705 s (the paper's 0.05 orbit = 685 s)."""
     kep = KeplerOrbit(3.986004418e14, 6378137.0 + 6.0e6, 0.0)
     assert kep.period_s == pytest.approx(13705, abs=1.0)

@@ -223,8 +223,11 @@ def test_cantilever_frequencies_converge_with_modes():
     assert cantilever_beta(2) == pytest.approx(4.6940911330, abs=1e-9)
     errors = []
     for n in (2, 3, 4, 5):
-        sc = scenarios.load(base.name, ["reference.shape_functions='polynomial'", f"reference.modes_per_direction={n}",
-                                        "booms.1.tip_v_initial_fraction=0.0", "booms.1.tip_w_initial_fraction=0.0"])  # fmt: skip
+        sc = scenarios.load(
+            base.name,
+            ["reference.shape_functions='polynomial'", f"reference.modes_per_direction={n}",
+             "booms.1.tip_v_initial_fraction=0.0", "booms.1.tip_w_initial_fraction=0.0"],
+        )  # fmt: skip
         w = linear_frequencies(sc)
         # v and w directions share the frequencies: take each once
         w = np.unique(np.round(w, 9))[:2]

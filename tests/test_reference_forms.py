@@ -88,8 +88,9 @@ def test_foreshortening_is_second_order_without_axial_load():
     for fs in ("true", "false"):
         sc = scenarios.load(
             "analytic_cantilever_modes",
-            [f"reference.foreshortening={fs}", "booms.1.tip_v_initial_fraction=1e-4", "booms.1.tip_w_initial_fraction=0.0",
-             "reference.atol_deflection_m=1e-12", "reference.atol_deflection_rate_mps=1e-12"],
+            [f"reference.foreshortening={fs}", "booms.1.tip_v_initial_fraction=1e-4",
+             "booms.1.tip_w_initial_fraction=0.0", "reference.atol_deflection_m=1e-12",
+             "reference.atol_deflection_rate_mps=1e-12"],
         )  # fmt: skip
         runs.append(simulate(sc).boom1_tip_v_m.to_numpy())
     amp = np.abs(runs[0]).max()

@@ -1,0 +1,51 @@
+"""Architecture rules: the two models are independent, heavy dependencies load lazily."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_import_contracts_hold():
+    """import-linter (contracts in pyproject.toml): reference_model and exudyn_model never import each other or
+    comparisons, and scenarios imports no model. A violation makes lint-imports exit non-zero."""
+    exe = shutil.which("lint-imports")
+    assert exe, "import-linter must be installed (pip install -e .[test])"
+    proc = subprocess.run([exe], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "3 kept, 0 broken" in proc.stdout
+
+
+def test_contracts_detect_a_violation(tmp_path):
+    """The contract set is not vacuous: a copy of the tree where reference_model imports exudyn_model fails."""
+    for name in ("scenarios", "reference_model", "exudyn_model", "comparisons"):
+        shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    bad = tmp_path / "reference_model" / "leak.py"
+    bad.write_text("import exudyn_model\n")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import sys; sys.path.insert(0, '.'); from importlinter.cli import lint_imports_command;"
+            " sys.exit(lint_imports_command())",
+        ],  # fmt: skip
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode != 0, proc.stdout
+
+
+@pytest.mark.parametrize("module", ["scenarios", "reference_model", "comparisons.cli"])
+def test_heavy_dependencies_are_imported_lazily(module):
+    """Importing the core packages or the CLI must not pull in exudyn, rerun or matplotlib."""
+    code = f"import sys, {module}; print(sorted(m for m in ('exudyn', 'rerun', 'matplotlib') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
