@@ -82,9 +82,14 @@ def test_bad_input_names_the_key(override, key):
 
 
 def test_rate_given_twice_is_rejected():
-    """An angle rate given both relative to theta' and in rad/s is ambiguous."""
+    """An angle rate given both relative to theta' and in rad/s in one file is ambiguous (an override of one of
+    them replaces the other instead)."""
+    data = apply_overrides(MINIMAL, [])
+    data["initial"] = {"roll_rate_radps": 0.1, "roll_rate_thetadot": 1.0}
     with pytest.raises(ScenarioError, match=r"initial.roll_rate_radps"):
-        build(["initial.roll_rate_radps=0.1", "initial.roll_rate_thetadot=1.0"])
+        Scenario.from_dict(data)
+    sc = build(["initial.roll_rate_radps=0.1", "initial.roll_rate_thetadot=1.0"])
+    assert sc.initial.roll_rate_radps == pytest.approx(sc.orbit.kepler.mean_motion_radps)
 
 
 def test_duplicate_boom_names_rejected():
