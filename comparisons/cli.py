@@ -1,10 +1,16 @@
 """The ``xval`` command line.
 
-    xval list                                   the built-in scenario library
+    xval list [--tag TAG]                       the built-in scenario library
+    xval suites                                 the named suites
     xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
     xval run SCENARIO --model reference --out DIR [--set k=v ...]
+    xval validate [SCENARIO ...] [--suite NAME] --out DIR     both models, compared and judged
+    xval compare A.parquet B.parquet --out DIR  the same for two stored trajectories
+    xval gate --baseline baselines/quick DIR [--update]       fail on a regression against baselines
+    xval converge SCENARIO --out DIR            model distance as each model is refined
 
-Exit codes: 0 success, 1 a model failed, 2 bad input (unknown scenario, bad key or value).
+Exit codes: 0 success (every scenario passes), 1 a model failed or a scenario/gate failed,
+2 bad input (unknown scenario or suite, bad key or value, mismatched trajectories).
 """
 
 from __future__ import annotations
@@ -67,6 +73,110 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _entries(args: argparse.Namespace):
+    from scenarios.suites import SuiteEntry, suite
+
+    entries = []
+    if args.suite:
+        entries += suite(args.suite)
+    entries += [SuiteEntry(name) for name in args.scenarios]
+    if not entries:
+        raise ScenarioError("validate: name scenarios or a --suite")
+    return [e.load(tuple(args.set)) for e in entries]
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from comparisons.report import write_reports
+    from comparisons.runner import validate_scenarios
+
+    scenarios = _entries(args)  # validate every input before running anything
+    models = tuple(args.models.split(","))
+    if len(models) != 2 or not set(models) <= set(MODELS):
+        raise ScenarioError(f"--models: two of {list(MODELS)} separated by a comma, got {args.models!r}")
+    title = args.title or f"Cross-validation: {args.suite or ', '.join(args.scenarios)}"
+    results = []
+    try:
+        results = validate_scenarios(
+            scenarios,
+            Path(args.out),
+            models=models,  # type: ignore[arg-type]
+            use_cache=not args.no_cache,
+            resume=not args.no_resume,
+            recording=not args.no_recording,
+            progress=not args.quiet,
+        )
+    except KeyboardInterrupt:
+        print("interrupted: finished scenarios are kept; run the same command again to resume", file=sys.stderr)
+        return 130
+    paths = write_reports(results, Path(args.out), title)
+    n_pass = sum(r.verdict == "pass" for r in results)
+    print(f"{n_pass}/{len(results)} scenarios pass; report: {paths['html']}")
+    for r in results:
+        print(f"  {r.verdict.upper():5s} {r.name}  worst {r.worst_channel} {r.worst_normalized}")
+    return 0 if n_pass == len(results) else 1
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from comparisons.align import AlignmentError
+    from comparisons.report import write_reports
+    from comparisons.runner import compare_frames, save_result
+    from scenarios import trajectory
+
+    a, b = trajectory.read(Path(args.a)), trajectory.read(Path(args.b))
+    name = a.attrs.get("scenario")
+    if not name:
+        raise ScenarioError(f"{args.a}: no scenario in the trajectory metadata")
+    sc = load(name, args.set)
+    try:
+        result = compare_frames(sc, a, b, Path(args.out), recording=not args.no_recording)
+    except AlignmentError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    save_result(Path(args.out), result)
+    paths = write_reports([result], Path(args.out), args.title or f"Comparison: {name}")
+    print(f"{result.verdict.upper()} {name}: worst {result.worst_channel} {result.worst_normalized}; {paths['html']}")
+    return 0 if result.verdict == "pass" else 1
+
+
+def _cmd_gate(args: argparse.Namespace) -> int:
+    from comparisons.gate import failed, gate, update_baselines
+
+    metrics = Path(args.run) / "metrics.json"
+    if not metrics.exists():
+        raise ScenarioError(f"{metrics}: no metrics.json (run xval validate first)")
+    if args.update:
+        for p in update_baselines(metrics, Path(args.baseline)):
+            print(f"wrote {p}")
+        return 0
+    try:
+        findings = gate(metrics, Path(args.baseline), args.drift)
+    except FileNotFoundError as exc:
+        raise ScenarioError(str(exc)) from exc
+    for f in findings:
+        if f.status != "ok":
+            print(f"{f.status.upper():7s} {f.scenario} {f.channel} {f.message}")
+    bad = failed(findings)
+    print("gate FAILED" if bad else "gate passed")
+    return 1 if bad else 0
+
+
+def _cmd_converge(args: argparse.Namespace) -> int:
+    from comparisons.converge import converge
+
+    load(args.scenario, args.set)
+    converge(args.scenario, Path(args.out), tuple(args.set))
+    print(f"convergence table: {Path(args.out) / 'convergence.md'}")
+    return 0
+
+
+def _cmd_suites(args: argparse.Namespace) -> int:
+    from scenarios.suites import describe, suite, suite_names
+
+    for name in suite_names():
+        print(f"{name:10s} {len(suite(name)):3d} scenarios  {describe(name)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="xval", description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -96,6 +206,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_set(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("suites", help="list the named suites")
+    p.set_defaults(func=_cmd_suites)
+
+    p = sub.add_parser("validate", help="run both models, compare, judge, report")
+    p.add_argument("scenarios", nargs="*", help="library names or .toml paths")
+    p.add_argument("--suite", help="a named suite (xval suites)")
+    p.add_argument("--out", required=True)
+    p.add_argument("--models", default="reference,exudyn", help="the two models, A,B (errors are B - A)")
+    p.add_argument("--title")
+    p.add_argument("--no-cache", action="store_true", help="rerun models even if a cached trajectory matches")
+    p.add_argument("--no-resume", action="store_true", help="redo scenarios finished in an earlier run")
+    p.add_argument("--no-recording", action="store_true", help="skip the .rrd recordings")
+    p.add_argument("--quiet", action="store_true")
+    add_set(p)
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("compare", help="compare two stored trajectories")
+    p.add_argument("a")
+    p.add_argument("b")
+    p.add_argument("--out", required=True)
+    p.add_argument("--title")
+    p.add_argument("--no-recording", action="store_true")
+    add_set(p)
+    p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser("gate", help="check a validate run against baselines")
+    p.add_argument("run", help="the validate output folder")
+    p.add_argument("--baseline", required=True, help="folder of NAME.json baselines")
+    p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
+    p.add_argument("--drift", type=float, default=0.10, help="allowed relative worsening (default 0.10)")
+    p.set_defaults(func=_cmd_gate)
+
+    p = sub.add_parser("converge", help="distance between the models under refinement")
+    p.add_argument("scenario")
+    p.add_argument("--out", required=True)
+    add_set(p)
+    p.set_defaults(func=_cmd_converge)
     return parser
 
 

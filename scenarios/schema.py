@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from scenarios.criteria import CriteriaSpec, parse_criteria
 from scenarios.orbit import KeplerOrbit
 
 
@@ -365,6 +366,8 @@ class BoomSpec:
 
 
 _ANGLES = ("roll", "yaw", "pitch")
+#: top-level tables that configure models or comparisons, not the physical problem
+MODEL_TABLES = ("reference", "exudyn", "criteria", "title", "assumptions", "tags")
 
 
 @dataclass(frozen=True)
@@ -470,7 +473,7 @@ class ReferenceOptions:
 class ExudynOptions:
     """Options of the Exudyn ANCF model (see ``docs/exudyn-model.md``)."""
 
-    elements_per_boom: int = 16  # elements of a fully deployed boom
+    elements_per_boom: int = 8  # elements of a fully deployed boom (converged: docs/exudyn-model.md)
     step_s: float = 2.0  # time step once deployed (the solver uses output_step / m <= this)
     min_step_s: float = 0.01  # lower bound of the deployment-phase step rule
     steps_per_bending_period: float = 20.0  # deployment-phase rule: h <= T1(L) / this
@@ -488,7 +491,7 @@ class ExudynOptions:
             ea = None
         t.used.add("boom_axial_stiffness")
         opts = cls(
-            elements_per_boom=t.int("elements_per_boom", 16, min=1),
+            elements_per_boom=t.int("elements_per_boom", 8, min=1),
             step_s=t.float("step_s", 2.0, positive=True),
             min_step_s=t.float("min_step_s", 0.01, positive=True),
             steps_per_bending_period=t.float("steps_per_bending_period", 20.0, positive=True),
@@ -522,6 +525,7 @@ class Scenario:
     output: OutputSpec
     reference: ReferenceOptions
     exudyn: ExudynOptions
+    criteria: CriteriaSpec = field(default_factory=CriteriaSpec)
     tags: tuple[str, ...] = ()
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
@@ -533,6 +537,14 @@ class Scenario:
     def content_hash(self) -> str:
         """sha256 of the validated raw table (overrides applied): the scenario's identity for caching."""
         blob = json.dumps(self.raw, sort_keys=True, separators=(",", ":"), default=str)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    @property
+    def problem_hash(self) -> str:
+        """sha256 of the physical problem only (model option tables and criteria left out): two runs of
+        different model settings describe the same problem when these agree."""
+        physical = {k: v for k, v in self.raw.items() if k not in MODEL_TABLES}
+        blob = json.dumps(physical, sort_keys=True, separators=(",", ":"), default=str)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def times_s(self) -> NDArray[np.float64]:
@@ -568,6 +580,7 @@ class Scenario:
         output = OutputSpec.from_table(top.table("output"), kepler.period_s)
         reference = ReferenceOptions.from_table(top.table("reference"))
         exudyn = ExudynOptions.from_table(top.table("exudyn"))
+        criteria = parse_criteria(top.table("criteria"))
         top.finish()
         return cls(
             name=name,
@@ -581,6 +594,7 @@ class Scenario:
             output=output,
             reference=reference,
             exudyn=exudyn,
+            criteria=criteria,
             tags=tuple(raw_tags),
             raw=json.loads(json.dumps(dict(data), default=str)),
         )

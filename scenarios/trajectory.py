@@ -110,6 +110,7 @@ def metadata(scenario: Scenario, model: str, settings: Mapping[str, Any], wall_t
     return {
         "scenario": scenario.name,
         "scenario_hash": scenario.content_hash,
+        "problem_hash": scenario.problem_hash,
         "model": model,
         "model_settings": dict(settings),
         "package_version": pkg_version,

@@ -1,0 +1,113 @@
+"""Alignment of two trajectories: same scenario, same grid, comparable channels, a common window."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from scenarios import trajectory as schema
+
+ANGLE_CHANNELS = ("roll_rad", "yaw_rad", "pitch_rad")
+
+
+class AlignmentError(ValueError):
+    """The two trajectories cannot be compared (different scenario, grid or booms)."""
+
+
+def compared_channels(n_booms: int) -> list[str]:
+    """Schema channels the comparisons measure (time columns excluded)."""
+    cols = [*ANGLE_CHANNELS, "omega_x_radps", "omega_y_radps", "omega_z_radps"]
+    for i in range(1, n_booms + 1):
+        cols += schema.boom_columns(i)
+    return cols + ["H_x_Nms", "H_y_Nms", "H_z_Nms"]
+
+
+def wrap_angle(x: np.ndarray) -> np.ndarray:
+    """Map to (-pi, pi]: angle differences are compared modulo 2 pi."""
+    return np.pi - np.mod(np.pi - x, 2.0 * np.pi)
+
+
+def instability_onset(df: pd.DataFrame, threshold_rad: float, channels: tuple[str, ...]) -> float | None:
+    """First output time at which any of the given angles exceeds the threshold in magnitude, else None."""
+    over = np.zeros(len(df), dtype=bool)
+    for c in channels:
+        values = df[c].to_numpy()
+        if c == "pitch_rad":
+            values = wrap_angle(values)
+        over |= np.abs(values) > threshold_rad
+    if not over.any():
+        return None
+    return float(df.t_s.to_numpy()[int(np.argmax(over))])
+
+
+@dataclass
+class Aligned:
+    """Two trajectories on one grid, their differences (b - a) and the comparison window."""
+
+    t_s: np.ndarray
+    a: pd.DataFrame
+    b: pd.DataFrame
+    errors: pd.DataFrame  # t_s plus b - a per compared channel (angles wrapped)
+    channels: list[str]
+    onset_a_s: float | None
+    onset_b_s: float | None
+    window_end_s: float  # last time compared (the earlier onset, or the end)
+
+    @property
+    def window(self) -> np.ndarray:
+        return self.t_s <= self.window_end_s + 1e-9
+
+    @property
+    def model_a(self) -> str:
+        a, b = str(self.a.attrs.get("model", "a")), str(self.b.attrs.get("model", "b"))
+        return f"{a}:A" if a == b else a
+
+    @property
+    def model_b(self) -> str:
+        a, b = str(self.a.attrs.get("model", "a")), str(self.b.attrs.get("model", "b"))
+        return f"{b}:B" if a == b else b
+
+
+def align(a: pd.DataFrame, b: pd.DataFrame, threshold_rad: float, channels: tuple[str, ...]) -> Aligned:
+    """Check that a and b describe the same scenario on the same grid and build their differences.
+
+    Raises :class:`AlignmentError` on a different scenario, boom count or output grid: comparing on
+    different grids (or interpolating solver steps) would hide exactly the errors we look for.
+    """
+    sa, sb = a.attrs.get("scenario"), b.attrs.get("scenario")
+    if sa != sb:
+        raise AlignmentError(f"trajectories are of different scenarios: {sa!r} and {sb!r}")
+    ha, hb = a.attrs.get("problem_hash"), b.attrs.get("problem_hash")
+    if ha and hb and ha != hb:
+        raise AlignmentError(
+            f"scenario {sa!r}: the physical problem differs between the runs (hash {ha[:12]} vs {hb[:12]}); "
+            "only model options may differ"
+        )
+    na, nb = a.attrs.get("n_booms", schema._count_booms(a)), b.attrs.get("n_booms", schema._count_booms(b))
+    if na != nb:
+        raise AlignmentError(f"trajectories have {na} and {nb} booms")
+    ta, tb = a.t_s.to_numpy(), b.t_s.to_numpy()
+    if ta.shape != tb.shape:
+        raise AlignmentError(f"output grids differ in length: {ta.size} vs {tb.size} samples")
+    scale = max(1.0, float(np.abs(ta).max()))
+    if not np.allclose(ta, tb, rtol=0.0, atol=1e-9 * scale):
+        k = int(np.argmax(np.abs(ta - tb) > 1e-9 * scale))
+        raise AlignmentError(f"output grids differ at sample {k}: t = {ta[k]} s vs {tb[k]} s")
+    cols = compared_channels(int(na))
+    for df, name in ((a, "first"), (b, "second")):
+        missing = [c for c in cols if c not in df.columns]
+        if missing:
+            raise AlignmentError(f"{name} trajectory lacks {missing}")
+    err = {"t_s": ta}
+    for c in cols:
+        d = b[c].to_numpy() - a[c].to_numpy()
+        err[c] = wrap_angle(d) if c in ANGLE_CHANNELS else d
+    onset_a = instability_onset(a, threshold_rad, channels)
+    onset_b = instability_onset(b, threshold_rad, channels)
+    onsets = [x for x in (onset_a, onset_b) if x is not None]
+    end = min(onsets) if onsets else float(ta[-1])
+    errors = pd.DataFrame(err)
+    errors.attrs.update({"scenario": sa, "model_a": a.attrs.get("model"), "model_b": b.attrs.get("model")})
+    return Aligned(ta, a, b, errors, cols, onset_a, onset_b, end)

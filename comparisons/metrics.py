@@ -1,0 +1,133 @@
+"""Distance metrics between two aligned trajectories, per channel, inside the comparison window.
+
+Definitions (``docs/comparisons.md``): with e = b - a on the window,
+
+* ``max_abs`` = max |e|, ``rms`` = sqrt(mean e^2), in the channel's unit;
+* ``normalized`` = max_abs / scale, scale = the channel's peak |a| (for H: the peak |H| vector),
+  floored per channel kind so that near-zero channels do not blow up;
+* ``frequency_a/b`` dominant angular frequency (rad/s) of each model's signal, ``frequency_rel`` =
+  |w_b - w_a| / w_a, and ``phase_rad`` = phase lead of b over a at w_a (positive: b ahead), for
+  oscillatory channels only (NaN otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from comparisons.align import Aligned
+
+#: scale floors per channel kind (unit of the channel): below these a channel counts as "at rest"
+SCALE_FLOORS = {"_rad": 1e-4, "_radps": 1e-6, "_tip_": 1e-4, "_length_m": 1.0}
+
+
+@dataclass
+class ChannelMetrics:
+    channel: str
+    max_abs: float
+    rms: float
+    scale: float
+    normalized: float
+    peak_a: float
+    peak_b: float
+    frequency_a: float
+    frequency_b: float
+    frequency_rel: float
+    phase_rad: float
+    oscillatory: bool
+
+    def as_dict(self) -> dict:
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()}
+
+
+def _floor(channel: str) -> float:
+    for key, value in SCALE_FLOORS.items():
+        if key in channel:
+            return value
+    return 0.0
+
+
+def dominant_frequency(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Dominant angular frequency (rad/s) and the fraction of the signal's variance it carries.
+
+    The signal is detrended (linear), Hann-windowed and zero-padded; the peak is refined by a parabola
+    through the log spectrum. A peak needs at least two periods in the record to count.
+    """
+    n = y.size
+    if n < 8:
+        return math.nan, 0.0
+    dt = float(t[1] - t[0])
+    x = y - np.polyval(np.polyfit(t - t[0], y, 1), t - t[0])
+    var = float(np.mean(x * x))
+    if var <= 0.0 or not math.isfinite(var):
+        return math.nan, 0.0
+    pad = 8 * n
+    spec = np.abs(np.fft.rfft(x * np.hanning(n), pad)) ** 2
+    k = int(np.argmax(spec[1:])) + 1
+    if 0 < k < spec.size - 1:
+        la, lb, lc = np.log(spec[k - 1 : k + 2] + 1e-300)
+        shift = 0.5 * (la - lc) / (la - 2 * lb + lc) if (la - 2 * lb + lc) != 0 else 0.0
+    else:
+        shift = 0.0
+    w = 2.0 * np.pi * (k + shift) / (pad * dt)
+    duration = float(t[-1] - t[0])
+    if w * duration < 2 * 2 * np.pi:
+        return math.nan, 0.0
+    # share of variance at that frequency: least-squares sinusoid fit
+    c, s = np.cos(w * t), np.sin(w * t)
+    X = np.column_stack((c, s, np.ones_like(t)))
+    coef, *_ = np.linalg.lstsq(X, x, rcond=None)
+    fitted = X @ coef
+    return float(w), float(np.mean(fitted * fitted) / var)
+
+
+def phase_at(t: np.ndarray, y: np.ndarray, w: float) -> float:
+    """Phase (rad) of the component of y at angular frequency w, as in y ~ A cos(w t + phase)."""
+    X = np.column_stack((np.cos(w * t), np.sin(w * t), np.ones_like(t), t - t[0]))
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    return float(math.atan2(-coef[1], coef[0]))
+
+
+def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
+    m = aligned.window
+    t = aligned.t_s[m]
+    a = aligned.a[channel].to_numpy()[m]
+    b = aligned.b[channel].to_numpy()[m]
+    e = aligned.errors[channel].to_numpy()[m]
+    max_abs = float(np.max(np.abs(e))) if e.size else math.nan
+    rms = float(np.sqrt(np.mean(e * e))) if e.size else math.nan
+    if channel.startswith("H_"):
+        H = np.column_stack([aligned.a[f"H_{c}_Nms"].to_numpy()[m] for c in "xyz"])
+        scale = float(np.max(np.linalg.norm(H, axis=1)))
+    else:
+        scale = max(float(np.max(np.abs(a))), _floor(channel))
+    normalized = max_abs / scale if scale > 0 else math.nan
+    wa, share_a = dominant_frequency(t, a)
+    wb, share_b = dominant_frequency(t, b)
+    oscillatory = math.isfinite(wa) and math.isfinite(wb) and min(share_a, share_b) > 0.2 and scale > _floor(channel)
+    if oscillatory:
+        f_rel = abs(wb - wa) / wa
+        d = phase_at(t, b, wa) - phase_at(t, a, wa)
+        phase = float(np.pi - np.mod(np.pi - d, 2 * np.pi))
+    else:
+        f_rel = phase = math.nan
+    return ChannelMetrics(
+        channel=channel,
+        max_abs=max_abs,
+        rms=rms,
+        scale=scale,
+        normalized=normalized,
+        peak_a=float(np.max(np.abs(a))) if a.size else math.nan,
+        peak_b=float(np.max(np.abs(b))) if b.size else math.nan,
+        frequency_a=wa if oscillatory else math.nan,
+        frequency_b=wb if oscillatory else math.nan,
+        frequency_rel=f_rel,
+        phase_rad=phase,
+        oscillatory=bool(oscillatory),
+    )
+
+
+def all_metrics(aligned: Aligned) -> dict[str, ChannelMetrics]:
+    return {c: channel_metrics(aligned, c) for c in aligned.channels}

@@ -1,0 +1,195 @@
+"""Comparisons: metrics on synthetic signals with known answers, alignment, criteria, reports, gate."""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import scenarios
+from comparisons.align import AlignmentError, align, instability_onset, wrap_angle
+from comparisons.cli import main
+from comparisons.gate import failed, gate, update_baselines
+from comparisons.metrics import all_metrics, channel_metrics, dominant_frequency
+from comparisons.verdict import evaluate, verdict
+from scenarios import trajectory
+from scenarios.criteria import CriteriaSpec, Limit
+
+
+def synthetic(t: np.ndarray, model: str, **channels) -> pd.DataFrame:
+    """A one-boom schema trajectory, zero except for the given channels."""
+    cols = {c: np.zeros_like(t) for c in trajectory.required_columns(1)}
+    cols["t_s"] = t
+    cols["orbit_fraction"] = t / 13705.0
+    cols["boom1_length_m"] = np.full_like(t, 10.0)
+    cols["H_z_Nms"] = np.full_like(t, 2.0)
+    cols.update(channels)
+    df = pd.DataFrame(cols)
+    df.attrs.update(scenario="synthetic", model=model, n_booms=1, problem_hash="p")
+    return df
+
+
+T = np.arange(0.0, 2000.0, 1.0)
+W = 2 * np.pi / 100.0  # 20 periods in the record
+
+
+def test_dominant_frequency_resolves_far_below_the_bin():
+    """Zero-padded, parabola-refined FFT peak: a 100 s sinusoid over 2000 s is found to 1e-4 (the bin is 5e-2)."""
+    w, share = dominant_frequency(T, 0.3 * np.sin(1.0123 * W * T + 0.4) + 0.01 * T / T[-1])
+    assert w == pytest.approx(1.0123 * W, rel=1e-4)
+    assert share > 0.95
+
+
+def test_metrics_of_known_phase_shift_and_frequency_offset():
+    """b = A sin(w t + 0.1): phase difference 0.1 rad, no frequency difference, max error 2 A sin(0.05);
+    a 1 % frequency offset is reported as 1e-2 (to 1e-4). Tolerances from the refinement above."""
+    A = 0.2
+    a = synthetic(T, "x", pitch_rad=A * np.sin(W * T), boom1_tip_v_m=0.1 * np.sin(W * T))
+    b = synthetic(T, "y", pitch_rad=A * np.sin(W * T + 0.1), boom1_tip_v_m=0.1 * np.sin(1.01 * W * T))
+    al = align(a, b, math.radians(60), ("roll_rad", "yaw_rad"))
+    m = channel_metrics(al, "pitch_rad")
+    assert m.oscillatory
+    assert m.phase_rad == pytest.approx(0.1, abs=2e-3)
+    assert m.frequency_rel == pytest.approx(0.0, abs=1e-4)
+    assert m.max_abs == pytest.approx(2 * A * math.sin(0.05), rel=1e-3)
+    assert m.normalized == pytest.approx(m.max_abs / A, rel=1e-3)
+    assert m.rms == pytest.approx(2 * A * math.sin(0.05) / math.sqrt(2), rel=2e-2)
+    tip = channel_metrics(al, "boom1_tip_v_m")
+    assert tip.frequency_rel == pytest.approx(0.01, abs=1e-4)
+    assert channel_metrics(al, "roll_rad").normalized == 0.0
+    assert not channel_metrics(al, "roll_rad").oscillatory
+
+
+def test_instability_onset_and_window():
+    """Roll crossing 60 deg at t = 1234 s (model b) ends the comparison window there; onset difference is judged."""
+    ramp = np.where(T > 1233.5, 2.0, 0.0)
+    a = synthetic(T, "x")
+    b = synthetic(T, "y", roll_rad=ramp)
+    assert instability_onset(b, math.radians(60), ("roll_rad",)) == 1234.0
+    al = align(a, b, math.radians(60), ("roll_rad", "yaw_rad"))
+    assert al.onset_a_s is None and al.onset_b_s == 1234.0 and al.window_end_s == 1234.0
+    checks = evaluate(CriteriaSpec(), al, all_metrics(al))
+    onset = [c for c in checks if c.channel == "onset_time_s"][0]
+    assert onset.status == "failed" and "only y" in onset.message
+    c = synthetic(T, "z", roll_rad=np.where(T > 1500.5, 2.0, 0.0))
+    al2 = align(c, b, math.radians(60), ("roll_rad",))
+    onset2 = [k for k in evaluate(CriteriaSpec(), al2, all_metrics(al2)) if k.channel == "onset_time_s"][0]
+    assert onset2.value == pytest.approx(267.0) and onset2.status == "passed"
+
+
+def test_alignment_refuses_mismatched_grids_and_wraps_angles():
+    """Different grids or scenarios are refused (never interpolated); an angle difference across +-pi is small."""
+    a = synthetic(T, "x", roll_rad=np.full_like(T, math.pi - 0.01))
+    b = synthetic(T, "y", roll_rad=np.full_like(T, -math.pi + 0.01))
+    al = align(a, b, 10.0, ("yaw_rad",))
+    np.testing.assert_allclose(al.errors.roll_rad, 0.02, atol=1e-12)
+    with pytest.raises(AlignmentError, match="length"):
+        align(a, synthetic(T[:-1], "y"), 1.0, ("roll_rad",))
+    with pytest.raises(AlignmentError, match="differ at sample"):
+        align(a, synthetic(T + 0.5, "y"), 1.0, ("roll_rad",))
+    other = synthetic(T, "y")
+    other.attrs["scenario"] = "else"
+    with pytest.raises(AlignmentError, match="different scenarios"):
+        align(a, other, 1.0, ("roll_rad",))
+    other = synthetic(T, "y")
+    other.attrs["problem_hash"] = "q"
+    with pytest.raises(AlignmentError, match="physical problem differs"):
+        align(a, other, 1.0, ("roll_rad",))
+    assert wrap_angle(np.array([3 * math.pi]))[0] == pytest.approx(math.pi)
+
+
+def test_criteria_scenario_limits_override_defaults():
+    """A scenario's [criteria.limits] entry wins over the default for that channel; globs match booms."""
+    crit = CriteriaSpec(limits={"pitch_rad": Limit("tight", normalized=0.001), "boom*_tip_v_m": Limit("r", rms=1.0)})
+    a = synthetic(T, "x", pitch_rad=0.2 * np.sin(W * T))
+    b = synthetic(T, "y", pitch_rad=0.2 * np.sin(W * T + 0.01))
+    al = align(a, b, 1.0, ("roll_rad",))
+    checks = evaluate(crit, al, all_metrics(al))
+    pitch = [c for c in checks if c.channel == "pitch_rad"]
+    assert [c.metric for c in pitch] == ["normalized"] and pitch[0].status == "failed"
+    assert verdict(checks) == "fail"
+    assert [c.metric for c in checks if c.channel == "boom1_tip_v_m"] == ["rms"]
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    """Two reference-model runs of one scenario that differ in a model option (1 vs 2 modes)."""
+    root = tmp_path_factory.mktemp("cmp")
+    for name, modes in (("a", 2), ("b", 1)):
+        assert main(["run", "gg_pitch_impulse_fixed_flexible", "--out", str(root / name), "--quiet",
+                     "--set", "output.duration_orbits=0.3", "--set", f"reference.modes_per_direction={modes}"]) == 0  # fmt: skip
+    return root
+
+
+def test_compare_round_trip_report_metrics_junit_agree(two_runs):
+    """xval compare writes report.md/html, metrics.json and junit.xml that agree with each other and with the
+    trajectories (max tip error recomputed here from the parquet files)."""
+    out = two_runs / "out"
+    rc = main(["compare", str(two_runs / "a" / "trajectory.parquet"), str(two_runs / "b" / "trajectory.parquet"),
+               "--out", str(out), "--no-recording"])  # fmt: skip
+    doc = json.loads((out / "metrics.json").read_text())
+    res = doc["scenarios"]["gg_pitch_impulse_fixed_flexible"]
+    assert rc == (0 if res["verdict"] == "pass" else 1)
+    a = trajectory.read(two_runs / "a" / "trajectory.parquet")
+    b = trajectory.read(two_runs / "b" / "trajectory.parquet")
+    expected = float(np.abs(b.boom1_tip_v_m - a.boom1_tip_v_m).max())
+    assert res["metrics"]["boom1_tip_v_m"]["max_abs"] == pytest.approx(expected, rel=1e-12)
+    suites = ET.parse(out / "junit.xml").getroot()
+    cases = suites.findall(".//testcase")
+    assert len(cases) == len(res["checks"])
+    assert int(suites.find("testsuite").get("failures")) == sum(c["status"] == "failed" for c in res["checks"])
+    md = (out / "report.md").read_text()
+    html = (out / "report.html").read_text()
+    assert res["verdict"].upper() in md and "data:image/png;base64," in html
+    assert (out / "scenarios" / "gg_pitch_impulse_fixed_flexible" / "overlay.png").stat().st_size > 10_000
+
+
+def test_compare_refuses_different_problems(two_runs, tmp_path):
+    assert main(["run", "gg_pitch_impulse_fixed_flexible", "--out", str(tmp_path / "c"), "--quiet",
+                 "--set", "output.duration_orbits=0.3", "--set", "hub.mass_kg=200.0"]) == 0  # fmt: skip
+    rc = main(["compare", str(two_runs / "a" / "trajectory.parquet"), str(tmp_path / "c" / "trajectory.parquet"),
+               "--out", str(tmp_path / "out"), "--no-recording"])  # fmt: skip
+    assert rc == 2
+
+
+def test_gate_passes_on_baseline_and_fails_on_worsened_metric(two_runs, tmp_path):
+    """The gate accepts the run its baselines came from and rejects a deliberately worsened metric and a
+    verdict flip."""
+    out = two_runs / "out"
+    if not (out / "metrics.json").exists():
+        main(["compare", str(two_runs / "a" / "trajectory.parquet"), str(two_runs / "b" / "trajectory.parquet"),
+              "--out", str(out), "--no-recording"])  # fmt: skip
+    base = tmp_path / "baselines"
+    update_baselines(out / "metrics.json", base)
+    assert not failed(gate(out / "metrics.json", base))
+    assert main(["gate", str(out), "--baseline", str(base)]) == 0
+    doc = json.loads((out / "metrics.json").read_text())
+    worse = json.loads(json.dumps(doc))
+    m = worse["scenarios"]["gg_pitch_impulse_fixed_flexible"]["metrics"]["pitch_rad"]
+    m["normalized"] = m["normalized"] * 1.5 + 1e-3
+    bad_dir = tmp_path / "worse"
+    bad_dir.mkdir()
+    (bad_dir / "metrics.json").write_text(json.dumps(worse))
+    findings = gate(bad_dir / "metrics.json", base)
+    assert failed(findings) and any(f.status == "worse" and f.channel == "pitch_rad" for f in findings)
+    assert main(["gate", str(bad_dir), "--baseline", str(base)]) == 1
+    flipped = json.loads(json.dumps(doc))
+    baseline_verdict = doc["scenarios"]["gg_pitch_impulse_fixed_flexible"]["verdict"]
+    if baseline_verdict == "pass":
+        flipped["scenarios"]["gg_pitch_impulse_fixed_flexible"]["verdict"] = "fail"
+        (bad_dir / "metrics.json").write_text(json.dumps(flipped))
+        assert any(f.status == "flip" for f in gate(bad_dir / "metrics.json", base))
+
+
+def test_suites_resolve_to_library_scenarios():
+    from scenarios.suites import suite, suite_names
+
+    assert {"quick", "paper", "analytic"} <= set(suite_names())
+    paper = suite("paper")
+    assert len(paper) >= 20 and all(scenarios.load(e.name).source.startswith("Lips & Modi") for e in paper)
+    for entry in suite("quick"):
+        assert entry.load().output.duration_s <= 0.51 * 13705
