@@ -16,6 +16,7 @@ Exit codes: 0 success (every scenario passes), 1 a model failed or a scenario/ga
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import sys
 from collections.abc import Sequence
@@ -24,17 +25,6 @@ from pathlib import Path
 from scenarios import ScenarioError, list_library, load
 
 MODELS = ("reference", "exudyn")
-
-
-def _simulator(model: str):
-    """Import a model lazily: exudyn is an optional, heavy dependency."""
-    if model == "reference":
-        from reference_model import simulate
-    elif model == "exudyn":
-        from exudyn_model import simulate  # type: ignore[attr-defined]
-    else:  # argparse restricts the choices
-        raise ValueError(model)
-    return simulate
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
@@ -58,9 +48,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from scenarios import trajectory
 
     sc = load(args.scenario, args.set)
-    simulate = _simulator(args.model)
+    from comparisons.runner import simulator
+
+    simulate = simulator(args.model)
     try:
-        df = simulate(sc, progress=not args.quiet)
+        if "progress" in inspect.signature(simulate).parameters:
+            df = simulate(sc, progress=not args.quiet)
+        else:
+            df = simulate(sc)
     except Exception as exc:  # a model failure: report it, keep what was computed
         partial = getattr(exc, "partial", None)
         print(f"error: {exc}", file=sys.stderr)

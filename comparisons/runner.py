@@ -12,6 +12,7 @@ Layout of an output folder (``docs/comparisons.md``)::
 from __future__ import annotations
 
 import hashlib
+import inspect
 import io
 import json
 import math
@@ -76,7 +77,9 @@ def run_model(
         path = Path(cache_dir) / model / f"{scenario.name}-{cache_key(model, scenario)[:16]}.parquet"
         if path.exists():
             return schema.read(path), True
-    df = simulator(model)(scenario, progress=progress)
+    simulate = simulator(model)
+    accepts_progress = "progress" in inspect.signature(simulate).parameters
+    df = simulate(scenario, progress=progress) if accepts_progress else simulate(scenario)
     if path is not None:
         buf = io.BytesIO()
         df.to_parquet(buf, index=False)
