@@ -210,7 +210,8 @@ def load_result(out_dir: Path, scenario: Scenario, models: tuple[str, str]) -> S
         result = ScenarioResult.from_dict(json.loads(path.read_text()))
     except (ValueError, TypeError, KeyError):
         return None
-    if result.scenario_hash != scenario.content_hash or tuple(result.models) != tuple(models):
+    stored = tuple(m.split(":")[0] for m in result.models)  # "reference:A" when a model is compared with itself
+    if result.scenario_hash != scenario.content_hash or stored != tuple(models):
         return None
     if result.verdict == "error":  # failures are retried
         return None

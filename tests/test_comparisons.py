@@ -120,8 +120,9 @@ def two_runs(tmp_path_factory):
     """Two reference-model runs of one scenario that differ in a model option (1 vs 2 modes)."""
     root = tmp_path_factory.mktemp("cmp")
     for name, modes in (("a", 2), ("b", 1)):
-        assert main(["run", "gg_pitch_impulse_fixed_flexible", "--out", str(root / name), "--quiet",
-                     "--set", "output.duration_orbits=0.3", "--set", f"reference.modes_per_direction={modes}"]) == 0  # fmt: skip
+        args = ["run", "gg_pitch_impulse_fixed_flexible", "--out", str(root / name), "--quiet",
+                "--set", "output.duration_orbits=0.3", "--set", f"reference.modes_per_direction={modes}"]  # fmt: skip
+        assert main(args) == 0
     return root
 
 
@@ -193,3 +194,29 @@ def test_suites_resolve_to_library_scenarios():
     assert len(paper) >= 20 and all(scenarios.load(e.name).source.startswith("Lips & Modi") for e in paper)
     for entry in suite("quick"):
         assert entry.load().output.duration_s <= 0.51 * 13705
+
+
+def test_validate_resumes_finished_scenarios(tmp_path, capsys):
+    """An interrupted or repeated validate reuses each finished scenario (result.json) instead of rerunning it, and
+    reruns one whose result is gone; the trajectory cache is reused across runs."""
+    args = ["validate", "gg_pitch_impulse_fixed_rigid", "analytic_pitch_libration", "--out", str(tmp_path),
+            "--models", "reference,reference", "--no-recording", "--quiet",
+            "--set", "output.duration_s=2000"]  # fmt: skip
+    assert main(args) == 0
+    capsys.readouterr()
+    (tmp_path / "scenarios" / "analytic_pitch_libration" / "result.json").unlink()
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "gg_pitch_impulse_fixed_rigid: pass (finished earlier, reused)" in out
+    assert "analytic_pitch_libration: reference from cache" in out
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["summary"] == {"scenarios": 2, "passed": 2, "failed": 0, "errors": 0}
+
+
+def test_validate_bad_input_exits_2_before_running(tmp_path, capsys):
+    """Bad input (unknown suite, unknown key) exits 2 naming it, and nothing is written."""
+    assert main(["validate", "--suite", "nope", "--out", str(tmp_path / "x")]) == 2
+    assert "unknown suite" in capsys.readouterr().err
+    assert main(["validate", "gg_pitch_impulse_fixed_rigid", "--out", str(tmp_path / "y"), "--set", "orbit.x=1"]) == 2
+    assert "orbit.x" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
