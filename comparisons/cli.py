@@ -8,6 +8,7 @@
     xval compare A.parquet B.parquet --out DIR  the same for two stored trajectories
     xval gate --baseline baselines/quick DIR [--update]       fail on a regression against baselines
     xval converge SCENARIO --out DIR            model distance as each model is refined
+    xval paper RUN_DIR [--doc FILE]             paper figure pages and the claims table from a run
 
 Exit codes: 0 success (every scenario passes), 1 a model failed or a scenario/gate failed,
 2 bad input (unknown scenario or suite, bad key or value, mismatched trajectories).
@@ -164,6 +165,20 @@ def _cmd_converge(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from comparisons.paper import write_paper_pages
+
+    try:
+        paths = write_paper_pages(Path(args.run), Path(args.doc) if args.doc else None, args.switches)
+    except (FileNotFoundError, ValueError) as exc:
+        raise ScenarioError(str(exc)) from exc
+    print(
+        f"figure pages: {paths['html']}; claims table: {paths['claims']}"
+        + (f"; updated {args.doc}" if args.doc else "")
+    )
+    return 0
+
+
 def _cmd_suites(args: argparse.Namespace) -> int:
     from scenarios.suites import describe, suite, suite_names
 
@@ -233,6 +248,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
     p.add_argument("--drift", type=float, default=0.10, help="allowed relative worsening (default 0.10)")
     p.set_defaults(func=_cmd_gate)
+
+    p = sub.add_parser("paper", help="paper-style figure pages and the claims table from a validate run")
+    p.add_argument("run", help="output folder of xval validate --suite paper")
+    p.add_argument("--doc", help="markdown file whose generated claims table to replace (docs/paper-reproduction.md)")
+    p.add_argument("--switches", action="store_true", help="also run the parameter study of conclusion 3")
+    p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("converge", help="distance between the models under refinement")
     p.add_argument("scenario")

@@ -1,0 +1,70 @@
+"""Paper reproduction: claims are computed from stored trajectories, and the doc table is regenerated in place."""
+
+from __future__ import annotations
+
+import pytest
+
+import scenarios
+from comparisons.paper import (
+    CLAIMS,
+    TABLE_BEGIN,
+    TABLE_END,
+    claims_markdown,
+    evaluate_claims,
+    load_runs,
+    update_doc,
+    write_paper_pages,
+)
+from reference_model import simulate
+from scenarios import trajectory
+
+
+@pytest.fixture(scope="module")
+def stored_run(tmp_path_factory):
+    """A validate-like folder with reference trajectories of three paper scenarios (shortened)."""
+    root = tmp_path_factory.mktemp("paper")
+    for name in ("gg_pitch_impulse_fixed_flexible", "gg_pitch_impulse_fixed_rigid", "gg_roll_impulse_fixed_rigid"):
+        df = simulate(scenarios.load(name, ["output.duration_orbits=0.3"]))
+        trajectory.write(df, root / "scenarios" / name)
+        (root / "scenarios" / name / "trajectory.parquet").rename(root / "scenarios" / name / "a.parquet")
+    return root
+
+
+def test_claims_evaluated_from_stored_trajectories(stored_run):
+    """Claims with data get numbers and a verdict; claims without a run are 'not decidable'. The numbers are the
+    physics: peak pitch of the 100 m boom near the rigid closed form 39.6 deg, onset of the roll impulse before
+    0.3 orbit."""
+    runs = load_runs(stored_run)
+    assert list(runs) == ["reference"]
+    rows = {r["id"]: r for r in evaluate_claims(runs)}
+    assert len(rows) == len(CLAIMS)
+    assert rows["3a"]["values"]["reference"] == pytest.approx(39.7, abs=0.2)
+    assert rows["3a"]["verdict"] == "confirmed"
+    assert rows["3c"]["values"]["reference"] < 1.0
+    assert rows["4r"]["values"]["reference"] == pytest.approx(0.215, abs=0.01)
+    assert rows["11"]["verdict"].startswith("not decidable")
+    table = claims_markdown(list(rows.values()), ["reference"])
+    assert table.count("\n") == len(CLAIMS) + 1
+
+
+def test_doc_table_is_replaced_between_markers_only(stored_run, tmp_path):
+    doc = tmp_path / "doc.md"
+    doc.write_text(f"# Title\n\nprose before\n\n{TABLE_BEGIN}\nold table\n{TABLE_END}\n\nprose after\n")
+    update_doc(doc, "| new |")
+    text = doc.read_text()
+    assert "old table" not in text and "| new |" in text
+    assert text.startswith("# Title\n\nprose before") and text.endswith("prose after\n")
+    paths = write_paper_pages(stored_run, doc)
+    assert paths["html"].exists() and (stored_run / "paper" / "fig3.png").exists()
+    assert "39.7" in doc.read_text()
+    bad = tmp_path / "nomarkers.md"
+    bad.write_text("no markers")
+    with pytest.raises(ValueError, match="markers"):
+        update_doc(bad, "x")
+
+
+def test_claim_rules_cover_the_paper_figures():
+    figures = {c.figure.split()[1].rstrip("abc") for c in CLAIMS}
+    assert {"3", "4", "5", "6", "7", "8", "9", "10", "11"} <= {f.rstrip(".") for f in figures}
+    assert all(c.statement and c.rule for c in CLAIMS)
+    assert len({c.id for c in CLAIMS}) == len(CLAIMS), "claim ids are unique"
