@@ -53,15 +53,22 @@ def peak_deg(name: str, channel: str, until_orbit: float | None = None) -> Calla
     return f
 
 
+def _onset_row(df: pd.DataFrame, threshold_deg: float) -> int | None:
+    """Row at which |roll| or |yaw| first exceeds the threshold (the suite's instability onset), else None."""
+    limit = math.radians(threshold_deg)
+    over = (np.abs(df.roll_rad) > limit) | (np.abs(df.yaw_rad) > limit)
+    return int(np.argmax(over.to_numpy())) if over.any() else None
+
+
 def onset_orbits(name: str, threshold_deg: float = 60.0) -> Callable[[Runs], float | None]:
-    """Orbit fraction at which |roll| or |yaw| first exceeds the threshold; inf if never."""
+    """Orbit fraction of the instability onset; inf if never."""
 
     def f(runs: Runs) -> float | None:
         df = runs.get(name)
         if df is None:
             return None
-        over = (np.abs(df.roll_rad) > math.radians(threshold_deg)) | (np.abs(df.yaw_rad) > math.radians(threshold_deg))
-        return float(df.orbit_fraction[over].iloc[0]) if over.any() else math.inf
+        k = _onset_row(df, threshold_deg)
+        return math.inf if k is None else float(df.orbit_fraction.iloc[k])
 
     return f
 
@@ -150,12 +157,14 @@ def tip_frequency_ratio(a: str, b: str) -> Callable[[Runs], float | None]:
 
 
 def tumble_minutes(name: str, threshold_deg: float = 60.0) -> Callable[[Runs], float | None]:
+    """Minutes to the instability onset; inf if never."""
+
     def f(runs: Runs) -> float | None:
         df = runs.get(name)
         if df is None:
             return None
-        over = (np.abs(df.roll_rad) > math.radians(threshold_deg)) | (np.abs(df.yaw_rad) > math.radians(threshold_deg))
-        return float(df.t_s[over].iloc[0] / 60.0) if over.any() else math.inf
+        k = _onset_row(df, threshold_deg)
+        return math.inf if k is None else float(df.t_s.iloc[k] / 60.0)
 
     return f
 
