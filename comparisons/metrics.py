@@ -5,6 +5,8 @@ Definitions (``docs/comparisons.md``): with e = b - a on the window,
 * ``max_abs`` = max |e|, ``rms`` = sqrt(mean e^2), in the channel's unit;
 * ``normalized`` = max_abs / scale, scale = the channel's peak |a| (for H: the peak |H| vector),
   floored per channel kind so that near-zero channels do not blow up;
+* ``peak_rel`` = |peak |b| - peak |a|| / scale: do the models reach the same amplitude (insensitive to
+  a phase drift, which ``normalized`` is not);
 * ``frequency_a/b`` dominant angular frequency (rad/s) of each model's signal, ``frequency_rel`` =
   |w_b - w_a| / w_a, and ``phase_rad`` = phase lead of b over a at w_a (positive: b ahead), for
   oscillatory channels only (NaN otherwise).
@@ -32,6 +34,7 @@ class ChannelMetrics:
     normalized: float
     peak_a: float
     peak_b: float
+    peak_rel: float
     frequency_a: float
     frequency_b: float
     frequency_rel: float
@@ -104,6 +107,8 @@ def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
     else:
         scale = max(float(np.max(np.abs(a))), _floor(channel))
     normalized = max_abs / scale if scale > 0 else math.nan
+    peak_a = float(np.max(np.abs(a))) if a.size else math.nan
+    peak_b = float(np.max(np.abs(b))) if b.size else math.nan
     wa, share_a = dominant_frequency(t, a)
     wb, share_b = dominant_frequency(t, b)
     oscillatory = math.isfinite(wa) and math.isfinite(wb) and min(share_a, share_b) > 0.2 and scale > _floor(channel)
@@ -119,8 +124,9 @@ def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
         rms=rms,
         scale=scale,
         normalized=normalized,
-        peak_a=float(np.max(np.abs(a))) if a.size else math.nan,
-        peak_b=float(np.max(np.abs(b))) if b.size else math.nan,
+        peak_a=peak_a,
+        peak_b=peak_b,
+        peak_rel=abs(peak_b - peak_a) / scale if scale > 0 else math.nan,
         frequency_a=wa if oscillatory else math.nan,
         frequency_b=wb if oscillatory else math.nan,
         frequency_rel=f_rel,

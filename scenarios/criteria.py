@@ -23,7 +23,7 @@ import fnmatch
 from dataclasses import dataclass, field
 from typing import Any
 
-METRICS = ("max_abs", "rms", "normalized", "frequency_rel", "phase_rad")
+METRICS = ("max_abs", "rms", "normalized", "peak_rel", "frequency_rel", "phase_rad")
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,7 @@ class Limit:
     max_abs: float | None = None
     rms: float | None = None
     normalized: float | None = None
+    peak_rel: float | None = None
     frequency_rel: float | None = None
     phase_rad: float | None = None
 

@@ -58,6 +58,7 @@ def test_metrics_of_known_phase_shift_and_frequency_offset():
     assert m.max_abs == pytest.approx(2 * A * math.sin(0.05), rel=1e-3)
     assert m.normalized == pytest.approx(m.max_abs / A, rel=1e-3)
     assert m.rms == pytest.approx(2 * A * math.sin(0.05) / math.sqrt(2), rel=2e-2)
+    assert m.peak_rel < 1e-3, "a pure phase shift leaves the amplitude unchanged"
     tip = channel_metrics(al, "boom1_tip_v_m")
     assert tip.frequency_rel == pytest.approx(0.01, abs=1e-4)
     assert channel_metrics(al, "roll_rad").normalized == 0.0
