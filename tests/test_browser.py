@@ -572,3 +572,30 @@ def _gradient_png(width: int, height: int) -> bytes:
 
     ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+
+
+def test_real_report_opens_with_its_plots(chromium: Chromium, tmp_path: Path) -> None:
+    """The report.html that `xval compare` writes opens offline in Chromium with every embedded plot decoded,
+    and shows the summary table with the scenario's verdict (as a reviewer would see it)."""
+    from comparisons.cli import main
+
+    for name, modes in (("a", 2), ("b", 1)):
+        args = ["run", "gg_pitch_impulse_fixed_flexible", "--out", str(tmp_path / name), "--quiet",
+                "--set", "output.duration_orbits=0.2", "--set", f"reference.modes_per_direction={modes}"]  # fmt: skip
+        assert main(args) == 0
+    out = tmp_path / "report"
+    main(["compare", str(tmp_path / "a" / "trajectory.parquet"), str(tmp_path / "b" / "trajectory.parquet"),
+          "--out", str(out), "--no-recording"])  # fmt: skip
+    shot = open_and_check_html(out / "report.html", chromium, artifacts_dir(tmp_path))
+    assert_not_blank(shot)
+    page = chromium.new_page()
+    try:
+        page.navigate((out / "report.html").resolve().as_uri())
+        page.wait_for("document.readyState === 'complete'", 30.0)
+        n_images = page.evaluate("document.images.length")
+        summary = page.evaluate("document.querySelector('table').innerText")
+    finally:
+        with contextlib.suppress(CdpError):
+            page.call("Page.close")
+    assert n_images == 2, "overlay and error plots"
+    assert "gg_pitch_impulse_fixed_flexible" in summary and ("PASS" in summary or "FAIL" in summary)
