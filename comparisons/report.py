@@ -103,7 +103,16 @@ SUMMARY_HEADER = [
     "time B [s]",
     "source",
 ]
-CHANNEL_HEADER = ["channel", "max abs", "rms", "normalized", "freq A [rad/s]", "freq rel diff", "phase [rad]"]
+CHANNEL_HEADER = [
+    "channel",
+    "max abs",
+    "rms",
+    "normalized",
+    "peak rel",
+    "freq A [rad/s]",
+    "freq rel diff",
+    "phase [rad]",
+]
 
 
 def _channel_rows(r: ScenarioResult) -> list[list[str]]:
