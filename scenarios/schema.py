@@ -474,10 +474,10 @@ class ExudynOptions:
     """Options of the Exudyn ANCF model (see ``docs/exudyn-model.md``)."""
 
     elements_per_boom: int = 8  # elements of a fully deployed boom (converged: docs/exudyn-model.md)
-    step_s: float = 2.0  # time step once deployed (the solver uses output_step / m <= this)
+    step_s: float = 4.0  # largest time step (the solver uses output_step / m <= this)
     min_step_s: float = 0.01  # lower bound of the deployment-phase step rule
     steps_per_bending_period: float = 20.0  # deployment-phase rule: h <= T1(L) / this
-    spectral_radius: float = 0.85  # generalized-alpha numerical damping
+    spectral_radius: float = 0.6  # generalized-alpha numerical damping (rho_inf)
     axial_stiffness_N: float | None = 1.0e5  # EA used for every flexible boom (None: the boom's own EA)
     newton_relative_tolerance: float = 1e-10
     newton_absolute_tolerance: float = 1e-7
@@ -492,10 +492,10 @@ class ExudynOptions:
         t.used.add("boom_axial_stiffness")
         opts = cls(
             elements_per_boom=t.int("elements_per_boom", 8, min=1),
-            step_s=t.float("step_s", 2.0, positive=True),
+            step_s=t.float("step_s", 4.0, positive=True),
             min_step_s=t.float("min_step_s", 0.01, positive=True),
             steps_per_bending_period=t.float("steps_per_bending_period", 20.0, positive=True),
-            spectral_radius=t.float("spectral_radius", 0.85, min=0.0),
+            spectral_radius=t.float("spectral_radius", 0.6, min=0.0),
             axial_stiffness_N=ea,
             newton_relative_tolerance=t.float("newton_relative_tolerance", 1e-10, positive=True),
             newton_absolute_tolerance=t.float("newton_absolute_tolerance", 1e-7, positive=True),

@@ -1,0 +1,85 @@
+"""Mass properties of the hub body: hub + stowed boom mass + rigid booms (all rigidly carried by the hub).
+
+The Exudyn rigid body's ``mass``, ``centerOfMass`` and ``inertia`` (about the hub CM O_0, the body's reference
+point) are updated every step from these functions, since stowed mass leaves the hub during deployment and a
+rigid boom's deployed part is part of the hub body.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exudyn_model.kinematics import cross
+from scenarios.schema import Scenario
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    mass: float
+    first_moment_B: NDArray[np.float64]  # sum m r about O_0, hub axes
+    inertia_ref_B: NDArray[np.float64]  # about O_0, hub axes
+
+    @property
+    def com_B(self) -> NDArray[np.float64]:
+        return self.first_moment_B / self.mass
+
+    def exudyn_inertia(self) -> list[float]:
+        J = self.inertia_ref_B
+        return [J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]]
+
+
+def _point_inertia(m: float, a: NDArray[np.float64]) -> NDArray[np.float64]:
+    return m * ((a @ a) * np.eye(3) - np.outer(a, a))
+
+
+def _rod_inertia(rho: float, a: NDArray[np.float64], e: NDArray[np.float64], L: float) -> NDArray[np.float64]:
+    """Inertia about the origin of a uniform rod r(s) = a + s e, s in [0, L]."""
+    m0, m1, m2 = rho * L, rho * L**2 / 2, rho * L**3 / 3  # int rho s^k ds
+    aa = a @ a
+    ae = a @ e
+    J = (m0 * aa + 2 * m1 * ae + m2) * np.eye(3)
+    J -= m0 * np.outer(a, a) + m1 * (np.outer(a, e) + np.outer(e, a)) + m2 * np.outer(e, e)
+    return J
+
+
+def hub_mass_properties(scenario: Scenario, t_s: float) -> MassProperties:
+    m = scenario.hub.mass_kg
+    S = np.zeros(3)
+    J = scenario.hub.inertia.copy()
+    for b in scenario.booms:
+        a = np.array(b.attach_m)
+        L = float(b.length_m_at(t_s))
+        ms = b.density_kgpm * (b.length_final_m - L)  # stowed, a point mass at O_i
+        m += ms
+        S += ms * a
+        J += _point_inertia(ms, a)
+        if b.rigid:
+            e = np.array(b.direction)
+            m += b.density_kgpm * L
+            S += b.density_kgpm * L * (a + 0.5 * L * e)
+            J += _rod_inertia(b.density_kgpm, a, e, L)
+    return MassProperties(m, S, J)
+
+
+def rigid_flow_momentum_B(scenario: Scenario, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Momentum and angular momentum (about O_0, hub axes) of rigid-boom material sliding out at U relative to hub.
+
+    The hub body carries a rigid boom's mass as if fixed to it; the material actually moves outward at U_i, which
+    adds rho L U e_x and, about O_0, rho U int (a + s e) x e ds = rho L U (a x e).
+    """
+    P = np.zeros(3)
+    H = np.zeros(3)
+    for b in scenario.booms:
+        if not b.rigid:
+            continue
+        U = b.profile.rate_at(t_s)
+        if U == 0.0:
+            continue
+        L = float(b.length_m_at(t_s))
+        e = np.array(b.direction)
+        P += b.density_kgpm * L * U * e
+        H += b.density_kgpm * L * U * cross(np.array(b.attach_m), e)
+    return P, H

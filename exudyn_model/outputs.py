@@ -1,0 +1,69 @@
+"""Trajectory rows in the shared schema (scenarios/trajectory.py) from a model state.
+
+Extra columns (prefix ``exu_``):
+
+* ``exu_boom{i}_node{k}_{x,y,z}_m``: node k (0 = attachment node, outward) of boom i, position relative to the
+  hub CM O_0 in hub axes; NaN for nodes not yet created (deployment adds nodes). Rigid booms report their root
+  and tip. Together with the attitude angles this draws the spacecraft in the orbital frame.
+* ``exu_boom{i}_n_elements``: elements of boom i at that time.
+* ``exu_cm_offset_m``: distance of the system CM from the Keplerian orbit point (orbit-attitude coupling
+  neglected, so this should stay small).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from exudyn_model.hub import hub_mass_properties
+from exudyn_model.kinematics import cross
+from exudyn_model.system import ModelState, momentum
+from scenarios.frames import angles_from_dcm
+from scenarios.schema import Scenario
+
+
+def state_row(scenario: Scenario, state: ModelState) -> dict[str, float]:
+    t = state.t
+    hub = state.hub
+    kep = scenario.orbit.kepler
+    C_BN = hub.A.T
+    C_BO = C_BN @ kep.dcm_orbital_from_inertial(t).T
+    roll, yaw, pitch = angles_from_dcm(C_BO)
+    w_B = C_BN @ hub.omega_N
+    mp = hub_mass_properties(scenario, t)
+    M, S, P, H = momentum(scenario, state, mp, t)
+    r_cm = S / M
+    H_cm = H - cross(r_cm, P)  # sum (r - r_cm) x m (v - v_cm) = H_O - r_cm x P
+    row: dict[str, float] = {
+        "t_s": t,
+        "orbit_fraction": t / kep.period_s,
+        "roll_rad": float(roll),
+        "yaw_rad": float(yaw),
+        "pitch_rad": float(pitch),
+        "omega_x_radps": w_B[0],
+        "omega_y_radps": w_B[1],
+        "omega_z_radps": w_B[2],
+        "H_x_Nms": H_cm[0],
+        "H_y_Nms": H_cm[1],
+        "H_z_Nms": H_cm[2],
+    }
+    meshes = {m.index: m for m in state.meshes}
+    for i, b in enumerate(scenario.booms):
+        L = float(b.length_m_at(t))
+        axes = b.axes_B
+        a = np.array(b.attach_m)
+        if i in meshes:
+            nodes_B = (meshes[i].q[:, :3] - hub.r) @ hub.A  # rows: A^T (r - r_h)
+            n_el = meshes[i].n_elements
+        else:
+            nodes_B = np.vstack((a, a + L * axes[0]))
+            n_el = 0
+        rel = nodes_B[-1] - a
+        row[f"boom{i + 1}_length_m"] = L
+        row[f"boom{i + 1}_tip_v_m"] = float(rel @ axes[1])
+        row[f"boom{i + 1}_tip_w_m"] = float(rel @ axes[2])
+        row[f"exu_boom{i + 1}_n_elements"] = float(n_el)
+        for k, p in enumerate(nodes_B):
+            for c, name in enumerate("xyz"):
+                row[f"exu_boom{i + 1}_node{k}_{name}_m"] = float(p[c])
+    row["exu_cm_offset_m"] = float(np.linalg.norm(r_cm))
+    return row

@@ -1,0 +1,203 @@
+"""Model state between solver segments and the Exudyn system built from it.
+
+A segment is one ``SolveDynamic`` call with a constant step and a constant mesh. Between segments the state
+(hub pose and velocity, boom node coordinates and rates) is held here in numpy; a split or a step change
+rebuilds the Exudyn system from that state. All positions are in the simulation frame: inertial axes, origin on
+the Keplerian orbit point (docs/exudyn-model.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exudyn_model.hub import MassProperties, hub_mass_properties, rigid_flow_momentum_B
+from exudyn_model.kinematics import cross, ep_rates, ep_to_matrix, g_local, matrix_to_ep
+from exudyn_model.mesh import W_GAUSS, BoomMesh, gauss_shapes
+from scenarios.schema import Scenario
+
+CLAMP_LEVER_M = 1.0  # distance of the slope point along the boom axis; the clamp is exact for any value
+
+
+@dataclass
+class HubState:
+    r: NDArray[np.float64]  # position of O_0
+    A: NDArray[np.float64]  # hub -> inertial
+    v: NDArray[np.float64]
+    omega_N: NDArray[np.float64]
+
+
+@dataclass
+class ModelState:
+    t: float
+    hub: HubState
+    meshes: list[BoomMesh]  # flexible booms only
+    rigid_booms: list[int] = field(default_factory=list)
+
+
+def momentum(
+    scenario: Scenario, state: ModelState, mp: MassProperties, t_flow: float, lengths: list[list[float]] | None = None
+) -> tuple[float, NDArray, NDArray, NDArray]:
+    """Total mass, first moment, momentum and angular momentum about the frame origin of the model.
+
+    ``lengths`` overrides the element lengths (to evaluate the same state with other deployment parameters).
+    """
+    hub = state.hub
+    A = hub.A
+    c_N = A @ mp.com_B
+    r_c = hub.r + c_N
+    v_c = hub.v + cross(hub.omega_N, c_N)
+    Jc = mp.inertia_ref_B - mp.mass * ((mp.com_B @ mp.com_B) * np.eye(3) - np.outer(mp.com_B, mp.com_B))
+    M = mp.mass
+    S = mp.mass * r_c
+    P = mp.mass * v_c
+    H = mp.mass * cross(r_c, v_c) + A @ Jc @ A.T @ hub.omega_N
+    Pf_B, Hf_B = rigid_flow_momentum_B(scenario, t_flow)
+    P = P + A @ Pf_B
+    H = H + cross(hub.r, A @ Pf_B) + A @ Hf_B
+    for j, mesh in enumerate(state.meshes):
+        ls = np.asarray(mesh.lengths if lengths is None else lengths[j])
+        Sh = gauss_shapes(ls)
+        ec = mesh.element_coords()
+        ev = mesh.element_coords(mesh.qd)
+        r = np.einsum("egk,ekc->egc", Sh, ec)
+        v = np.einsum("egk,ekc->egc", Sh, ev)
+        w = mesh.spec.density_kgpm * np.outer(ls, W_GAUSS)  # (n_el, n_g) masses
+        M += w.sum()
+        S = S + np.einsum("eg,egc->c", w, r)
+        P = P + np.einsum("eg,egc->c", w, v)
+        H = H + np.einsum("eg,egc->c", w, cross(r, v))
+    return M, S, P, H
+
+
+class ExudynSystem:
+    """One Exudyn system for one segment, with index maps between its ODE2 vector and the model state."""
+
+    def __init__(self, scenario: Scenario, state: ModelState, EA: dict[int, float], EI: dict[int, float]):
+        import exudyn as exu
+        import exudyn.itemInterface as ii
+
+        self.exu = exu
+        self.scenario = scenario
+        self.SC = exu.SystemContainer()
+        mbs = self.SC.AddSystem()
+        self.mbs = mbs
+        hub = state.hub
+        mp = hub_mass_properties(scenario, state.t)
+        self.mp = mp
+        ep = matrix_to_ep(hub.A)
+        self.hub_ref = np.concatenate((hub.r, ep))
+        self.nH = mbs.AddNode(
+            ii.NodeRigidBodyEP(
+                referenceCoordinates=list(self.hub_ref),
+                initialVelocities=list(hub.v) + list(ep_rates(hub.omega_N, ep)),
+            )
+        )
+        self.oH = mbs.AddObject(
+            ii.ObjectRigidBody(
+                mass=mp.mass, inertia=mp.exudyn_inertia(), centerOfMass=list(mp.com_B), nodeNumber=self.nH
+            )
+        )
+        mHub = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=self.oH, localPosition=[0.0, 0.0, 0.0]))
+        self.lForce = mbs.AddLoad(ii.LoadForceVector(markerNumber=mHub, loadVector=[0.0, 0.0, 0.0]))
+        self.lTorque = mbs.AddLoad(ii.LoadTorqueVector(markerNumber=mHub, loadVector=[0.0, 0.0, 0.0]))
+
+        self.boom_nodes: list[list[Any]] = []
+        self.point_nodes: list[Any] = []
+        self.boom_elements: list[list[Any]] = []
+        self.boom_qref: list[NDArray[np.float64]] = []
+        all_nodes = []
+        for mesh in state.meshes:
+            b = mesh.spec
+            i = mesh.index
+            nodes = [
+                mbs.AddNode(
+                    ii.NodePointSlope1(referenceCoordinates=list(mesh.q[k]), initialVelocities=list(mesh.qd[k]))
+                )
+                for k in range(len(mesh.q))
+            ]
+            els = [
+                mbs.AddObject(
+                    ii.ObjectANCFCable(
+                        length=mesh.lengths[k],
+                        massPerLength=b.density_kgpm,
+                        bendingStiffness=EI[i],
+                        axialStiffness=EA[i],
+                        nodeNumbers=[nodes[k], nodes[k + 1]],
+                        # 2: axial strain by 3-point Lobatto (nodes and midpoint), bending Gauss order 3; avoids the
+                        # spurious axial strain (locking) of coarse cubic elements bent to the initial mode shape
+                        useReducedOrderIntegration=2 if scenario.exudyn.lobatto_axial_integration else 0,
+                    )
+                )
+                for k in range(mesh.n_elements)
+            ]
+            self.point_nodes.append(self._add_clamp(ii, mesh, nodes[0], hub))
+            self.boom_nodes.append(nodes)
+            self.boom_elements.append(els)
+            self.boom_qref.append(mesh.q.copy())
+            all_nodes += nodes
+        # one generic object per node, only to apply the consistent tidal generalised forces to all six node
+        # coordinates; a single object over all nodes assembles a dense Jacobian block (measured 0.9 ms per step)
+        self.gen_objects: list[Any] = []
+        self.gen_objects = [
+            mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[n], forceVector=np.zeros(6))) for n in all_nodes
+        ]
+        mbs.Assemble()
+        self.hub_idx = mbs.GetNodeODE2Index(self.nH) + np.arange(7)
+        self.boom_idx = [np.array([mbs.GetNodeODE2Index(n) + np.arange(6) for n in nodes]) for nodes in self.boom_nodes]
+
+    def _add_clamp(self, ii: Any, mesh: BoomMesh, root_node: Any, hub: HubState) -> Any:
+        """Cantilever clamp: root position on the hub (spherical joint) and root slope along the hub-fixed axis.
+
+        A massless point P, held at hub point O_i + h e_x by a second spherical joint, is tied to the root node by
+        the linear constraint r0 + h r0' - r_P = 0, i.e. r0' = (r_P - r0) / h = A e_x exactly.
+        """
+        mbs = self.mbs
+        b = mesh.spec
+        a = np.array(b.attach_m)
+        e = np.array(b.direction)
+        h = CLAMP_LEVER_M
+        mA = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=self.oH, localPosition=list(a)))
+        mR = mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=root_node))
+        mbs.AddObject(ii.ObjectJointSpherical(markerNumbers=[mA, mR]))
+        pP = hub.r + hub.A @ (a + h * e)
+        nP = mbs.AddNode(
+            ii.NodePoint(referenceCoordinates=list(pP), initialVelocities=list(hub.v + cross(hub.omega_N, pP - hub.r)))
+        )
+        mHP = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=self.oH, localPosition=list(a + h * e)))
+        mP = mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=nP))
+        mbs.AddObject(ii.ObjectJointSpherical(markerNumbers=[mHP, mP]))
+        mC0 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=root_node))
+        mCP = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nP))
+        # Exudyn's equation is X0 q0 - X1 q1 = offset (checked: X1 = -I gives r0' = -e_x)
+        mbs.AddObject(
+            ii.ObjectConnectorCoordinateVector(
+                markerNumbers=[mC0, mCP],
+                scalingMarker0=np.hstack((np.eye(3), h * np.eye(3))),
+                scalingMarker1=np.eye(3),
+            )
+        )
+        return nP
+
+    # ------------------------------------------------------------------ state access
+    def read_state(
+        self, t: float, meshes: list[BoomMesh], u: NDArray | None = None, ud: NDArray | None = None
+    ) -> ModelState:
+        """Model state from an ODE2 vector (default: the system's current coordinates); updates ``meshes``."""
+        sd = self.mbs.systemData
+        if u is None:
+            u = np.asarray(sd.GetODE2Coordinates())
+            ud = np.asarray(sd.GetODE2Coordinates_t())
+        x = self.hub_ref + u[self.hub_idx]
+        xd = ud[self.hub_idx]
+        p = x[3:] / np.linalg.norm(x[3:])
+        A = ep_to_matrix(p)
+        omega_N = A @ (g_local(p) @ xd[3:])
+        hub = HubState(x[:3].copy(), A, xd[:3].copy(), omega_N)
+        for mesh, idx, qref in zip(meshes, self.boom_idx, self.boom_qref, strict=True):
+            mesh.q = qref + u[idx]
+            mesh.qd = ud[idx].copy()
+        return ModelState(t, hub, meshes)

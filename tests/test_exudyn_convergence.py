@@ -1,0 +1,77 @@
+"""Convergence of the Exudyn model with the number of elements and the time step (fitted log-log slopes)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("exudyn")
+
+import scenarios  # noqa: E402
+from exudyn_model import simulate  # noqa: E402
+
+pytestmark = pytest.mark.exudyn
+
+
+def _slope(x: list[float], err: list[float]) -> float:
+    return float(np.polyfit(np.log(x), np.log(err), 1)[0])
+
+
+def _tip(name: str, overrides: list[str]) -> np.ndarray:
+    return simulate(scenarios.load(name, overrides=overrides))["boom1_tip_v_m"].to_numpy()
+
+
+def test_element_convergence_cantilever():
+    """Tip history of the 10 m cantilever (1 % first-mode deflection, 20 s) vs elements: error ~ l_e^4.
+
+    Cubic Hermite elements converge with the fourth power of the element length in the frequency, hence in the
+    phase of the tip motion; errors against 16 elements for 2, 4, 8. Measured slope 3.9-4.0; asserted 3.3-4.7.
+    """
+    ref = _tip("analytic_cantilever_modes", ["output.duration_s=20.0", "exudyn.elements_per_boom=16"])
+    ns = [2, 4, 8]
+    err = [
+        np.abs(
+            _tip("analytic_cantilever_modes", ["output.duration_s=20.0", f"exudyn.elements_per_boom={n}"]) - ref
+        ).max()
+        for n in ns
+    ]
+    assert 3.3 < -_slope(ns, err) < 4.7
+    assert err[-1] < 1e-4 * 0.1  # 8 elements: better than 1e-4 of the 0.1 m tip amplitude
+
+
+def test_time_step_convergence_cantilever():
+    """Same cantilever, 4 elements, fixed steps 0.4, 0.2, 0.1 s vs 0.05 s: generalized-alpha is second order.
+
+    Measured slope 2.1-2.3 (the finite reference inflates the last pair); asserted 1.8-2.8.
+    """
+    base = ["output.duration_s=20.0", "output.step_s=0.4", "exudyn.elements_per_boom=4"]
+
+    def run(h: float) -> np.ndarray:
+        return _tip("analytic_cantilever_modes", base + [f"exudyn.step_s={h}", f"exudyn.min_step_s={h}"])
+
+    ref = run(0.05)
+    hs = [0.4, 0.2, 0.1]
+    err = [np.abs(run(h) - ref).max() for h in hs]
+    assert 1.8 < _slope(hs, err) < 2.8
+
+
+def test_element_convergence_gravity_gradient():
+    """gg_tip_planar_one_boom (5 % in-plane tip deflection of boom 1 at 100 m), 1000 s, vs 32 elements.
+
+    Pitch and tip deflection errors for 4, 8, 16 elements fall with slope ~4 (measured 4.1 and 3.9); asserted > 3.
+    8 elements (the default, called converged) are within 1.3e-5 rad of a 0.038 rad pitch (3.5e-4) and 7.7e-4 m
+    of the 5 m tip deflection (1.5e-4): asserted 3e-5 rad and 2e-3 m.
+    """
+    runs = {}
+    for n in (4, 8, 16, 32):
+        sc = scenarios.load(
+            "gg_tip_planar_one_boom", overrides=["output.duration_s=1000.0", f"exudyn.elements_per_boom={n}"]
+        )
+        runs[n] = simulate(sc)
+    ns = [4, 8, 16]
+    e_pitch = [np.abs(runs[n].pitch_rad - runs[32].pitch_rad).max() for n in ns]
+    e_tip = [np.abs(runs[n].boom1_tip_v_m - runs[32].boom1_tip_v_m).max() for n in ns]
+    assert -_slope(ns, e_pitch) > 3.0
+    assert -_slope(ns, e_tip) > 3.0
+    assert e_pitch[1] < 3e-5
+    assert e_tip[1] < 2e-3

@@ -1,0 +1,51 @@
+"""Bad input and solver failure in the Exudyn model give clear errors."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("exudyn")
+
+import scenarios  # noqa: E402
+from exudyn_model import ExudynModelError, simulate  # noqa: E402
+from scenarios.schema import ScenarioError  # noqa: E402
+
+pytestmark = pytest.mark.exudyn
+
+
+def test_newton_failure_names_the_time():
+    """An unreachable Newton tolerance (below the residual floor ~3e-15 EA) must fail loudly, naming the time."""
+    sc = scenarios.load(
+        "gg_pitch_impulse_fixed_flexible",
+        overrides=[
+            "output.duration_s=100.0",
+            "exudyn.newton_absolute_tolerance=1e-16",
+            "exudyn.newton_relative_tolerance=1e-16",
+        ],
+    )
+    with pytest.raises(ExudynModelError, match=r"Newton failure at t = \d"):
+        simulate(sc)
+
+
+def test_anisotropic_bending_is_rejected():
+    """Exudyn's cable has one bending stiffness: EI_v != EI_w is refused with the key in the message."""
+    sc = scenarios.load(
+        "gg_pitch_impulse_fixed_flexible",
+        overrides=[
+            "output.duration_s=100.0",
+            "booms.1.bending_stiffness_v_Nm2=7.85",
+            "booms.1.bending_stiffness_w_Nm2=9.0",
+        ],
+    )
+    with pytest.raises(ExudynModelError, match=r"booms\[1\]\.bending_stiffness_v_Nm2"):
+        simulate(sc)
+
+
+def test_exudyn_options_validated():
+    """The [exudyn] table validates its keys (the message names the key)."""
+    with pytest.raises(ScenarioError, match="exudyn.spectral_radius"):
+        scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["exudyn.spectral_radius=1.5"])
+    with pytest.raises(ScenarioError, match="exudyn.min_step_s"):
+        scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["exudyn.min_step_s=10.0"])
+    with pytest.raises(ScenarioError, match="exudyn.linear_solver"):
+        scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=['exudyn.linear_solver="Pardiso"'])
