@@ -8,25 +8,15 @@ Usage: python benchmarks/bench_exudyn.py [--elements N] [--step H]
 from __future__ import annotations
 
 import argparse
-import os
-import platform
+import sys
 import time
+from pathlib import Path
 
 import scenarios
 from exudyn_model import simulate
 
-
-def _machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} logical cores, Python {platform.python_version()}"
+sys.path.insert(0, str(Path(__file__).parent))
+from machine import describe  # noqa: E402
 
 
 def main() -> None:
@@ -35,7 +25,7 @@ def main() -> None:
     ap.add_argument("--step", type=float, default=4.0)
     ap.add_argument("--spectral-radius", type=float, default=None)
     args = ap.parse_args()
-    print(f"machine: {_machine()}")
+    print(f"machine: {describe()}")
     for name in ("gg_pitch_impulse_fixed_flexible", "gg_pitch_impulse_deploying_flexible"):
         sc = scenarios.load(name, overrides=[f"exudyn.elements_per_boom={args.elements}", f"exudyn.step_s={args.step}"])
         t0 = time.perf_counter()

@@ -12,23 +12,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import statistics
+import sys
 import time
+from pathlib import Path
 
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
+sys.path.insert(0, str(Path(__file__).parent))
+from machine import describe  # noqa: E402
 
 
 def main() -> None:
@@ -57,7 +47,7 @@ def main() -> None:
         "best_s": min(times),
         "median_s": statistics.median(times),
         "real_time_factor": float(df.t_s.iloc[-1]) / min(times),
-        "machine": machine(),
+        "machine": describe(),
     }
     if args.json:
         print(json.dumps(result, indent=2))
