@@ -48,11 +48,12 @@ def simulator(model: str) -> Callable[..., pd.DataFrame]:
 
 
 def code_fingerprint(model: str) -> str:
-    """Hash of the model's and the problem statement's source: a cached trajectory is stale when either changes."""
+    """Hash of the model's and the problem statement's Python source: a cached trajectory is stale when either
+    changes (scenario data enters the key through the scenario's own hash)."""
     h = hashlib.sha256()
     for pkg in (MODEL_PACKAGES[model], "scenarios"):
-        for path in sorted((ROOT / pkg).rglob("*")):
-            if path.suffix in (".py", ".toml") and "__pycache__" not in path.parts:
+        for path in sorted((ROOT / pkg).rglob("*.py")):
+            if "__pycache__" not in path.parts:
                 h.update(path.relative_to(ROOT).as_posix().encode())
                 h.update(path.read_bytes())
     return h.hexdigest()
@@ -65,7 +66,8 @@ def cache_key(model: str, scenario: Scenario) -> str:
         pkg = version("deploying-boom-xval")
     except PackageNotFoundError:
         pkg = "source"
-    return hashlib.sha256(f"{scenario.content_hash}|{model}|{pkg}|{code_fingerprint(model)}".encode()).hexdigest()
+    inputs = scenario.model_input_hash(model)  # problem + this model's options; not criteria or texts
+    return hashlib.sha256(f"{inputs}|{model}|{pkg}|{code_fingerprint(model)}".encode()).hexdigest()
 
 
 def run_model(

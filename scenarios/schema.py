@@ -547,6 +547,14 @@ class Scenario:
         blob = json.dumps(physical, sort_keys=True, separators=(",", ":"), default=str)
         return hashlib.sha256(blob.encode()).hexdigest()
 
+    def model_input_hash(self, model_table: str) -> str:
+        """sha256 of what one model's result depends on: the physical problem and that model's own options
+        table (``"reference"`` or ``"exudyn"``); criteria and texts are left out."""
+        physical = {k: v for k, v in self.raw.items() if k not in MODEL_TABLES}
+        physical[model_table] = self.raw.get(model_table, {})
+        blob = json.dumps(physical, sort_keys=True, separators=(",", ":"), default=str)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
     def times_s(self) -> NDArray[np.float64]:
         return self.output.times_s()
 

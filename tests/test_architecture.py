@@ -49,3 +49,12 @@ def test_heavy_dependencies_are_imported_lazily(module):
     code = f"import sys, {module}; print(sorted(m for m in ('exudyn', 'rerun', 'matplotlib') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("command", [["check", "."], ["format", "--check", "."]])
+def test_ruff_lint_and_format_clean(command):
+    """The tree is ruff-clean (rules and line length in pyproject.toml), so style never drifts between sessions."""
+    exe = shutil.which("ruff")
+    assert exe, "ruff must be installed (pip install -e .[test])"
+    proc = subprocess.run([exe, *command], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -221,3 +221,24 @@ def test_validate_bad_input_exits_2_before_running(tmp_path, capsys):
     assert main(["validate", "gg_pitch_impulse_fixed_rigid", "--out", str(tmp_path / "y"), "--set", "orbit.x=1"]) == 2
     assert "orbit.x" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+
+
+def test_cache_key_tracks_what_a_model_depends_on():
+    """A trajectory cache entry is reused across criteria or text changes and the other model's options, and
+    missed when the physics or the model's own options change."""
+    from comparisons.runner import cache_key
+
+    base = scenarios.load("gg_pitch_impulse_fixed_flexible")
+    same = [
+        scenarios.load(base.name, ["criteria.instability_angle_deg=30"]),
+        scenarios.load(base.name, ["title='another title'"]),
+        scenarios.load(base.name, ["exudyn.step_s=1.0"]),
+    ]
+    differ = [
+        scenarios.load(base.name, ["hub.mass_kg=150.0"]),
+        scenarios.load(base.name, ["reference.modes_per_direction=3"]),
+    ]
+    key = cache_key("reference", base)
+    assert all(cache_key("reference", s) == key for s in same)
+    assert all(cache_key("reference", s) != key for s in differ)
+    assert cache_key("exudyn", scenarios.load(base.name, ["exudyn.step_s=1.0"])) != cache_key("exudyn", base)
