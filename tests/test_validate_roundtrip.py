@@ -62,3 +62,21 @@ def test_recording_matches_trajectories(validated):
     assert rerun, "the rerun CLI comes with rerun-sdk"
     proc = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_converge_reports_shrinking_distance(tmp_path):
+    """xval converge refines each model in turn and writes the table and plot; the distance between the models
+    must fall from 1 to 2 reference modes (one mode cannot represent the quasi-static load shape: seen 1.2 -> 0.04
+    on longer runs)."""
+    import csv
+
+    rc = main(["converge", "gg_pitch_impulse_fixed_flexible", "--out", str(tmp_path),
+               "--set", "output.duration_s=1500", "--set", "output.step_s=20.0"])  # fmt: skip
+    assert rc == 0
+    rows = list(csv.DictReader((tmp_path / "convergence.csv").open()))
+    studies = {r["study"] for r in rows}
+    assert studies == {"reference modes", "exudyn elements", "exudyn time step"}
+    modes = {float(r["resolution"]): float(r["distance"]) for r in rows if r["study"] == "reference modes"}
+    assert modes[2.0] < 0.5 * modes[1.0]
+    assert (tmp_path / "convergence.png").stat().st_size > 5_000
+    assert "| reference modes |" in (tmp_path / "convergence.md").read_text()
