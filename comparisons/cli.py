@@ -9,6 +9,7 @@
     xval gate --baseline baselines/quick DIR [--update]       fail on a regression against baselines
     xval converge SCENARIO --out DIR            model distance as each model is refined
     xval paper RUN_DIR [--doc FILE]             paper figure pages and the claims table from a run
+    xval sweep SPEC.toml --out DIR [--workers N | --scheduler tcp://HOST:PORT]   stability maps on Dask
 
 Exit codes: 0 success (every scenario passes), 1 a model failed or a scenario/gate failed,
 2 bad input (unknown scenario or suite, bad key or value, mismatched trajectories).
@@ -179,6 +180,23 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from comparisons.stability_map import write_maps
+    from comparisons.sweep import load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    try:
+        table = run_sweep(spec, Path(args.out), workers=args.workers, scheduler=args.scheduler,
+                          progress=not args.quiet)  # fmt: skip
+    except KeyboardInterrupt:
+        print("interrupted: finished cases are kept; run the same command again to resume", file=sys.stderr)
+        return 130
+    paths = write_maps(spec, table, Path(args.out))
+    n_failed = int((table.status != "ok").sum()) if len(table) else 0
+    print(f"{len(table)} cases ({n_failed} failed) -> {Path(args.out) / 'results'}; map: {paths['html']}")
+    return 0
+
+
 def _cmd_suites(args: argparse.Namespace) -> int:
     from scenarios.suites import describe, suite, suite_names
 
@@ -254,6 +272,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--doc", help="markdown file whose generated claims table to replace (docs/paper-reproduction.md)")
     p.add_argument("--switches", action="store_true", help="also run the parameter study of conclusion 3")
     p.set_defaults(func=_cmd_paper)
+
+    p = sub.add_parser("sweep", help="parametric sweep on Dask with stability maps")
+    p.add_argument("spec", help="sweep spec TOML (or the name of one in scenarios/sweeps/)")
+    p.add_argument("--out", required=True)
+    p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: one per core; 0: serial)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("converge", help="distance between the models under refinement")
     p.add_argument("scenario")

@@ -1,0 +1,366 @@
+"""Parametric sweeps on Dask: independent cases, results streamed into a Parquet dataset, resumable.
+
+A sweep spec (TOML, ``docs/sweeps.md``)::
+
+    base = "gg_roll_impulse_fixed_rigid"          # library name or path
+    models = ["reference"]                        # or ["reference", "exudyn"]
+    set = ["output.duration_orbits=1.0"]          # overrides applied to every case
+    [grid]                                        # full factorial over dotted scenario keys
+    "initial.roll_rate_thetadot" = [0.25, 0.5, 1.0]
+    [sample]                                      # or a seeded Latin-hypercube design
+    n = 16
+    seed = 1
+    ranges = { "booms.*.deploy_rate_mps" = [0.02, 0.5] }
+    [outcome]
+    unstable_if_angle_exceeds_deg = 45.0          # tumbling criterion; onset time recorded
+    map = "max_angle_deg"                         # outcome drawn on stability maps
+    [refine]                                      # optional: bisect the boundary along one parameter
+    parameter = "initial.roll_rate_thetadot"
+    tolerance = 0.02
+    [check]                                       # optional: run these models at the points that bracket
+    models = ["exudyn"]                           # the refined boundary
+
+Every case is one task: load the base scenario with the case's overrides, run one model, extract the
+outcomes. A case is identified by a content hash of (scenario inputs, model, code), and its row is
+written as ``DIR/results/case-HASH.parquet`` the moment it finishes: a killed sweep resumes where it
+stopped and never repeats a finished case; ``pandas.read_parquet(DIR / "results")`` reads the table.
+A failing case is a row with ``status = "failed"`` and its reason.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import time
+import tomllib
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from scenarios import ScenarioError, load
+from scenarios.trajectory import atomic_write_bytes
+
+OUTCOMES = (
+    "max_roll_deg",
+    "max_yaw_deg",
+    "max_pitch_deg",
+    "max_angle_deg",
+    "onset_s",
+    "onset_orbits",
+    "unstable",
+    "max_tip_over_length",
+    "final_spin_radps",
+)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    base: str
+    models: tuple[str, ...]
+    base_overrides: tuple[str, ...]
+    parameters: tuple[str, ...]
+    points: tuple[tuple[Any, ...], ...]  # one tuple of parameter values per case
+    threshold_deg: float
+    map_outcome: str
+    refine_parameter: str | None = None
+    refine_tolerance: float | None = None
+    refine_iterations: int = 8
+    check_models: tuple[str, ...] = ()
+    source: str = ""
+    raw: dict = field(default_factory=dict, compare=False)
+
+    def grid_shape(self) -> tuple[int, ...] | None:
+        grid = self.raw.get("grid")
+        return tuple(len(v) for v in grid.values()) if grid else None
+
+
+def _err(key: str, msg: str) -> ScenarioError:
+    return ScenarioError(f"{key}: {msg}")
+
+
+def parse_spec(data: dict, source: str = "") -> SweepSpec:
+    """Validate a sweep table; errors name the key."""
+    known = {"base", "models", "set", "grid", "sample", "outcome", "refine", "check", "title", "description"}
+    for key in data:
+        if key not in known:
+            raise _err(key, f"unknown key (known: {sorted(known)})")
+    base = data.get("base")
+    if not isinstance(base, str) or not base:
+        raise _err("base", "required: a library scenario name or a .toml path")
+    models = tuple(data.get("models", ["reference"]))
+    for m in models:
+        if m not in ("reference", "exudyn"):
+            raise _err("models", f"unknown model {m!r}")
+    base_set = tuple(data.get("set", []))
+    load(base, base_set)  # the base must validate on its own
+    grid, sample = data.get("grid"), data.get("sample")
+    if bool(grid) == bool(sample):
+        raise _err("grid", "give exactly one of [grid] or [sample]")
+    if grid:
+        params = tuple(grid)
+        for p, values in grid.items():
+            if not isinstance(values, list) or not values:
+                raise _err(f"grid.{p}", "expected a non-empty list of values")
+        points = tuple(itertools.product(*grid.values()))
+    else:
+        n, seed, ranges = sample.get("n"), sample.get("seed", 0), sample.get("ranges", {})
+        if not isinstance(n, int) or n < 1:
+            raise _err("sample.n", "expected a positive integer")
+        if not ranges:
+            raise _err("sample.ranges", "expected a table of parameter = [low, high]")
+        params = tuple(ranges)
+        points = tuple(latin_hypercube(n, [tuple(ranges[p]) for p in params], seed))
+    outcome = data.get("outcome", {})
+    threshold = float(outcome.get("unstable_if_angle_exceeds_deg", 45.0))
+    if not 0 < threshold < 180:
+        raise _err("outcome.unstable_if_angle_exceeds_deg", "must be in (0, 180) deg")
+    map_outcome = outcome.get("map", "max_angle_deg")
+    if map_outcome not in OUTCOMES:
+        raise _err("outcome.map", f"must be one of {list(OUTCOMES)}")
+    refine = data.get("refine")
+    r_param = r_tol = None
+    r_iter = 8
+    if refine:
+        r_param, r_tol = refine.get("parameter"), refine.get("tolerance")
+        r_iter = int(refine.get("max_iterations", 8))
+        if r_param not in params or not grid:
+            raise _err("refine.parameter", f"must be one of the [grid] parameters {list(params)}")
+        if not isinstance(r_tol, (int, float)) or r_tol <= 0:
+            raise _err("refine.tolerance", "expected a positive number (in the parameter's unit)")
+    check = tuple((data.get("check") or {}).get("models", []))
+    spec = SweepSpec(base, models, base_set, params, points, threshold, map_outcome, r_param, r_tol, r_iter,
+                     check, source, data)  # fmt: skip
+    for point in spec.points[:1] + spec.points[-1:]:  # every parameter must be a valid override
+        load(base, base_set + case_overrides(spec.parameters, point))
+    return spec
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    path = Path(path)
+    if not path.exists():
+        library = Path(__file__).resolve().parents[1] / "scenarios" / "sweeps" / f"{path.stem}.toml"
+        if not library.exists():
+            raise ScenarioError(f"{path}: no such sweep spec (library: scenarios/sweeps/)")
+        path = library
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
+    try:
+        return parse_spec(data, str(path))
+    except ScenarioError as exc:
+        raise ScenarioError(f"{path.name}: {exc}") from exc
+
+
+def latin_hypercube(n: int, ranges: list[tuple[float, float]], seed: int) -> list[tuple[float, ...]]:
+    """n points, one per stratum in every dimension, reproducible from the seed."""
+    rng = np.random.default_rng(seed)
+    cols = []
+    for lo, hi in ranges:
+        u = (rng.permutation(n) + rng.random(n)) / n
+        cols.append(lo + u * (hi - lo))
+    return [tuple(float(c[i]) for c in cols) for i in range(n)]
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(float(v)) if isinstance(v, float) else str(v)
+
+
+def case_overrides(params: Iterable[str], values: Iterable[Any]) -> tuple[str, ...]:
+    return tuple(f"{p}={_toml_value(v)}" for p, v in zip(params, values))
+
+
+@dataclass(frozen=True)
+class Case:
+    model: str
+    params: dict[str, Any]
+    overrides: tuple[str, ...]  # base overrides + the case's parameters
+    base: str
+    threshold_deg: float
+    key: str  # content hash
+
+
+def make_case(spec: SweepSpec, model: str, values: tuple[Any, ...]) -> Case:
+    from comparisons.runner import cache_key
+
+    overrides = spec.base_overrides + case_overrides(spec.parameters, values)
+    sc = load(spec.base, overrides)
+    key = hashlib.sha256(f"{cache_key(model, sc)}|{spec.threshold_deg}".encode()).hexdigest()[:20]
+    return Case(model, dict(zip(spec.parameters, values)), overrides, spec.base, spec.threshold_deg, key)
+
+
+def outcomes(df: pd.DataFrame, threshold_deg: float) -> dict[str, Any]:
+    """The sweep outcomes of one trajectory (degrees for angles; onset = first |roll| or |yaw| > threshold)."""
+    deg = 180.0 / math.pi
+    roll, yaw = np.abs(df.roll_rad.to_numpy()) * deg, np.abs(df.yaw_rad.to_numpy()) * deg
+    pitch = np.abs(df.pitch_rad.to_numpy()) * deg
+    over = (roll > threshold_deg) | (yaw > threshold_deg)
+    onset = float(df.t_s.iloc[int(np.argmax(over))]) if over.any() else math.inf
+    period = float(df.t_s.iloc[-1] / df.orbit_fraction.iloc[-1]) if df.orbit_fraction.iloc[-1] > 0 else math.nan
+    tip = 0.0
+    i = 1
+    while f"boom{i}_length_m" in df:
+        L = df[f"boom{i}_length_m"].to_numpy()
+        for d in "vw":
+            tip = max(tip, float(np.max(np.abs(df[f"boom{i}_tip_{d}_m"].to_numpy()) / L)))
+        i += 1
+    return {
+        "max_roll_deg": float(roll.max()),
+        "max_yaw_deg": float(yaw.max()),
+        "max_pitch_deg": float(pitch.max()),
+        "max_angle_deg": float(max(roll.max(), yaw.max())),
+        "onset_s": onset,
+        "onset_orbits": onset / period if math.isfinite(onset) else math.inf,
+        "unstable": bool(over.any()),
+        "max_tip_over_length": tip,
+        "final_spin_radps": float(df.omega_z_radps.iloc[-1]),
+    }
+
+
+def run_case(case: Case) -> dict[str, Any]:
+    """One task: never raises for a model failure; the row says what happened."""
+    from comparisons.runner import simulator
+
+    row: dict[str, Any] = {"case": case.key, "model": case.model, **{f"p:{k}": v for k, v in case.params.items()}}
+    t0 = time.perf_counter()
+    try:
+        sc = load(case.base, case.overrides)
+        df = simulator(case.model)(sc)
+        row.update(outcomes(df, case.threshold_deg))
+        row.update(status="ok", reason="")
+    except Exception as exc:  # a diverging solver or a bad combination is a result, not a crash
+        row.update({k: math.nan for k in OUTCOMES})
+        row["unstable"] = None
+        row.update(status="failed", reason=f"{type(exc).__name__}: {exc}"[:500])
+    row["run_time_s"] = time.perf_counter() - t0
+    row["worker_pid"] = os.getpid()
+    return row
+
+
+def results_dir(out: Path) -> Path:
+    return Path(out) / "results"
+
+
+def done_keys(out: Path) -> set[str]:
+    return {p.stem.removeprefix("case-") for p in results_dir(out).glob("case-*.parquet")}
+
+
+def write_row(out: Path, row: dict[str, Any]) -> None:
+    buf = io.BytesIO()
+    pd.DataFrame([row]).to_parquet(buf, index=False)
+    atomic_write_bytes(results_dir(out) / f"case-{row['case']}.parquet", buf.getvalue())
+
+
+def read_results(out: Path) -> pd.DataFrame:
+    files = sorted(results_dir(out).glob("case-*.parquet"))
+    if not files:
+        return pd.DataFrame()
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
+class Executor:
+    """Runs cases serially (workers = 0) or on Dask (a local cluster of processes, or a given scheduler)."""
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None):
+        self.workers = workers
+        self.scheduler = scheduler
+        self.client = None
+        self.cluster = None
+
+    def __enter__(self) -> Executor:
+        if self.scheduler or self.workers != 0:
+            from dask.distributed import Client, LocalCluster
+
+            if self.scheduler:
+                self.client = Client(self.scheduler)
+            else:
+                n = self.workers or os.cpu_count() or 1
+                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=40)  # fmt: skip
+                self.client = Client(self.cluster)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def map(self, cases: list[Case], on_row: Callable[[dict], None], progress: bool) -> None:
+        bar = None
+        if progress and cases:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(cases), unit="case", desc="sweep")
+        try:
+            if self.client is None:
+                for c in cases:
+                    on_row(run_case(c))
+                    if bar is not None:
+                        bar.update(1)
+                return
+            from dask.distributed import as_completed
+
+            futures = [self.client.submit(run_case, c, key=f"case-{c.key}", pure=False) for c in cases]
+            for fut in as_completed(futures):
+                on_row(fut.result())
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out: Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    log: Callable[[str], None] = print,
+) -> pd.DataFrame:
+    """Run every case not yet in the results; refine the boundary if asked; write maps. Returns the table."""
+    out = Path(out)
+    atomic_write_bytes(out / "spec.json", json.dumps(spec.raw, indent=2, default=str).encode())
+
+    with Executor(workers, scheduler) as ex:
+
+        def submit(cases: list[Case]) -> None:
+            todo = [c for c in cases if c.key not in done_keys(out)]
+            skipped = len(cases) - len(todo)
+            if skipped:
+                log(f"{skipped} of {len(cases)} cases already done (resumed)")
+            ex.map(todo, lambda row: write_row(out, row), progress)
+
+        submit([make_case(spec, m, p) for p in spec.points for m in spec.models])
+        if spec.refine_parameter:
+            from comparisons.stability_map import refine_boundary
+
+            refine_boundary(spec, out, submit, log)
+    table = results_table(spec, out)
+    atomic_write_bytes(out / "results.csv", table.to_csv(index=False).encode())
+    return table
+
+
+def results_table(spec: SweepSpec, out: Path) -> pd.DataFrame:
+    """The results of the cases of this spec (grid, refinement, checks), sorted by parameters and model."""
+    df = read_results(out)
+    if df.empty:
+        return df
+    cols = [f"p:{p}" for p in spec.parameters]
+    return df.sort_values(cols + ["model"], kind="stable").reset_index(drop=True)
