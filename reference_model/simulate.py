@@ -202,6 +202,9 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
             mask &= times >= (rows[-1][0] + 1e-9 if rows else -1.0)
             t_eval = times[mask]
             sol = solve_ivp(model.rhs, (t0, t1), y, method=opts.method, t_eval=t_eval, rtol=opts.rtol, atol=atol)
+            # with no output time in a chunk scipy returns plain lists: normalise the shapes
+            sol.t = np.asarray(sol.t, dtype=float)
+            sol.y = np.asarray(sol.y, dtype=float).reshape(model.n_y, sol.t.size)
             n_ok = sol.t.size
             reason = ""
             if sol.status != 0:

@@ -98,3 +98,17 @@ def test_cli_model_failure_keeps_partial_result(tmp_path, capsys):
     assert "t = " in capsys.readouterr().err
     assert (tmp_path / "partial" / "trajectory.parquet").exists()
     assert not (tmp_path / "trajectory.parquet").exists()
+
+
+def test_chunk_without_output_times():
+    """A deployment stop between two output times can leave an integration chunk (1/40 of the run, here 500 s)
+    with no output time in it: the stop at 520 s closes the chunk [500, 520) between the outputs at 400 and
+    800 s. The run must go on (a sweep found this)."""
+    sc = scenarios.load(
+        "gg_roll_impulse_deploying_rigid",
+        ["output.duration_s=20000.0", "output.step_s=400.0", "booms.*.deploy_rate_mps=0.05",
+         "booms.*.length_final_m=26.5"],
+    )  # fmt: skip
+    df = simulate(sc)
+    np.testing.assert_allclose(df.t_s, 400.0 * np.arange(51))
+    assert df.boom1_length_m.iloc[-1] == pytest.approx(26.5)
