@@ -122,8 +122,10 @@ def map_png(spec: SweepSpec, table: pd.DataFrame, boundary: pd.DataFrame | None)
         ax.legend(fontsize=8)
     else:
         px, py = spec.parameters[0], spec.parameters[1]
-        xs = sorted(df[f"p:{px}"].unique())
-        ys = sorted(df[f"p:{py}"].unique())
+        # the spec's grid only; refinement points are drawn as stars, not as extra columns
+        grid_values = spec.raw.get("grid", {})
+        xs = sorted(grid_values.get(px, df[f"p:{px}"].unique()))
+        ys = sorted(grid_values.get(py, df[f"p:{py}"].unique()))
         Z = np.full((len(ys), len(xs)), np.nan)
         U = np.full((len(ys), len(xs)), np.nan)
         grid = df[df[f"p:{px}"].isin(xs) & df[f"p:{py}"].isin(ys)]
