@@ -1,7 +1,8 @@
 """Sweep throughput: cases per minute on this machine with 1 and 2 Dask workers (and serially).
 
-A 12-case grid of the reference model (library `analytic_pitch_libration`, one orbit each, varied initial
-pitch and roll) into a fresh folder per run; the Dask cluster's start-up is timed separately.
+A 12-case grid of the reference model (library `gg_pitch_impulse_fixed_flexible`: flexible 100 m booms, half
+an orbit each, varied pitch and roll impulses, about 0.4 s a case); every worker runs one case first (imports,
+numba cache) and the Dask cluster's start-up is reported separately.
 
     python benchmarks/bench_sweep.py
 """
@@ -17,10 +18,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from machine import describe  # noqa: E402
 
 SPEC = {
-    "base": "analytic_pitch_libration",
+    "base": "gg_pitch_impulse_fixed_flexible",
     "models": ["reference"],
-    "set": ["output.duration_orbits=1.0", "output.step_s=60.0"],
-    "grid": {"initial.pitch_deg": [1.0, 5.0, 10.0, 20.0, 30.0, 40.0], "initial.roll_deg": [0.0, 2.0]},
+    "set": ["output.duration_orbits=0.5", "output.step_s=20.0"],
+    "grid": {"initial.pitch_rate_thetadot": [0.2, 0.4, 0.6, 0.8, 1.0, 1.2], "initial.roll_rate_thetadot": [0.0, 0.1]},
 }
 
 
@@ -37,8 +38,8 @@ def main() -> None:
             t0 = time.perf_counter()
             with Executor(workers=workers) as ex:
                 startup = time.perf_counter() - t0
-                if ex.client is not None:  # warm the workers (imports, numba cache) before timing
-                    ex.client.run(lambda: __import__("reference_model"))
+                if ex.client is not None:  # warm every worker (imports, numba cache) before timing
+                    ex.client.run(run_case, cases[0])
                 t1 = time.perf_counter()
                 rows: list[dict] = []
                 ex.map(cases, rows.append, progress=False)
