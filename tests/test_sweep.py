@@ -161,3 +161,17 @@ def test_parse_spec_rejects_two_designs():
             "sample": {"n": 2, "ranges": {"initial.pitch_deg": [0.0, 1.0]}}}  # fmt: skip
     with pytest.raises(ScenarioError, match="exactly one"):
         parse_spec(data)
+
+
+def test_sweep_on_an_existing_scheduler(tmp_path):
+    """--scheduler ADDRESS: the same sweep runs unchanged on a cluster it did not start (here a separate
+    local cluster standing in for a remote one) and gives the serial table."""
+    from dask.distributed import LocalCluster
+
+    spec = load_spec(write_spec(tmp_path / "s.toml", SMALL.format(pitch="[1.0, 20.0]")))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        remote = run_sweep(spec, tmp_path / "remote", scheduler=cluster.scheduler_address, progress=False,
+                           log=lambda m: None)  # fmt: skip
+        assert cluster.scheduler_address.startswith("tcp://")
+    serial = run_sweep(spec, tmp_path / "serial", workers=0, progress=False, log=lambda m: None)
+    pd.testing.assert_frame_equal(_comparable(remote), _comparable(serial))
