@@ -428,7 +428,7 @@ SWITCHES: list[tuple[str, str, list[str] | None, list[str] | None]] = [
         None,
     ),
     ("offset 0.5 m", "booms attached 0.5 m from the hub CM", [], []),
-    ("higher modes", "reference 2 -> 4 modes; exudyn elements doubled", ["reference.modes_per_direction=4"], ["x2"]),
+    ("higher modes", "twice the scenario's modes (reference) or elements (exudyn)", ["x2"], ["x2"]),
 ]
 
 
@@ -448,7 +448,9 @@ def switch_study(cache_dir: Path, models: tuple[str, ...] = ("reference", "exudy
                     continue
                 if switch.startswith("offset"):
                     extra = _offset_overrides(name)
-                if extra == ["x2"]:
+                if extra == ["x2"] and model == "reference":
+                    extra = [f"reference.modes_per_direction={2 * base_sc.reference.modes_per_direction}"]
+                elif extra == ["x2"]:
                     extra = [f"exudyn.elements_per_boom={2 * base_sc.exudyn.elements_per_boom}"]
                 try:
                     df, _ = run_model(model, load(name, shorten + extra), cache_dir)
