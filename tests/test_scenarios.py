@@ -193,6 +193,8 @@ def test_library_files_carry_units_in_key_names():
     dimensionless |= {"direction", "normal", "spectral_radius", "steps_per_bending_period", "name", "title", "tags"}
     units = ("_m", "_kg", "_s", "_deg", "_radps", "_kgm2", "_kgpm", "_Nm2", "_N", "_m3ps2", "_thetadot")
     units += ("_fraction", "_orbits", "_mps", "_m_per_s")
+    # criteria metrics: dimensionless ratios, or in the unit of the channel they bound (docs/comparisons.md)
+    dimensionless |= {"normalized", "peak_rel", "frequency_rel", "max_abs", "rms"}
 
     def walk(table, path):
         for key, value in table.items():
