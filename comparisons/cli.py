@@ -170,7 +170,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from comparisons.paper import write_paper_pages
 
     try:
-        paths = write_paper_pages(Path(args.run), Path(args.doc) if args.doc else None, args.switches)
+        paths = write_paper_pages(Path(args.run), Path(args.doc) if args.doc else None, args.switches, args.choices)
     except (FileNotFoundError, ValueError) as exc:
         raise ScenarioError(str(exc)) from exc
     print(
@@ -271,6 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run", help="output folder of xval validate --suite paper")
     p.add_argument("--doc", help="markdown file whose generated claims table to replace (docs/paper-reproduction.md)")
     p.add_argument("--switches", action="store_true", help="also run the parameter study of conclusion 3")
+    p.add_argument("--choices", action="store_true", help="also rerun with alternatives to the open choices")
     p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("sweep", help="parametric sweep on Dask with stability maps")

@@ -68,3 +68,23 @@ def test_claim_rules_cover_the_paper_figures():
     assert {"3", "4", "5", "6", "7", "8", "9", "10", "11"} <= {f.rstrip(".") for f in figures}
     assert all(c.statement and c.rule for c in CLAIMS)
     assert len({c.id for c in CLAIMS}) == len(CLAIMS), "claim ids are unique"
+
+
+def test_choice_study_reports_moving_claims(stored_run, monkeypatch, tmp_path):
+    """An alternative choice reruns the model on the scenarios it applies to and lists the claims whose number
+    moves: a hub four times heavier leaves the rigid pitch amplitude (inertias unchanged) where it is, while a
+    changed pitch impulse obviously moves claim 3a."""
+    import comparisons.paper as paper
+
+    choices = [
+        ("heavier hub", ["hub.mass_kg=400.0"], "gg_pitch_impulse_fixed_rigid"),
+        ("weaker impulse", ["initial.pitch_rate_thetadot=0.5"], "gg_pitch"),
+    ]
+    monkeypatch.setattr(paper, "CHOICES", choices)
+    rows = paper.choice_study(load_runs(stored_run), tmp_path / "cache", log=lambda m: None)
+    assert not [r for r in rows if r["choice"] == "heavier hub" and r["claim"] in ("3a", "3c")]
+    moved = {r["claim"] for r in rows if r["choice"] == "weaker impulse"}
+    assert "3a" in moved
+    weak = [r for r in rows if r["choice"] == "weaker impulse" and r["claim"] == "3a"][0]
+    assert weak["alternative"] < weak["library"] and weak["verdict_changes"]
+    assert "(changes)" in paper.choices_markdown(rows)
