@@ -23,6 +23,8 @@ from comparisons.align import Aligned
 
 #: scale floors per channel kind (unit of the channel): below these a channel counts as "at rest"
 SCALE_FLOORS = {"_rad": 1e-3, "_radps": 1e-6, "_tip_": 1e-4, "_length_m": 1.0}
+#: below this the system's angular momentum counts as zero (these spacecraft carry 1-20 N m s)
+H_SCALE_FLOOR_NMS = 1e-4
 
 
 @dataclass
@@ -103,7 +105,7 @@ def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
     rms = float(np.sqrt(np.mean(e * e))) if e.size else math.nan
     if channel.startswith("H_"):
         H = np.column_stack([aligned.a[f"H_{c}_Nms"].to_numpy()[m] for c in "xyz"])
-        scale = float(np.max(np.linalg.norm(H, axis=1)))
+        scale = max(float(np.max(np.linalg.norm(H, axis=1))), H_SCALE_FLOOR_NMS)
     else:
         scale = max(float(np.max(np.abs(a))), _floor(channel))
     normalized = max_abs / scale if scale > 0 else math.nan

@@ -50,8 +50,12 @@ def simulator(model: str) -> Callable[..., pd.DataFrame]:
 def code_fingerprint(model: str) -> str:
     """Hash of the model's and the problem statement's Python source: a cached trajectory is stale when either
     changes (scenario data enters the key through the scenario's own hash)."""
+    return source_fingerprint((MODEL_PACKAGES[model], "scenarios"))
+
+
+def source_fingerprint(packages: tuple[str, ...]) -> str:
     h = hashlib.sha256()
-    for pkg in (MODEL_PACKAGES[model], "scenarios"):
+    for pkg in packages:
         for path in sorted((ROOT / pkg).rglob("*.py")):
             if "__pycache__" not in path.parts:
                 h.update(path.relative_to(ROOT).as_posix().encode())
@@ -110,6 +114,7 @@ class ScenarioResult:
     scenario_hash: str = ""
     error: str = ""
     artifacts: dict[str, str] = field(default_factory=dict)
+    comparisons_code: str = ""  # fingerprint of comparisons/ + scenarios/: a result is reused only with the same
 
     def as_dict(self) -> dict:
         return dict(self.__dict__, models=list(self.models))
@@ -183,6 +188,7 @@ def compare_frames(
         },
         scenario_hash=scenario.content_hash,
         artifacts=artifacts,
+        comparisons_code=source_fingerprint(("comparisons", "scenarios")),
     )
 
 
@@ -215,6 +221,8 @@ def load_result(out_dir: Path, scenario: Scenario, models: tuple[str, str]) -> S
     stored = tuple(m.split(":")[0] for m in result.models)  # "reference:A" when a model is compared with itself
     if result.scenario_hash != scenario.content_hash or stored != tuple(models):
         return None
+    if result.comparisons_code != source_fingerprint(("comparisons", "scenarios")):
+        return None  # metrics or criteria code changed: the stored judgement is stale
     if result.verdict == "error":  # failures are retried
         return None
     return result
