@@ -242,3 +242,18 @@ def test_cache_key_tracks_what_a_model_depends_on():
     assert all(cache_key("reference", s) == key for s in same)
     assert all(cache_key("reference", s) != key for s in differ)
     assert cache_key("exudyn", scenarios.load(base.name, ["exudyn.step_s=1.0"])) != cache_key("exudyn", base)
+
+
+def test_resume_redoes_results_of_other_comparison_code(tmp_path, capsys, monkeypatch):
+    """A stored result is reused only by the same comparisons code: after a change to the metrics or criteria
+    code the scenario is judged again (its trajectories still come from the cache)."""
+    import comparisons.runner as runner
+
+    args = ["validate", "gg_pitch_impulse_fixed_rigid", "--out", str(tmp_path), "--models", "reference,reference",
+            "--no-recording", "--quiet", "--set", "output.duration_s=1000"]  # fmt: skip
+    assert main(args) == 0
+    capsys.readouterr()
+    monkeypatch.setattr(runner, "source_fingerprint", lambda packages: "other comparison code")
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "finished earlier" not in out and "reference from cache" in out
