@@ -34,20 +34,21 @@ def nice_ceil(m: int) -> int:
         j += 1
 
 
-def step_for_interval(scenario: Scenario, t_s: float, bending_stiffness: dict[int, float]) -> float:
+def step_for_interval(
+    scenario: Scenario, t_s: float, bending_stiffness: dict[int, float], spin_radps: float = 0.0
+) -> float:
     """Time step used on the output interval starting at ``t_s``; it divides the output step exactly.
 
     h = min(step_s, max(min_step_s, T1(L_min) / steps_per_bending_period)) with L_min the shortest deployed flexible
     boom at ``t_s`` (lengths only grow, so the rule is conservative over the interval), and
     h <= 2 pi / (steps_per_revolution |omega(0)|): the generalized-alpha phase error is second order in omega h,
-    so a spinning hub needs its revolution resolved (the initial inertial rate is the estimate: deployment only
-    de-spins).
+    so a spinning hub needs its revolution resolved (``spin_radps``, the initial inertial rate, is the estimate:
+    deployment only de-spins).
     """
     opt = scenario.exudyn
     h = opt.step_s
-    spin = initial_spin_radps(scenario)
-    if spin > 0.0:
-        h = min(h, max(opt.min_step_s, 2.0 * math.pi / (opt.steps_per_revolution * spin)))
+    if spin_radps > 0.0:
+        h = min(h, max(opt.min_step_s, 2.0 * math.pi / (opt.steps_per_revolution * spin_radps)))
     for i, b in enumerate(scenario.booms):
         if b.rigid:
             continue
@@ -56,18 +57,6 @@ def step_for_interval(scenario: Scenario, t_s: float, bending_stiffness: dict[in
     dt_out = scenario.output.step_s
     m = nice_ceil(int(math.ceil(dt_out / h - 1e-9)))
     return dt_out / m
-
-
-def initial_spin_radps(scenario: Scenario) -> float:
-    """|omega_BN| at t = 0 from the scenario's angles and rates (docs/conventions.md)."""
-    from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
-
-    ini = scenario.initial
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
-    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    thetadot = float(scenario.orbit.kepler.true_anomaly_rate_radps(0.0))
-    omega = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates + C_BO @ np.array([0, 0, thetadot])
-    return float(np.linalg.norm(omega))
 
 
 def root_length(mesh: BoomMesh, t_s: float) -> float:

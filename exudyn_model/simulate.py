@@ -46,16 +46,22 @@ def _stiffness(scenario: Scenario) -> tuple[dict[int, float], dict[int, float]]:
     return EA, EI
 
 
+def initial_omega_B(scenario: Scenario) -> NDArray:
+    """Inertial angular velocity of the hub at t = 0, hub axes, from the angle rates (docs/conventions.md)."""
+    ini = scenario.initial
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
+    w_B = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates
+    return w_B + C_BO @ np.array([0.0, 0.0, float(scenario.orbit.kepler.true_anomaly_rate_radps(0.0))])
+
+
 def initial_state(scenario: Scenario) -> ModelState:
     """Attitude and rates from scenario.initial, booms in their initial shape, system CM at rest at the origin."""
     kep = scenario.orbit.kepler
     ini = scenario.initial
     C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
     A = (C_BO @ kep.dcm_orbital_from_inertial(0.0)).T
-    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    w_B = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates
-    w_B = w_B + C_BO @ np.array([0.0, 0.0, float(kep.true_anomaly_rate_radps(0.0))])
-    omega_N = A @ w_B
+    omega_N = A @ initial_omega_B(scenario)
     hub = HubState(np.zeros(3), A, np.zeros(3), omega_N)
     meshes = []
     for i, b in enumerate(scenario.booms):
@@ -240,7 +246,8 @@ class _Segment:
 def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     """Step size of every output interval."""
     out = scenario.times_s()
-    return np.array([step_for_interval(scenario, float(t), EI) for t in out[:-1]])
+    spin = float(np.linalg.norm(initial_omega_B(scenario)))  # once, not per interval
+    return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 
 def simulate(scenario: Scenario) -> pd.DataFrame:

@@ -97,19 +97,30 @@ def _eigen_norm(k: int) -> float:
     return float(np.sqrt(0.5 * np.sum(w * f * f)))
 
 
+def foreshortening_integrals(kind: str, n: int, xi: NDArray[np.float64]) -> NDArray[np.float64]:
+    """G(xi) = int_0^xi phi' phi'^T at each xi, shape (len(xi), n, n), by a 32-point rule on [0, xi]."""
+    xs, ws = np.polynomial.legendre.leggauss(32)
+    out = np.empty((len(xi), n, n))
+    for g, xg in enumerate(xi):
+        d = evaluate(kind, n, 0.5 * xg * (xs + 1.0), 1)
+        out[g] = (0.5 * xg * ws[:, None] * d).T @ d
+    return out
+
+
+@cache
+def drawing_basis(kind: str, n: int, points: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """phi and G at ``points`` equally spaced xi from root to tip, for drawing the deformed boom line."""
+    xi = np.linspace(0.0, 1.0, points)
+    return evaluate(kind, n, xi, 0), foreshortening_integrals(kind, n, xi)
+
+
 @cache
 def basis(kind: str, n: int, points: int) -> ShapeBasis:
     """Basis sampled at ``points`` Gauss-Legendre points, with precomputed modal integrals."""
     x, w = np.polynomial.legendre.leggauss(points)
     xi, weight = 0.5 * (x + 1.0), 0.5 * w
     phi, dphi, ddphi = (evaluate(kind, n, xi, k) for k in (0, 1, 2))
-    # G(xi_g) = int_0^xi_g phi' phi'^T by a 32-point rule on [0, xi_g] (integrand smooth)
-    xs, ws = np.polynomial.legendre.leggauss(32)
-    fs = np.empty((points, n, n))
-    for g, xg in enumerate(xi):
-        sub = 0.5 * xg * (xs + 1.0)
-        d = evaluate(kind, n, sub, 1)
-        fs[g] = (0.5 * xg * ws[:, None] * d).T @ d
+    fs = foreshortening_integrals(kind, n, xi)
     # modal integrals on a finer rule so they do not depend on `points`
     xf, wf = np.polynomial.legendre.leggauss(64)
     xif, wtf = 0.5 * (xf + 1.0), 0.5 * wf

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from reference_model.model import ReferenceModel
+from reference_model.shapes import drawing_basis
 from scenarios import trajectory as traj_schema
 from scenarios.frames import (
     angles_from_dcm,
@@ -97,8 +98,7 @@ def _outputs(model: ReferenceModel, t: float, y: NDArray[np.float64]) -> tuple[l
     roll, yaw, pitch = angles_from_dcm(C_BO)
     row = [t, t / model.orbit.period_s, float(roll), float(yaw), float(pitch), *w]
     extras: list[float] = []
-    Ls, _Us = model.lengths(t), model.rates(t)
-    xi_draw = np.linspace(0.0, 1.0, SHAPE_POINTS)
+    Ls = model.lengths(t)
     for b in model.booms:
         L = Ls[b.index]
         if b.flexible:
@@ -109,29 +109,23 @@ def _outputs(model: ReferenceModel, t: float, y: NDArray[np.float64]) -> tuple[l
         else:
             tip_v = tip_w = 0.0
         row += [L, tip_v, tip_w]
-        extras += list(_shape_points(model, b, L, a[b.q_slice], xi_draw).ravel())
+        extras += list(_shape_points(model, b, L, a[b.q_slice]).ravel())
     H = model.angular_momentum_N(t, y)
     return row + list(H), extras
 
 
-def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64], xi: NDArray[np.float64]):
-    """Deformed boom line at ``xi`` (hub axes, from O_0), foreshortening included, for drawing."""
-    from reference_model.shapes import evaluate
-
-    pts_b = np.zeros((xi.size, 3))
+def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Deformed boom line at xi = j / (SHAPE_POINTS - 1) (hub axes, from O_0), foreshortening included."""
+    xi = np.linspace(0.0, 1.0, SHAPE_POINTS)
+    pts_b = np.zeros((SHAPE_POINTS, 3))
     pts_b[:, 0] = L * xi
     if b.flexible:
         n = b.n
-        phi = evaluate(model.opts.shape_functions, n, xi, 0)
+        phi, G = drawing_basis(model.opts.shape_functions, n, SHAPE_POINTS)
         pts_b[:, 1] = phi @ a[:n]
         pts_b[:, 2] = phi @ a[n:]
-        if model.opts.foreshortening:
-            # u_f(xi) = (1/2L) int_0^xi (phi'.a)^2 summed over directions, by the trapezoid rule on a fine grid
-            fine = np.linspace(0.0, 1.0, 257)
-            d = evaluate(model.opts.shape_functions, n, fine, 1)
-            slope2 = (d @ a[:n]) ** 2 + (d @ a[n:]) ** 2
-            cum = np.concatenate(([0.0], np.cumsum(0.5 * (slope2[1:] + slope2[:-1]) * np.diff(fine))))
-            pts_b[:, 0] -= np.interp(xi, fine, cum) / (2.0 * L)
+        if model.opts.foreshortening:  # u_f = (1/2L) sum_d a_d^T G(xi) a_d, doc eq. 2.5
+            pts_b[:, 0] -= (G @ a[:n] @ a[:n] + G @ a[n:] @ a[n:]) / (2.0 * L)
     return b.sigma_B + pts_b @ b.C_Bb.T
 
 
