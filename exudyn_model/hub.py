@@ -31,6 +31,41 @@ class MassProperties:
         return [J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]]
 
 
+@dataclass(frozen=True)
+class Deployment:
+    """Deployed length and deployment rate of every boom (scenario order) at one instant."""
+
+    lengths_m: tuple[float, ...]
+    rates_mps: tuple[float, ...]
+
+    def shifted(self, dt_s: float, only: tuple[bool, ...] | None = None) -> Deployment:
+        """Lengths extrapolated along the current rates (exact within one linear piece of the profiles).
+
+        ``only``: per boom, whether to shift it (the others keep their lengths).
+        """
+        mask = only if only is not None else (True,) * len(self.lengths_m)
+        return Deployment(
+            tuple(L + U * dt_s if k else L for L, U, k in zip(self.lengths_m, self.rates_mps, mask, strict=True)),
+            self.rates_mps,
+        )
+
+
+def deployment_at(scenario: Scenario, t_s: float, piece_t_s: float | None = None) -> Deployment:
+    """Lengths L_i(t) and rates taken on the profile piece containing ``piece_t_s`` (default t, right-continuous).
+
+    At a rate breakpoint the step before it and the step after it want different one-sided rates.
+    """
+    tp = t_s if piece_t_s is None else piece_t_s
+    return Deployment(
+        tuple(float(b.length_m_at(t_s)) for b in scenario.booms),
+        tuple(b.profile.rate_at(tp) for b in scenario.booms),
+    )
+
+
+def _as_deployment(scenario: Scenario, when: float | Deployment) -> Deployment:
+    return when if isinstance(when, Deployment) else deployment_at(scenario, float(when))
+
+
 def _point_inertia(m: float, a: NDArray[np.float64]) -> NDArray[np.float64]:
     return m * ((a @ a) * np.eye(3) - np.outer(a, a))
 
@@ -45,13 +80,14 @@ def _rod_inertia(rho: float, a: NDArray[np.float64], e: NDArray[np.float64], L: 
     return J
 
 
-def hub_mass_properties(scenario: Scenario, t_s: float) -> MassProperties:
+def hub_mass_properties(scenario: Scenario, when: float | Deployment) -> MassProperties:
+    """Mass properties of the hub body at a time [s] or for given boom lengths."""
+    dep = _as_deployment(scenario, when)
     m = scenario.hub.mass_kg
     S = np.zeros(3)
     J = scenario.hub.inertia.copy()
-    for b in scenario.booms:
+    for b, L in zip(scenario.booms, dep.lengths_m, strict=True):
         a = np.array(b.attach_m)
-        L = float(b.length_m_at(t_s))
         ms = b.density_kgpm * (b.length_final_m - L)  # stowed, a point mass at O_i
         m += ms
         S += ms * a
@@ -64,21 +100,20 @@ def hub_mass_properties(scenario: Scenario, t_s: float) -> MassProperties:
     return MassProperties(m, S, J)
 
 
-def rigid_flow_momentum_B(scenario: Scenario, t_s: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def rigid_flow_momentum_B(
+    scenario: Scenario, when: float | Deployment
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Momentum and angular momentum (about O_0, hub axes) of rigid-boom material sliding out at U relative to hub.
 
     The hub body carries a rigid boom's mass as if fixed to it; the material actually moves outward at U_i, which
     adds rho L U e_x and, about O_0, rho U int (a + s e) x e ds = rho L U (a x e).
     """
+    dep = _as_deployment(scenario, when)
     P = np.zeros(3)
     H = np.zeros(3)
-    for b in scenario.booms:
-        if not b.rigid:
+    for b, L, U in zip(scenario.booms, dep.lengths_m, dep.rates_mps, strict=True):
+        if not b.rigid or U == 0.0:
             continue
-        U = b.profile.rate_at(t_s)
-        if U == 0.0:
-            continue
-        L = float(b.length_m_at(t_s))
         e = np.array(b.direction)
         P += b.density_kgpm * L * U * e
         H += b.density_kgpm * L * U * cross(np.array(b.attach_m), e)

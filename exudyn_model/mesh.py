@@ -57,14 +57,22 @@ def gauss_shapes(lengths: NDArray[np.float64] | list[float]) -> NDArray[np.float
 def hermite_dxi(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
     """d/dxi of :func:`hermite`."""
     x = np.asarray(xi, dtype=float)
+    one = np.ones_like(np.asarray(length, dtype=float))
     return np.stack(
-        (-6 * x + 6 * x**2, length * (1 - 4 * x + 3 * x**2), 6 * x - 6 * x**2, length * (-2 * x + 3 * x**2)), axis=-1
+        (
+            one * (-6 * x + 6 * x**2),
+            length * (1 - 4 * x + 3 * x**2),
+            one * (6 * x - 6 * x**2),
+            length * (-2 * x + 3 * x**2),
+        ),
+        axis=-1,
     )
 
 
 def hermite_dxi2(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
     x = np.asarray(xi, dtype=float)
-    return np.stack((-6 + 12 * x, length * (-4 + 6 * x), 6 - 12 * x, length * (-2 + 6 * x)), axis=-1)
+    one = np.ones_like(np.asarray(length, dtype=float))
+    return np.stack((one * (-6 + 12 * x), length * (-4 + 6 * x), one * (6 - 12 * x), length * (-2 + 6 * x)), axis=-1)
 
 
 @dataclass
@@ -101,24 +109,143 @@ class BoomMesh:
         S = hermite(xi[None, :], np.asarray(self.lengths)[:, None])  # (n_el, n_g, 4)
         return np.einsum("egk,ekc->egc", S, self.element_coords(q)), S
 
-    def split_root(self) -> None:
+    def split_root(self, growth_rate_mps: float = 0.0) -> None:
         """Split the root element exactly at ``element_length`` from its outer node.
 
-        A cubic over [0, l] restricted to two sub-intervals is two cubics, so the new node's position and
-        slope (and their rates) are evaluated from the old element: shape and velocity field are unchanged.
+        A cubic over [0, l] restricted to two sub-intervals is two cubics, so the new node's position and slope are
+        evaluated from the old element: the shape is unchanged. Its rates are the **material** rates at that point
+        (``material_rates``), not the element's interpolated ones: until the split the root element stretches (its
+        interpolated field at fixed xi is not material), from the split on the new node is material. Taking the
+        interpolated rates would give the new node about half the deployment rate along the boom, an axial kick that
+        rings the stiff axial mode at every split (docs/exudyn-model.md, "Split"). With ``growth_rate_mps = 0`` the
+        velocity field is unchanged as well.
         """
         l_root = self.lengths[0]
         la = l_root - self.element_length
         xi = la / l_root
         S = hermite(xi, l_root)
         dS = hermite_dxi(xi, l_root) / l_root
-        out = []
-        for arr in (self.q, self.qd):
-            e = np.stack((arr[0, :3], arr[0, 3:], arr[1, :3], arr[1, 3:]))
-            out.append(np.concatenate((S @ e, dS @ e)))
-        self.q = np.vstack((self.q[:1], out[0], self.q[1:]))
-        self.qd = np.vstack((self.qd[:1], out[1], self.qd[1:]))
+        e = np.stack((self.q[0, :3], self.q[0, 3:], self.q[1, :3], self.q[1, 3:]))
+        q_new = np.concatenate((S @ e, dS @ e))
+        qd_new = material_rates(self.q[:2], self.qd[:2], l_root, xi, growth_rate_mps)
+        self.q = np.vstack((self.q[:1], q_new, self.q[1:]))
+        self.qd = np.vstack((self.qd[:1], qd_new, self.qd[1:]))
         self.lengths = [la, self.element_length] + self.lengths[1:]
+
+    def _nodal_mean(self, values_start: NDArray[np.float64], values_end: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Per-node mean of an element quantity given at each element's start and end (ends: the one element)."""
+        out = np.zeros((self.n_elements + 1, 3))
+        out[:-1] += 0.5 * values_start
+        out[1:] += 0.5 * values_end
+        out[0] = values_start[0]
+        out[-1] = values_end[-1]
+        return out
+
+    def nodal_curvatures(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Second and third arc-length derivatives of r at every node (means of the adjacent elements' values)."""
+        ec = self.element_coords()
+        ls = np.asarray(self.lengths)
+        k0 = np.einsum("ek,ekc->ec", hermite_dxi2(0.0, ls), ec) / ls[:, None] ** 2
+        k1 = np.einsum("ek,ekc->ec", hermite_dxi2(1.0, ls), ec) / ls[:, None] ** 2
+        d3 = np.stack((np.full_like(ls, 12.0), 6.0 * ls, np.full_like(ls, -12.0), 6.0 * ls), axis=-1)  # d3N/dxi3
+        k3 = np.einsum("ek,ekc->ec", d3, ec) / ls[:, None] ** 3
+        return self._nodal_mean(k0, k1), self._nodal_mean(k3, k3)
+
+    def change_deployment_rate(self, delta_rate_mps: float) -> None:
+        """The deployment rate jumps by dU (the mechanism starts or stops): the impulsive velocity change.
+
+        For an inextensible line with a free tip the mechanism's impulse is an axial force impulse
+        N(s) = -rho dU (L - s) (linear, zero at the tip), so rho dv = d/ds (N r_s) gives, to first order in the
+        curvature r_ss,
+
+            dv(s) = dU [r_s - (L - s) r_ss],   the slope rate jumps by d/ds dv = dU [2 r_ss - (L - s) r_sss]
+
+        (the normal part is the tension acting on the curved boom; the clamp takes the concentrated normal impulse
+        at the root). The root node is the clamp on the hub and keeps the hub's velocity.
+        """
+        dU = delta_rate_mps
+        s = np.concatenate(([0.0], np.cumsum(self.lengths)))
+        remaining = (s[-1] - s)[:, None]
+        kappa, dkappa = self.nodal_curvatures()
+        qd = self.qd.copy()
+        qd[1:, :3] += dU * (self.q[1:, 3:] - remaining[1:] * kappa[1:])
+        qd[1:, 3:] += dU * (2.0 * kappa[1:] - remaining[1:] * dkappa[1:])
+        self.qd = qd
+
+
+def root_convective_terms(
+    q2: NDArray[np.float64], qd2: NDArray[np.float64], length: float, growth_rate_mps: float, xi: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Material velocity and acceleration of the growing root element minus the element's own fields S q', S q''.
+
+    The root element interpolates ``r(xi, t) = N(xi) c(t)`` with ``c = [r0, l r0', r1, l r1']`` (N the plain
+    Hermite polynomials, l = l(t) growing at U) while its material slides outward: the material point at xi moves
+    with ``xi' = g = (1 - xi) U / l``, ``Dg/Dt = -2 (1 - xi) U^2 / l^2`` (U constant on a profile piece). Then
+
+        v_mat = S q' + [U N_s q_s + g r_xi]
+        a_mat = S q'' + [2 U N_s q'_s + 2 g (N' c') + g^2 r_xixi + (Dg/Dt) r_xi],  N' c' = S_xi q' + U N'_s q_s
+
+    (``N_s``: the slope columns). Exudyn's cable knows only ``S q'`` and ``S q''``; the brackets are returned
+    (shapes (n, 3)) and enter the model as the momentum of the root element and a generalised inertia force
+    (docs/exudyn-model.md, "Material of the root element"). Both vanish for U = 0.
+    """
+    U = growth_rate_mps
+    xi = np.asarray(xi, dtype=float)
+    e = np.stack((q2[0, :3], q2[0, 3:], q2[1, :3], q2[1, 3:]))
+    ed = np.stack((qd2[0, :3], qd2[0, 3:], qd2[1, :3], qd2[1, 3:]))
+    slopes = np.stack((np.zeros(3), q2[0, 3:], np.zeros(3), q2[1, 3:]))
+    slope_rates = np.stack((np.zeros(3), qd2[0, 3:], np.zeros(3), qd2[1, 3:]))
+    g = ((1.0 - xi) * U / length)[:, None]
+    dg = (-2.0 * (1.0 - xi) * U**2 / length**2)[:, None]
+    N1, dN1 = hermite(xi, 1.0), hermite_dxi(xi, 1.0)
+    r_xi = hermite_dxi(xi, length) @ e
+    r_xixi = hermite_dxi2(xi, length) @ e
+    c_rate_xi = hermite_dxi(xi, length) @ ed + U * (dN1 @ slopes)
+    dv = U * (N1 @ slopes) + g * r_xi
+    da = 2.0 * U * (N1 @ slope_rates) + 2.0 * g * c_rate_xi + g**2 * r_xixi + dg * r_xi
+    return dv, da
+
+
+def root_inertia_force(
+    q2: NDArray[np.float64], qd2: NDArray[np.float64], length: float, rho: float, growth_rate_mps: float
+) -> NDArray[np.float64]:
+    """Generalised force (2, 6) on the root element's nodes that makes its inertia that of the sliding material.
+
+    f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
+    """
+    _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
+    S = hermite(XI_GAUSS, length)  # (n_g, 4)
+    fe = -rho * length * np.einsum("g,gk,gc->kc", W_GAUSS, S, da)
+    return np.array([np.concatenate((fe[0], fe[1])), np.concatenate((fe[2], fe[3]))])
+
+
+def material_rates(
+    q2: NDArray[np.float64], qd2: NDArray[np.float64], length: float, xi: float, growth_rate_mps: float
+) -> NDArray[np.float64]:
+    """Velocity and slope rate ``[v, v']`` of the material point at ``xi`` of a root element growing at U = l'.
+
+    The element interpolates ``r(xi, t) = S(xi; l(t)) q(t)`` with material entering at the root (xi = 0), so the
+    material point at xi moves with ``xi' = (1 - xi) U / l``. With ``dr/dt|xi = S q' + U (S2 r0' + S4 r1')`` (the
+    slope terms of S scale with l) and ``r' = r_xi / l``:
+
+        v_mat  = dr/dt|xi + (1 - xi) U r'
+        v'_mat = [d/dxi dr/dt|xi] / l - U r' / l + (1 - xi) U r_xixi / l^2
+
+    ``q2``/``qd2``: (2, 6) coordinates and rates of the element's two nodes.
+    """
+    U = growth_rate_mps
+    e = np.stack((q2[0, :3], q2[0, 3:], q2[1, :3], q2[1, 3:]))
+    ed = np.stack((qd2[0, :3], qd2[0, 3:], qd2[1, :3], qd2[1, 3:]))
+    # d/dl of S(xi; l) q at fixed q: only the slope columns scale with l
+    e_slopes = np.stack((np.zeros(3), q2[0, 3:], np.zeros(3), q2[1, 3:]))
+    S, dS, ddS = hermite(xi, length), hermite_dxi(xi, length), hermite_dxi2(xi, length)
+    r_xi, r_xixi = dS @ e, ddS @ e
+    slope = r_xi / length
+    v_xi = S @ ed + U * (hermite(xi, 1.0) @ e_slopes)
+    v_xi_dxi = dS @ ed + U * (hermite_dxi(xi, 1.0) @ e_slopes)
+    v = v_xi + (1.0 - xi) * U * slope
+    vs = v_xi_dxi / length - U * slope / length + (1.0 - xi) * U * r_xixi / length**2
+    return np.concatenate((v, vs))
 
 
 def initial_layout(spec: BoomSpec, elements_per_boom: int) -> tuple[float, list[float]]:

@@ -14,13 +14,13 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from exudyn_model.deployment import needs_split, root_length, split_time_s, step_for_interval
+from exudyn_model.deployment import needs_split, split_time_s, step_for_interval
 from exudyn_model.gravity import element_loads, inertia_torque, point_loads, rigid_line_loads
-from exudyn_model.hub import hub_mass_properties
-from exudyn_model.kinematics import cross, ep_to_matrix
-from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B
+from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties
+from exudyn_model.kinematics import cross
+from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B, root_inertia_force
 from exudyn_model.outputs import state_row
-from exudyn_model.system import ExudynSystem, HubState, ModelState, momentum
+from exudyn_model.system import ExudynSystem, HubState, ModelState, momentum, restore_momentum
 from scenarios import trajectory
 from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
 from scenarios.schema import Scenario
@@ -69,15 +69,17 @@ def initial_state(scenario: Scenario) -> ModelState:
             continue
         le, lengths = initial_layout(b, scenario.exudyn.elements_per_boom)
         s = arc_positions(lengths)
-        pos_B, slope_B, curv_B = initial_shape_B(b, s)
+        pos_B, slope_B, _ = initial_shape_B(b, s)
         a = np.array(b.attach_m)
         U = b.profile.rate_at(0.0)
         rN = (a + pos_B) @ A.T
         slN = slope_B @ A.T
         q = np.hstack((rN, slN))
-        # material moves along its own tangent at U relative to the hub: zero transverse relative velocity
-        v = cross(omega_N, rN) + U * slN
-        vs = cross(omega_N, slN) + U * (curv_B @ A.T)
+        # docs/conventions.md: the material moves at U along the undeformed boom axis relative to the hub (no y_i,
+        # z_i component; uniform, hence inextensible); the root node is the clamp and moves with the hub
+        v = cross(omega_N, rN) + U * (A @ b.axes_B[0])
+        vs = cross(omega_N, slN)
+        v[0] = cross(omega_N, rN[0])
         meshes.append(BoomMesh(i, b, le, q, np.hstack((v, vs)), lengths))
     state = ModelState(0.0, hub, meshes)
     M, S, P, _ = momentum(scenario, state, hub_mass_properties(scenario, 0.0), 0.0)
@@ -114,8 +116,7 @@ class _Segment:
         self.mu = scenario.orbit.mu_m3ps2
         self.gravity = scenario.orbit.gravity
         self.last_t = float("nan")
-        self.F_corr = np.zeros(3)
-        self.T_corr = np.zeros(3)
+        self.rigid_deploying = deploying and any(b.rigid and not b.profile.is_fixed for b in scenario.booms)
 
     def record_if_output(self, state: ModelState) -> None:
         k = len(self.rows)
@@ -135,14 +136,10 @@ class _Segment:
         at_output = k < len(self.out_times) and abs(t0 - self.out_times[k]) <= 1e-7 * max(1.0, h)
         if at_output:
             self.record_if_output(self.sys.read_state(t0, self.meshes, u, ud))
-        udd = np.asarray(sd.GetODE2Coordinates_tt()) if (self.gravity or self.deploying) else None
-        if self.deploying:
-            self._deploy(mbs, u, ud, udd, t0, t)
-        if self.gravity:
-            self._gravity(mbs, u + h * ud + 0.5 * h * h * udd, t)
-        elif self.deploying:
-            mbs.SetLoadParameter(self.sys.lForce, "loadVector", list(self.F_corr))
-            mbs.SetLoadParameter(self.sys.lTorque, "loadVector", list(self.T_corr))
+        if self.gravity or self.deploying:
+            udd = np.asarray(sd.GetODE2Coordinates_tt())
+            # loads at the predicted END-of-step state (a start-of-step evaluation lags by a step)
+            self._set_loads(mbs, u + h * ud + 0.5 * h * h * udd, ud + h * udd, t, t - 0.5 * h)
         return True
 
     def apply_initial_loads(self, mbs: Any, t: float) -> None:
@@ -154,70 +151,101 @@ class _Segment:
         """
         import exudyn as exu
 
+        if not (self.gravity or self.deploying):
+            return
         sd = mbs.systemData
         u = np.asarray(sd.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
         ud = np.asarray(sd.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial))
+        # these loads belong to the step that follows t (its profile piece)
+        self._set_loads(mbs, u, ud, t, t + 0.5 * self.h)
+
+    def _set_loads(self, mbs: Any, u: NDArray, ud: NDArray, t: float, piece_t: float) -> None:
+        """All loads of the step ending at t, from the state (u, ud): deployment parameters, inertia of the sliding
+        root material, the mechanism's reaction on the hub, and gravity. ``piece_t`` selects the profile piece
+        (segments end at rate breakpoints, so a step never straddles one)."""
+        F = np.zeros(3)
+        T = np.zeros(3)
+        node_forces = [np.zeros((m.n_elements + 1, 6)) for m in self.meshes]
+        state = None
         if self.deploying:
-            self._deploy(mbs, u, ud, np.zeros_like(u), t - self.h, t, predict=False)
+            dep = deployment_at(self.sc, t, piece_t)
+            self._set_deployment_parameters(mbs, dep)
+            state = self._read_state(t, u, ud)
+            dF, dT = self._mechanism_loads(state, dep)
+            F, T = F + dF, T + dT
+            for m, f in zip(state.meshes, node_forces, strict=True):
+                U = dep.rates_mps[m.index]
+                if U != 0.0:
+                    f[:2] += root_inertia_force(m.q[:2], m.qd[:2], m.lengths[0], m.spec.density_kgpm, U)
         if self.gravity:
-            self._gravity(mbs, u, t)
-        elif self.deploying:
-            mbs.SetLoadParameter(self.sys.lForce, "loadVector", list(self.F_corr))
-            mbs.SetLoadParameter(self.sys.lTorque, "loadVector", list(self.T_corr))
+            if state is None:
+                state = self._read_state(t, u, ud)
+            dF, dT = self._gravity(state, t, node_forces)
+            F, T = F + dF, T + dT
+        mbs.SetLoadParameter(self.sys.lForce, "loadVector", list(F))
+        mbs.SetLoadParameter(self.sys.lTorque, "loadVector", list(T))
+        if self.sys.gen_objects:
+            for obj, fn in zip(self.sys.gen_objects, np.concatenate(node_forces), strict=True):
+                mbs.SetObjectParameter(obj, "forceVector", fn)
 
-    def _deploy(
-        self, mbs: Any, u: NDArray, ud: NDArray, udd: NDArray, t0: float, t: float, predict: bool = True
-    ) -> None:
-        """Set L(t) on the root elements and the hub's stowed mass; cancel the momentum the parameter change creates.
+    def _read_state(self, t: float, u: NDArray, ud: NDArray) -> ModelState:
+        """The model state of (u, ud), on copies of the meshes (the segment's own meshes stay the solver's)."""
+        meshes = [BoomMesh(m.index, m.spec, m.element_length, m.q, m.qd, list(m.lengths)) for m in self.meshes]
+        return self.sys.read_state(t, meshes, u, ud)
 
-        Changing the root element length and the hub mass at fixed nodal velocities changes the model's momentum
-        and angular momentum; the transfer of material from stowed to deployed is internal (the deployment
-        mechanism), so the rate of that change, -(dP/dt, dH/dt)_params, is applied back on the hub as a force and
-        torque (docs/exudyn-model.md).
-        """
+    def _set_deployment_parameters(self, mbs: Any, dep: Deployment) -> None:
+        """L(t) on the root elements, stowed mass and rigid booms on the hub body."""
         for m, els in zip(self.meshes, self.sys.boom_elements, strict=True):
             if m.spec.profile.is_fixed:
                 continue
-            lr = root_length(m, t)
+            lr = dep.lengths_m[m.index] - m.material_length
             if lr != m.lengths[0]:
                 m.lengths[0] = lr
                 mbs.SetObjectParameter(els[0], "length", lr)
-        mp_new = hub_mass_properties(self.sc, t)
+        mp_new = hub_mass_properties(self.sc, dep)
         self.sys.mp = mp_new
         oH = self.sys.oH
         mbs.SetObjectParameter(oH, "mass", mp_new.mass)
         mbs.SetObjectParameter(oH, "inertia", mp_new.exudyn_inertia())
         mbs.SetObjectParameter(oH, "centerOfMass", list(mp_new.com_B))
-        h = self.h
-        # central difference of the parameter change about the end of the step, at the predicted end state:
-        # Exudyn holds the parameters of time t over the whole step (t - h, t]; a one-sided difference at the
-        # start of the step leaves an O(h) error in H (measured 0.7 % through the rigid deployment at h = 2 s).
-        ta, tb = t - 0.5 * h, t + 0.5 * h
-        uu, uv = (u + h * ud + 0.5 * h * h * udd, ud + h * udd) if predict else (u, ud)
-        saved = [(m.q, m.qd, list(m.lengths)) for m in self.meshes]
-        state = self.sys.read_state(t, self.meshes, uu, uv)
-        la = [self._lengths_at(m, ta) for m in self.meshes]
-        lb = [self._lengths_at(m, tb) for m in self.meshes]
-        _, _, P0, H0 = momentum(self.sc, state, hub_mass_properties(self.sc, ta), ta, la)
-        _, _, P1, H1 = momentum(self.sc, state, hub_mass_properties(self.sc, tb), tb, lb)
-        for m, (q, qd, ls) in zip(self.meshes, saved, strict=True):
-            m.q, m.qd, m.lengths = q, qd, ls
-        dP, dH = P1 - P0, H1 - H0
-        dt = tb - ta
-        self.F_corr = -dP / dt
-        self.T_corr = (-dH + cross(state.hub.r, dP)) / dt  # moment about the origin is -dH/dt
 
-    @staticmethod
-    def _lengths_at(m: BoomMesh, t: float) -> list[float]:
-        return [root_length(m, t)] + list(m.lengths[1:])
+    def _mechanism_loads(self, state: ModelState, dep: Deployment) -> tuple[NDArray, NDArray]:
+        """Force and torque (about O_0) of the deployment mechanisms on the hub (docs/exudyn-model.md).
 
-    def _gravity(self, mbs: Any, u_pred: NDArray, t: float) -> None:
-        """Tidal loads evaluated at the predicted END-of-step configuration (a start-of-step evaluation lags)."""
+        Flexible boom: the material leaves the hub body (as a point mass at O_i, with the hub's velocity) and enters
+        the boom moving at U relative to it; the mechanism that pushes it out reacts on the hub with the thrust
+        -rho U^2 e_i at O_i. Rigid boom: part of the hub body, its growth redistributes mass within the body at
+        fixed body velocity and its sliding material carries momentum, so the correction is -(dP/dp) p' of the hub
+        body with the rigid lengths changed (central difference about the end of the step, exact on a linear piece
+        of the profile).
+        """
+        A = state.hub.A
+        F = np.zeros(3)
+        T = np.zeros(3)
+        for b, U in zip(self.sc.booms, dep.rates_mps, strict=True):
+            if b.rigid or U == 0.0:
+                continue
+            f = -b.density_kgpm * U * U * (A @ np.array(b.direction))
+            F += f
+            T += cross(A @ np.array(b.attach_m), f)
+        if self.rigid_deploying:
+            h = self.h
+            rigid = tuple(b.rigid for b in self.sc.booms)
+            da, db = dep.shifted(-0.5 * h, only=rigid), dep.shifted(0.5 * h, only=rigid)
+            _, _, P0, H0 = momentum(self.sc, state, hub_mass_properties(self.sc, da), da)
+            _, _, P1, H1 = momentum(self.sc, state, hub_mass_properties(self.sc, db), db)
+            dP, dH = P1 - P0, H1 - H0
+            F = F - dP / h
+            T = T + (-dH + cross(state.hub.r, dP)) / h  # moment about the origin is -dH/dt
+        return F, T
+
+    def _gravity(self, state: ModelState, t: float, node_forces: list[NDArray]) -> tuple[NDArray, NDArray]:
+        """Tidal loads on the state (the predicted end-of-step one): hub force and torque; boom nodal forces are
+        added to ``node_forces``."""
         R = self.kep.state_N(t)[0]
         mu = self.mu
-        x = self.sys.hub_ref + u_pred[self.sys.hub_idx]
-        r_h = x[:3]
-        A = ep_to_matrix(x[3:])
+        r_h = state.hub.r
+        A = state.hub.A
         hub = self.sc.hub
         F, T = point_loads(hub.mass_kg, r_h, r_h, R, mu)
         T = T + inertia_torque(A @ hub.inertia @ A.T, r_h, R, mu)
@@ -231,16 +259,37 @@ class _Segment:
             if b.rigid and L > 0.0:
                 dF, dT = rigid_line_loads(a_N, A @ np.array(b.direction), L, b.density_kgpm, r_h, R, mu)
                 F, T = F + dF, T + dT
-        mbs.SetLoadParameter(self.sys.lForce, "loadVector", list(F + self.F_corr))
-        mbs.SetLoadParameter(self.sys.lTorque, "loadVector", list(T + self.T_corr))
-        if self.sys.gen_objects:
-            f = []
-            for m, idx, qref in zip(self.meshes, self.sys.boom_idx, self.sys.boom_qref, strict=True):
-                qp = qref + u_pred[idx]
-                ec = np.stack((qp[:-1, :3], qp[:-1, 3:], qp[1:, :3], qp[1:, 3:]), axis=1)
-                f.append(element_loads(ec, np.asarray(m.lengths), m.spec.density_kgpm, R, mu))
-            for obj, fn in zip(self.sys.gen_objects, np.concatenate(f), strict=True):
-                mbs.SetObjectParameter(obj, "forceVector", fn)
+        for m, f in zip(state.meshes, node_forces, strict=True):
+            f += element_loads(m.element_coords(), np.asarray(m.lengths), m.spec.density_kgpm, R, mu)
+        return F, T
+
+
+def _split_and_change_rates(
+    scenario: Scenario, state: ModelState, t: float, rates: tuple[float, ...]
+) -> tuple[float, ...]:
+    """Between segments: split root elements that reached 2 l_e, then apply deployment-rate jumps at t.
+
+    A split gives the new node the material velocity (``BoomMesh.split_root``), a rate jump dU changes every
+    material node's velocity by dU r' (``BoomMesh.change_deployment_rate``): both are the deployment mechanism's
+    impulses on the boom, so the opposite impulse goes to the whole model (``restore_momentum``), which keeps the
+    system's momentum and angular momentum exactly. Returns the rates the state moves with from t on.
+    """
+    meshes = state.meshes
+    new_rates = deployment_at(scenario, t).rates_mps
+    splitting = any(needs_split(m, t) for m in meshes)
+    jumps = [u1 - u0 for u0, u1 in zip(rates, new_rates, strict=True)]
+    if not splitting and not any(jumps):
+        return rates
+    before = Deployment(deployment_at(scenario, t).lengths_m, rates)
+    mp_t = hub_mass_properties(scenario, before)
+    _, _, P_before, H_before = momentum(scenario, state, mp_t, before)
+    for m in meshes:
+        while needs_split(m, t):
+            m.split_root(rates[m.index])
+        if jumps[m.index]:
+            m.change_deployment_rate(jumps[m.index])
+    restore_momentum(scenario, state, mp_t, Deployment(before.lengths_m, new_rates), P_before, H_before)
+    return new_rates
 
 
 def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
@@ -270,15 +319,18 @@ def simulate(scenario: Scenario) -> pd.DataFrame:
     n_steps = 0
     t = 0.0
     T_end = float(out_times[-1])
+    breakpoints = sorted({tb for b in scenario.booms for tb in b.profile.breakpoints_s if 0.0 < tb < T_end})
+    rates = deployment_at(scenario, 0.0).rates_mps  # the rates the model state moves with
     while t < T_end - 1e-9 * T_end:
-        for m in meshes:
-            while needs_split(m, t):
-                m.split_root()  # exact: shape and velocity field unchanged (tests/test_exudyn_deployment.py)
+        rates = _split_and_change_rates(scenario, state, t, rates)
         k = min(int(math.floor(t / dt_out + 1e-9)), len(h_plan) - 1)
         h = float(h_plan[k])
-        # segment: same step over the following output intervals, up to the next split
+        # segment: same step over the following output intervals, up to the next split or rate breakpoint; a
+        # segment that starts off the output grid (at a breakpoint) ends at the next output time
+        steps_from_output = (t - float(out_times[k])) / h
+        on_grid = abs(steps_from_output - round(steps_from_output)) < 1e-6
         k_end = k + 1
-        while k_end < len(h_plan) and h_plan[k_end] == h:
+        while on_grid and k_end < len(h_plan) and h_plan[k_end] == h:
             k_end += 1
         t_seg = min(float(out_times[k_end]), T_end)
         for m in meshes:
@@ -286,8 +338,13 @@ def simulate(scenario: Scenario) -> pd.DataFrame:
             if ts < t_seg:
                 t_grid = t + math.ceil((ts - t) / h - 1e-9) * h
                 t_seg = min(t_seg, max(t_grid, t + h))
-        n = int(round((t_seg - t) / h))
-        t_seg = t + n * h
+        next_break = next((tb for tb in breakpoints if tb > t + 1e-9 * max(1.0, t)), math.inf)
+        if next_break < t_seg:
+            # up to the last output time before the breakpoint on the planned grid, then one short segment to it
+            before = out_times[(out_times > t + 1e-9 * max(1.0, t)) & (out_times <= next_break)]
+            t_seg = float(before[-1]) if before.size else next_break
+        n = max(int(math.ceil((t_seg - t) / h - 1e-6)), 1)
+        h = (t_seg - t) / n  # = the planned step unless the segment ends off its grid (a breakpoint)
         deploying = deploying_any and any(
             not b.profile.is_fixed and b.profile.t_s[0] < t_seg and t < b.profile.t_s[-1] for b in scenario.booms
         )

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exudyn_model.hub import MassProperties, hub_mass_properties, rigid_flow_momentum_B
+from exudyn_model.hub import Deployment, MassProperties, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross, ep_rates, ep_to_matrix, g_local, matrix_to_ep
-from exudyn_model.mesh import W_GAUSS, BoomMesh, gauss_shapes
+from exudyn_model.mesh import W_GAUSS, XI_GAUSS, BoomMesh, gauss_shapes, root_convective_terms
 from scenarios.schema import Scenario
 
 CLAMP_LEVER_M = 1.0  # distance of the slope point along the boom axis; the clamp is exact for any value
@@ -39,12 +39,15 @@ class ModelState:
 
 
 def momentum(
-    scenario: Scenario, state: ModelState, mp: MassProperties, t_flow: float, lengths: list[list[float]] | None = None
+    scenario: Scenario, state: ModelState, mp: MassProperties, flow: float | Deployment
 ) -> tuple[float, NDArray, NDArray, NDArray]:
     """Total mass, first moment, momentum and angular momentum about the frame origin of the model.
 
-    ``lengths`` overrides the element lengths (to evaluate the same state with other deployment parameters).
+    ``flow`` (a time [s] or a :class:`Deployment`) gives the deployment rates: the sliding material of rigid
+    booms and of the flexible booms' growing root elements moves faster than the rigid or element velocity field
+    (``mesh.root_convective_terms``); this is the physical momentum, the quantity the model conserves.
     """
+    dep = flow if isinstance(flow, Deployment) else deployment_at(scenario, float(flow))
     hub = state.hub
     A = hub.A
     c_N = A @ mp.com_B
@@ -55,22 +58,71 @@ def momentum(
     S = mp.mass * r_c
     P = mp.mass * v_c
     H = mp.mass * cross(r_c, v_c) + A @ Jc @ A.T @ hub.omega_N
-    Pf_B, Hf_B = rigid_flow_momentum_B(scenario, t_flow)
+    Pf_B, Hf_B = rigid_flow_momentum_B(scenario, dep)
     P = P + A @ Pf_B
     H = H + cross(hub.r, A @ Pf_B) + A @ Hf_B
-    for j, mesh in enumerate(state.meshes):
-        ls = np.asarray(mesh.lengths if lengths is None else lengths[j])
+    for mesh in state.meshes:
+        ls = np.asarray(mesh.lengths)
         Sh = gauss_shapes(ls)
         ec = mesh.element_coords()
         ev = mesh.element_coords(mesh.qd)
         r = np.einsum("egk,ekc->egc", Sh, ec)
         v = np.einsum("egk,ekc->egc", Sh, ev)
+        U = dep.rates_mps[mesh.index]
+        if U != 0.0:
+            dv, _ = root_convective_terms(mesh.q[:2], mesh.qd[:2], ls[0], U, XI_GAUSS)
+            v[0] = v[0] + dv
         w = mesh.spec.density_kgpm * np.outer(ls, W_GAUSS)  # (n_el, n_g) masses
         M += w.sum()
         S = S + np.einsum("eg,egc->c", w, r)
         P = P + np.einsum("eg,egc->c", w, v)
         H = H + np.einsum("eg,egc->c", w, cross(r, v))
     return M, S, P, H
+
+
+def add_rigid_velocity(state: ModelState, dv: NDArray, dw: NDArray) -> None:
+    """Superpose the rigid velocity field dv + dw x r (about the frame origin) on the whole model, in place.
+
+    Every constraint (clamp, spherical joints) is satisfied by a rigid velocity field, so they stay consistent.
+    """
+    hub = state.hub
+    hub.v = hub.v + dv + cross(dw, hub.r)
+    hub.omega_N = hub.omega_N + dw
+    for mesh in state.meshes:
+        qd = mesh.qd.copy()
+        qd[:, :3] += dv + cross(dw, mesh.q[:, :3])
+        qd[:, 3:] += cross(dw, mesh.q[:, 3:])
+        mesh.qd = qd
+
+
+def restore_momentum(
+    scenario: Scenario,
+    state: ModelState,
+    mp: MassProperties,
+    t: float | Deployment,
+    P_target: NDArray,
+    H_target: NDArray,
+) -> tuple[NDArray, NDArray]:
+    """Give the whole model the rigid velocity change that brings its momentum back to (P_target, H_target).
+
+    Used after an element split, whose new material node takes the material velocity (``mesh.material_rates``):
+    the momentum that the stretching root element lacked is handed to the boom at once, and the deployment
+    mechanism's reaction is the opposite rigid impulse on the system. Likewise after a jump of a deployment rate
+    (the mechanism's impulsive start or stop). Momentum is linear in the velocities, so the
+    6 x 6 map from (dv, dw) to (dP, dH) is built from six evaluations. Returns (dv, dw).
+    """
+    _, _, P0, H0 = momentum(scenario, state, mp, t)
+    G = np.zeros((6, 6))
+    for k in range(6):
+        unit = np.zeros(6)
+        unit[k] = 1.0
+        add_rigid_velocity(state, unit[:3], unit[3:])
+        _, _, Pk, Hk = momentum(scenario, state, mp, t)
+        add_rigid_velocity(state, -unit[:3], -unit[3:])
+        G[:, k] = np.concatenate((Pk - P0, Hk - H0))
+    x = np.linalg.solve(G, np.concatenate((P_target - P0, H_target - H0)))
+    add_rigid_velocity(state, x[:3], x[3:])
+    return x[:3], x[3:]
 
 
 class ExudynSystem:

@@ -476,7 +476,7 @@ class ExudynOptions:
     elements_per_boom: int = 8  # elements of a fully deployed boom (converged: docs/exudyn-model.md)
     step_s: float = 4.0  # largest time step (the solver uses output_step / m <= this)
     min_step_s: float = 0.01  # lower bound of the deployment-phase step rule
-    steps_per_bending_period: float = 20.0  # deployment-phase rule: h <= T1(L) / this
+    steps_per_bending_period: float = 80.0  # deployment-phase rule: h <= T1(L) / this
     steps_per_revolution: float = 250.0  # spin rule: h <= 2 pi / (this |omega_BN(0)|)
     spectral_radius: float = 0.6  # generalized-alpha numerical damping (rho_inf)
     axial_stiffness_N: float | None = 1.0e5  # EA used for every flexible boom (None: the boom's own EA)
@@ -495,7 +495,7 @@ class ExudynOptions:
             elements_per_boom=t.int("elements_per_boom", 8, min=1),
             step_s=t.float("step_s", 4.0, positive=True),
             min_step_s=t.float("min_step_s", 0.01, positive=True),
-            steps_per_bending_period=t.float("steps_per_bending_period", 20.0, positive=True),
+            steps_per_bending_period=t.float("steps_per_bending_period", 80.0, positive=True),
             steps_per_revolution=t.float("steps_per_revolution", 250.0, positive=True),
             spectral_radius=t.float("spectral_radius", 0.6, min=0.0),
             axial_stiffness_N=ea,

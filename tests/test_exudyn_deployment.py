@@ -31,7 +31,8 @@ def test_split_preserves_shape_and_velocity_field():
     """Splitting the root element leaves position, slope and their rates unchanged everywhere along the boom.
 
     A cubic over [0, l] is two cubics over [0, l - l_e] and [l - l_e, l], so the split is exact: tolerance 1e-12
-    (round-off) on random, strongly curved nodal data.
+    (round-off) on random, strongly curved nodal data. Without growth (U = 0) the new node's rates are the
+    interpolated ones; with growth they are the material rates (tests/test_exudyn_root_kinematics.py).
     """
     rng = np.random.default_rng(1)
     spec = scenarios.load("gg_pitch_impulse_deploying_flexible").booms[0]
@@ -76,40 +77,85 @@ def test_tip_follows_prescribed_length(deploy_no_gravity):
 
 
 def test_angular_momentum_conserved_through_deployment(deploy_no_gravity):
-    """Gravity off: system angular momentum about the CM is constant through the deployment.
+    """Gravity off: system angular momentum about the CM is constant through the deployment and the first split.
 
-    Without the emerging-material correction H changes by the booms' whole share (~10 % here). Before the first
-    split (t < 246 s) the correction leaves 3.8e-6 relative (measured): tolerance 2e-5. The split itself is exact,
-    but H changes after it (docs/exudyn-model.md, known limitations): measured 7.5e-4 after the first split plus
-    a decaying step-to-step ringing, 9.3e-4 in all: tolerance 3e-3 over 300 s. The CM stays on the orbit point
-    (no spurious linear momentum).
+    Without the sliding root material's inertia and the mechanism's thrust H changes by the booms' whole share
+    (~10 % here). Measured: 1.0e-6 relative before the first split (t < 246 s), 1.3e-5 over the 300 s including
+    it (the split is exact; the restart after it costs a second-order integrator error, see the order test).
+    Tolerances 5e-6 and 5e-5. The CM stays on the orbit point (no spurious linear momentum).
     """
     _, df = deploy_no_gravity
     H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
     H0 = np.linalg.norm(H[0])
     before = df.t_s.to_numpy() <= 240.0
-    assert np.abs(H[before] - H[0]).max() < 2e-5 * H0
-    assert np.abs(H - H[0]).max() < 3e-3 * H0
+    assert np.abs(H[before] - H[0]).max() < 5e-6 * H0
+    assert np.abs(H - H[0]).max() < 5e-5 * H0
     assert df["exu_cm_offset_m"].max() < 1e-6
 
 
-def test_angular_momentum_conserved_whole_deployment_without_splits():
-    """Gravity off, the whole 0.5 -> 100 m two-boom deployment with one (growing) element per boom.
+def test_angular_momentum_through_splits_converges_second_order():
+    """Gravity off, 0.5 -> 40.5 m (two splits per boom): the H error is the integrator's, second order in h.
 
-    Isolates the emerging-material correction from the splits: H about the CM constant to 1e-5 relative
-    (measured) up to 980 s, 0.5 -> 98.5 m (the booms take 90 % of H from the hub on the way). Tolerance 5e-5.
-    (The abrupt stop at 995 s, U: 0.1 -> 0 m/s, rings the axial mode for some steps: 1.5e-3 at 1000 s, 1.6e-5
-    again at 1200 s.)
+    Every step rule is scaled together (step_s, min_step_s and steps per bending period) by 2. Measured
+    4.9e-4 -> 1.3e-4 (order 1.9); before the split node took the material velocity the first split alone
+    shifted H by 7.5e-4 at any step. Asserted: fitted order > 1.7 and 2.5e-4 at the finer step.
+    """
+    err = []
+    for k in (1, 2):
+        sc = scenarios.load(
+            "gg_pitch_impulse_deploying_flexible",
+            overrides=[
+                "orbit.gravity=false",
+                "output.duration_s=400.0",
+                "exudyn.elements_per_boom=8",
+                f"exudyn.steps_per_bending_period={20 * k}",
+                f"exudyn.step_s={4.0 / k}",
+                f"exudyn.min_step_s={0.02 / k}",
+            ],
+        )
+        df = simulate(sc)
+        assert df["exu_boom1_n_elements"].iloc[-1] == 3
+        H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
+        err.append(np.abs(H - H[0]).max() / np.linalg.norm(H[0]))
+    assert err[1] < 2.5e-4
+    assert np.log(err[0] / err[1]) / np.log(2.0) > 1.7
+
+
+def test_angular_momentum_whole_deployment_with_splits_and_stop():
+    """Gravity off, the whole 0.5 -> 100 m deployment with default options: 7 splits per boom and the abrupt stop.
+
+    The stop at 995 s (U: 0.1 -> 0 m/s) is the mechanism's impulse: every material node's velocity drops by
+    U r' and the opposite impulse goes to the system, so H is continuous (before, the stop rang the axial mode,
+    1.5e-3). Measured: 2.5e-4 relative over 1200 s, the same after the stop; tolerance 6e-4. The hub keeps 9 %
+    of its spin.
+    """
+    sc = scenarios.load(
+        "gg_pitch_impulse_deploying_flexible", overrides=["orbit.gravity=false", "output.duration_s=1200.0"]
+    )
+    df = simulate(sc)
+    H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
+    assert df["exu_boom1_n_elements"].iloc[-1] == 8
+    assert np.abs(H - H[0]).max() < 6e-4 * np.linalg.norm(H[0])
+    assert df.omega_z_radps.iloc[-1] < 0.12 * df.omega_z_radps.iloc[0]
+
+
+def test_angular_momentum_conserved_whole_deployment_without_splits():
+    """Gravity off, the whole 0.5 -> 100 m two-boom deployment and the stop, with one (growing) element per boom.
+
+    Isolates the root element's sliding-material inertia and the mechanism's thrust from the splits: the whole
+    boom is one stretching element, whose material moves faster than its interpolated field. H about the CM is
+    constant to 1.7e-5 relative (measured) over 1200 s, through the stop at 995 s, while the booms take 91 % of
+    H from the hub. Tolerance 5e-5.
     """
     sc = scenarios.load(
         "gg_pitch_impulse_deploying_flexible",
-        overrides=["orbit.gravity=false", "output.duration_s=980.0", "exudyn.elements_per_boom=1"],
+        overrides=["orbit.gravity=false", "output.duration_s=1200.0", "exudyn.elements_per_boom=1"],
     )
     df = simulate(sc)
     H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
     assert (df["exu_boom1_n_elements"] == 1).all()
     assert np.abs(H - H[0]).max() < 5e-5 * np.linalg.norm(H[0])
-    assert df.omega_z_radps.iloc[-1] < 0.15 * df.omega_z_radps.iloc[0]  # the hub has really given up its spin
+    assert df.omega_z_radps.iloc[-1] < 0.12 * df.omega_z_radps.iloc[0]  # the hub has really given up its spin
 
 
 def test_rigid_deployment_conserves_momentum_second_order():

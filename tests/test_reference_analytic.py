@@ -267,6 +267,7 @@ def test_momentum_conserved_general_configuration():
             "output.duration_s=150.0",
             "output.step_s=1.0",
             "reference.rtol=1e-10",
+            "reference.modes_per_direction=2",  # the tolerance was measured with 2 modes (the library has 4)
         ],
     )
     df = simulate(sc)
@@ -285,7 +286,7 @@ def test_energy_conserved_fixed_flexible_booms():
         ["orbit.gravity=false", "booms.*.length_start_m=20.0", "booms.*.length_final_m=20.0",
          "booms.1.attach_m=[0.3, 0.1, -0.2]", "booms.1.tip_v_initial_fraction=0.05",
          "booms.2.tip_w_initial_fraction=0.04", "initial.roll_rate_radps=0.01", "output.duration_s=200.0",
-         "output.step_s=2.0"],
+         "output.step_s=2.0", "reference.modes_per_direction=2"],
     )  # fmt: skip
     model = ReferenceModel(sc)
     y = initial_state(model)
@@ -323,7 +324,7 @@ def test_diverging_solution_raises_with_time_and_partial_trajectory():
     sc = scenarios.load(
         "spin_deploy_flexible",
         ["reference.foreshortening=false", "booms.*.length_start_m=35.0", "booms.*.length_final_m=35.0",
-         "booms.1.tip_v_initial_fraction=0.01", "output.duration_s=2000.0"],
+         "booms.1.tip_v_initial_fraction=0.01", "output.duration_s=2000.0", "reference.modes_per_direction=2"],
     )  # fmt: skip
     with pytest.raises(ReferenceModelError) as err:
         simulate(sc)
