@@ -30,16 +30,21 @@ def suite(name: str) -> list[SuiteEntry]:
     if name not in data:
         raise ScenarioError(f"--suite {name}: unknown suite (known: {sorted(data)})")
     spec = data[name]
+    unknown = set(spec) - {"description", "scenarios", "tags", "set"}
+    if unknown:
+        raise ScenarioError(f"suite {name}: unknown keys {sorted(unknown)} (known: description, scenarios, tags, set)")
+    common = tuple(spec.get("set", ()))  # overrides for every entry, before the entry's own
     entries: list[SuiteEntry] = []
     known = library_paths()
     for item in spec.get("scenarios", []):
-        entry = SuiteEntry(item) if isinstance(item, str) else SuiteEntry(item["name"], tuple(item.get("set", ())))
+        own = () if isinstance(item, str) else tuple(item.get("set", ()))
+        entry = SuiteEntry(item if isinstance(item, str) else item["name"], common + own)
         if entry.name not in known:
             raise ScenarioError(f"suite {name}: scenario {entry.name!r} is not in the library")
         entries.append(entry)
     if "tags" in spec:
         wanted = set(spec["tags"])
-        entries += [SuiteEntry(s.name) for s in list_library() if wanted & set(s.tags)]
+        entries += [SuiteEntry(s.name, common) for s in list_library() if wanted & set(s.tags)]
     return entries
 
 

@@ -195,6 +195,20 @@ def test_suites_resolve_to_library_scenarios():
     assert len(paper) >= 20 and all(scenarios.load(e.name).source.startswith("Lips & Modi") for e in paper)
     for entry in suite("quick"):
         assert entry.load().output.duration_s <= 0.51 * 13705
+    coarse = suite("paper-coarse")  # a suite-level `set` reaches every entry
+    assert [e.name for e in coarse] == [e.name for e in paper]
+    assert all(e.load().output.duration_s == 300.0 for e in coarse)
+
+
+def test_suite_with_unknown_key_is_refused(tmp_path, monkeypatch):
+    """A misspelt suite key (e.g. `sets`) is an error naming it, not a silently ignored override."""
+    import scenarios.suites as suites
+
+    f = tmp_path / "suites.toml"
+    f.write_text('[s]\ntags = ["paper"]\nsets = ["output.duration_s=1.0"]\n')
+    monkeypatch.setattr(suites, "SUITES_FILE", f)
+    with pytest.raises(scenarios.ScenarioError, match="sets"):
+        suites.suite("s")
 
 
 def test_validate_resumes_finished_scenarios(tmp_path, capsys):

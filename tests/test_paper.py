@@ -88,3 +88,28 @@ def test_choice_study_reports_moving_claims(stored_run, monkeypatch, tmp_path):
     weak = [r for r in rows if r["choice"] == "weaker impulse" and r["claim"] == "3a"][0]
     assert weak["alternative"] < weak["library"] and weak["verdict_changes"]
     assert "(changes)" in paper.choices_markdown(rows)
+
+
+@pytest.mark.exudyn
+def test_paper_suite_validates_at_coarse_setting(tmp_path):
+    """Every paper configuration runs in both models and meets its criteria over its first 300 s (suite
+    ``paper-coarse``; about 80 s on 2 cores). This is the CI check of the whole paper suite: the deployment phase
+    with its splits, the roll-impulse transients and the spinning cases' de-spin are all inside the window. The
+    criteria are each scenario's own (their reasons are in the TOMLs); nothing is relaxed for the coarse run.
+    """
+    pytest.importorskip("exudyn")
+    import json
+
+    from comparisons.cli import main
+
+    out = tmp_path / "coarse"
+    rc = main(["validate", "--suite", "paper-coarse", "--out", str(out), "--no-recording", "--quiet"])
+    metrics = json.loads((out / "metrics.json").read_text())
+    results = metrics["scenarios"]
+    assert set(results) == {s.name for s in scenarios.list_library() if "paper" in s.tags}
+    failed = {
+        name: (r["verdict"], r["worst_channel"], r["error"]) for name, r in results.items() if r["verdict"] != "pass"
+    }
+    assert not failed
+    assert rc == 0 and metrics["summary"]["passed"] == len(results)
+    assert all(r["window_end_s"] <= 300.0 + 1e-9 for r in results.values())
