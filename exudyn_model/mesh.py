@@ -39,19 +39,20 @@ def hermite(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float6
     )
 
 
-_SHAPE_CACHE: dict[tuple[float, ...], NDArray[np.float64]] = {}
+_N_GAUSS = hermite(XI_GAUSS, 1.0)  # (n_g, 4) plain Hermite polynomials at the Gauss points
 
 
 def gauss_shapes(lengths: NDArray[np.float64] | list[float]) -> NDArray[np.float64]:
-    """Shape values (n_el, n_g, 4) at the Gauss points of elements of the given lengths (cached)."""
-    key = tuple(float(v) for v in lengths)
-    S = _SHAPE_CACHE.get(key)
-    if S is None:
-        S = hermite(XI_GAUSS[None, :], np.asarray(key)[:, None])
-        if len(_SHAPE_CACHE) > 256:  # deployment changes the root length every step
-            _SHAPE_CACHE.clear()
-        _SHAPE_CACHE[key] = S
-    return S
+    """Shape values (n_el, n_g, 4) at the Gauss points of elements of the given lengths.
+
+    ``S = N [1, l, 1, l]`` with the plain polynomials N at the Gauss points computed once (the root length changes
+    every step, so a cache keyed by lengths would miss every step).
+    """
+    ls = np.asarray(lengths, dtype=float)
+    scale = np.ones((ls.size, 1, 4))
+    scale[:, 0, 1] = ls
+    scale[:, 0, 3] = ls
+    return _N_GAUSS[None, :, :] * scale
 
 
 def hermite_dxi(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
@@ -191,19 +192,38 @@ def root_convective_terms(
     """
     U = growth_rate_mps
     xi = np.asarray(xi, dtype=float)
-    e = np.stack((q2[0, :3], q2[0, 3:], q2[1, :3], q2[1, 3:]))
-    ed = np.stack((qd2[0, :3], qd2[0, 3:], qd2[1, :3], qd2[1, 3:]))
-    slopes = np.stack((np.zeros(3), q2[0, 3:], np.zeros(3), q2[1, 3:]))
-    slope_rates = np.stack((np.zeros(3), qd2[0, 3:], np.zeros(3), qd2[1, 3:]))
+    N, dN, ddN = _plain_hermite(xi)
+    sc = np.array([1.0, length, 1.0, length])[:, None]
+    # rows [r0, r0', r1, r1'] of the two nodes; c = [r0, l r0', r1, l r1'] and its rate at fixed l
+    e = q2.reshape(2, 2, 3).reshape(4, 3)
+    ed = qd2.reshape(2, 2, 3).reshape(4, 3)
+    c, c_rate = sc * e, sc * ed
+    slopes, slope_rates = e.copy(), ed.copy()
+    slopes[0::2] = 0.0
+    slope_rates[0::2] = 0.0
     g = ((1.0 - xi) * U / length)[:, None]
     dg = (-2.0 * (1.0 - xi) * U**2 / length**2)[:, None]
-    N1, dN1 = hermite(xi, 1.0), hermite_dxi(xi, 1.0)
-    r_xi = hermite_dxi(xi, length) @ e
-    r_xixi = hermite_dxi2(xi, length) @ e
-    c_rate_xi = hermite_dxi(xi, length) @ ed + U * (dN1 @ slopes)
-    dv = U * (N1 @ slopes) + g * r_xi
-    da = 2.0 * U * (N1 @ slope_rates) + 2.0 * g * c_rate_xi + g**2 * r_xixi + dg * r_xi
+    r_xi = dN @ c
+    r_xixi = ddN @ c
+    c_rate_xi = dN @ c_rate + U * (dN @ slopes)
+    dv = U * (N @ slopes) + g * r_xi
+    da = 2.0 * U * (N @ slope_rates) + 2.0 * g * c_rate_xi + g**2 * r_xixi + dg * r_xi
     return dv, da
+
+
+_PLAIN_CACHE: dict[bytes, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
+
+
+def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """N, N', N'' (the plain polynomials, l = 1) at xi, cached (the Gauss points recur every step)."""
+    key = xi.tobytes()
+    out = _PLAIN_CACHE.get(key)
+    if out is None:
+        out = (hermite(xi, 1.0), hermite_dxi(xi, 1.0), hermite_dxi2(xi, 1.0))
+        if len(_PLAIN_CACHE) > 64:
+            _PLAIN_CACHE.clear()
+        _PLAIN_CACHE[key] = out
+    return out
 
 
 def root_inertia_force(
@@ -214,9 +234,10 @@ def root_inertia_force(
     f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
     """
     _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
-    S = hermite(XI_GAUSS, length)  # (n_g, 4)
-    fe = -rho * length * np.einsum("g,gk,gc->kc", W_GAUSS, S, da)
-    return np.array([np.concatenate((fe[0], fe[1])), np.concatenate((fe[2], fe[3]))])
+    N = _plain_hermite(XI_GAUSS)[0]
+    fe = (-rho * length) * (N * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
+    fe[1::2] *= length  # ... and S = N [1, l, 1, l]: the slope rows carry l
+    return fe.reshape(2, 6)
 
 
 def material_rates(
