@@ -206,3 +206,29 @@ def test_spin_deploy_stiff_follows_rigid_law():
     assert np.abs(H - H[0]).max() < 1e-3 * abs(H[0, 2])
     np.testing.assert_allclose(df.omega_z_radps.to_numpy(), H[0, 2] / Iz, rtol=3e-3)
     assert df.omega_z_radps.iloc[-1] < 0.05 * df.omega_z_radps.iloc[0]
+
+
+def test_spinning_rigid_deployment_despin_second_order():
+    """Spinning four-boom case, rigid booms, gravity off: I_z(t) omega_z = H_0 through two deployment stops.
+
+    Booms 2/4 stop at 50 s and 1/3 at 300 s; segments end at those rate breakpoints, so the central difference of
+    the variable-inertia correction never straddles one (when it did, H was first order in the step: 1.6 % at
+    4 s). Measured with 125 and 250 steps per initial revolution (0.5 and 0.25 s): H to 1.8e-4 and 4.5e-5, the
+    spin on the law to 5.4e-5 and 1.4e-5 of its initial value. Asserted: order > 1.7, 1e-4 at the finer step.
+    """
+    err = []
+    for spr in (125, 250):
+        sc = scenarios.load(
+            "spin_deploy_rigid",
+            overrides=["orbit.gravity=false", "output.duration_s=400.0", f"exudyn.steps_per_revolution={spr}"],
+        )
+        df = simulate(sc)
+        H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
+        t = df.t_s.to_numpy()
+        Iz = sc.hub.inertia[2, 2] + sum(b.density_kgpm * b.length_m_at(t) ** 3 / 3 for b in sc.booms)
+        err.append(np.abs(H - H[0]).max() / abs(H[0, 2]))
+        np.testing.assert_allclose(
+            df.omega_z_radps.to_numpy(), H[0, 2] / Iz, rtol=0, atol=2 * err[-1] * H[0, 2] / Iz[0]
+        )
+    assert err[1] < 1e-4
+    assert np.log(err[0] / err[1]) / np.log(2.0) > 1.7
