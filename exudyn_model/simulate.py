@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from exudyn_model.deployment import needs_split, split_time_s, step_for_interval
 from exudyn_model.gravity import element_loads, inertia_torque, point_loads, rigid_line_loads
-from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties
+from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
 from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B, root_inertia_force
 from exudyn_model.outputs import state_row
@@ -237,6 +237,13 @@ class _Segment:
             dP, dH = P1 - P0, H1 - H0
             F = F - dP / h
             T = T + (-dH + cross(state.hub.r, dP)) / h  # moment about the origin is -dH/dt
+            # the sliding material's momentum P_f = A p_f (and H_f) also turns with the body: its rate at fixed
+            # parameters, omega x P_f (Coriolis), is no force of the body's equations either
+            Pf_B, Hf_B = rigid_flow_momentum_B(self.sc, dep)
+            P_f = A @ Pf_B
+            w = state.hub.omega_N
+            F = F - cross(w, P_f)
+            T = T - cross(state.hub.v, P_f) - cross(w, A @ Hf_B)
         return F, T
 
     def _gravity(self, state: ModelState, t: float, node_forces: list[NDArray]) -> tuple[NDArray, NDArray]:

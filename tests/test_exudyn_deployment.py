@@ -232,3 +232,51 @@ def test_spinning_rigid_deployment_despin_second_order():
         )
     assert err[1] < 1e-4
     assert np.log(err[0] / err[1]) / np.log(2.0) > 1.7
+
+
+def test_momentum_conserved_general_configuration_second_order():
+    """Gravity off, the formulation exercised at once: offset attachments, skew booms, a deploying boom that starts
+    deflected in both planes, one that stops at 8 m, a rigid boom sliding out of a tumbling hub.
+
+    Linear and angular momentum are both invariants here (the booms are not symmetric, so a missing thrust or
+    Coriolis reaction shows in either): the CM must stay at the orbit point and H constant. Every step rule is
+    halved once. Measured: H 6.0e-5 -> 1.7e-5 (relative), CM 6.3e-5 -> 1.6e-5 m over 150 s (order 1.9-2.0).
+    Before the rigid boom's sliding material got its Coriolis reaction (omega x P_f), H was off by 2.9e-3 and the
+    CM drifted 5.7 cm with all booms rigid. Asserted: the finer run to 4e-5 and 4e-5 m, orders > 1.6.
+    """
+    H_err, cm = [], []
+    for k in (1, 2):
+        sc = scenarios.load(
+            "spin_deploy_flexible",
+            [
+                "orbit.gravity=false",
+                "booms.1.attach_m=[0.3, 0.1, -0.2]",
+                "booms.1.direction=[1.0, 0.2, 0.1]",
+                "booms.1.length_start_m=4.0",
+                "booms.1.length_final_m=12.0",
+                "booms.1.tip_v_initial_fraction=0.03",
+                "booms.1.tip_w_initial_fraction=-0.02",
+                "booms.2.attach_m=[-0.2, 0.4, 0.1]",
+                "booms.2.length_final_m=8.0",
+                "booms.3.rigid=true",
+                "booms.4.attach_m=[0.0, -0.3, 0.25]",
+                "booms.4.normal=[1.0, 0.0, 1.0]",
+                "booms.4.deploy_rate_mps=0.05",
+                "initial.roll_rate_radps=0.02",
+                "initial.yaw_rate_radps=-0.01",
+                "output.duration_s=150.0",
+                "output.step_s=1.0",
+                f"exudyn.steps_per_revolution={250 * k}",
+                f"exudyn.steps_per_bending_period={80 * k}",
+                f"exudyn.step_s={4.0 / k}",
+                f"exudyn.min_step_s={0.01 / k}",
+            ],
+        )
+        df = simulate(sc)
+        H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
+        H_err.append(np.abs(H - H[0]).max() / np.linalg.norm(H[0]))
+        cm.append(df["exu_cm_offset_m"].max())
+    assert df.yaw_rad.abs().max() > 0.3, "the check needs three-axis motion"
+    assert H_err[1] < 4e-5 and cm[1] < 4e-5
+    assert np.log(H_err[0] / H_err[1]) / np.log(2.0) > 1.6
+    assert np.log(cm[0] / cm[1]) / np.log(2.0) > 1.6
