@@ -75,3 +75,24 @@ def test_element_convergence_gravity_gradient():
     assert -_slope(ns, e_tip) > 3.0
     assert e_pitch[1] < 3e-5
     assert e_tip[1] < 2e-3
+
+
+def test_element_convergence_spinning_deployment():
+    """Spinning four-boom deployment (first 150 s: booms 5 -> 20 m and 5 -> 10 m, the Coriolis-driven lag and
+    its vibration): the tip histories converge with the mesh, measured against 16 elements per boom.
+
+    This is what the sliding-material inertia of the root element and the material-rate split are for: before
+    them the coarse mesh's root element (the whole boom at first) carried about half the Coriolis force, every
+    split kicked the boom axially, and the distance to the reference model grew with refinement. Measured
+    (normalized by the 16-element peak): boom 1 0.092 / 0.023 and boom 2 0.128 / 0.057 for 4 / 8 elements.
+    Asserted: 8 elements within 4 % (boom 1) and 8 % (boom 2), and boom 1's error falls by more than 2.5x.
+    """
+    tips = {}
+    for n in (4, 8, 16):
+        sc = scenarios.load("spin_deploy_flexible", ["output.duration_s=150.0", f"exudyn.elements_per_boom={n}"])
+        df = simulate(sc)
+        tips[n] = df[["boom1_tip_v_m", "boom2_tip_v_m"]].to_numpy()
+    scale = np.abs(tips[16]).max(axis=0)
+    err = {n: np.abs(tips[n] - tips[16]).max(axis=0) / scale for n in (4, 8)}
+    assert err[8][0] < 0.04 and err[8][1] < 0.08
+    assert err[4][0] / err[8][0] > 2.5
