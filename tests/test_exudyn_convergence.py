@@ -96,3 +96,26 @@ def test_element_convergence_spinning_deployment():
     err = {n: np.abs(tips[n] - tips[16]).max(axis=0) / scale for n in (4, 8)}
     assert err[8][0] < 0.04 and err[8][1] < 0.08
     assert err[4][0] / err[8][0] > 2.5
+
+
+def test_step_rule_convergence_spinning_deployment():
+    """Spinning deployment, first 100 s (short booms: the bending-period rule sets the step): the tip histories
+    converge as steps per first bending period grow, measured against 320.
+
+    Generalized-alpha's phase error accumulates over the fast early vibration of the 5-10 m booms, and the
+    vibration started then persists; that is why the default is 80 (docs/exudyn-model.md, "Step rule").
+    Measured (normalized by the peak): boom 1 0.115 / 0.039 / 0.013 and boom 2 0.248 / 0.096 / 0.044 at 20 / 40 /
+    80 steps per period, orders 1.6 and 1.1 from 40 to 80: below the integrator's 2, since the spin and
+    minimum-step rules, not this one, set the step over part of the window. Asserted: the default within 2 %
+    (boom 1) and 6 % (boom 2), and a fitted order above 0.9 for both booms.
+    """
+    tips = {}
+    for spb in (40, 80, 320):
+        sc = scenarios.load(
+            "spin_deploy_flexible", ["output.duration_s=100.0", f"exudyn.steps_per_bending_period={spb}"]
+        )
+        tips[spb] = simulate(sc)[["boom1_tip_v_m", "boom2_tip_v_m"]].to_numpy()
+    scale = np.abs(tips[320]).max(axis=0)
+    err = {spb: np.abs(tips[spb] - tips[320]).max(axis=0) / scale for spb in (40, 80)}
+    assert err[80][0] < 0.02 and err[80][1] < 0.06
+    assert np.all(np.log(err[40] / err[80]) / np.log(2.0) > 0.9)
