@@ -187,8 +187,8 @@ def test_spin_deploy_stiff_follows_rigid_law():
     I_z(t) = hub + sum rho L_i^3 / 3 (booms from the hub CM; stowed mass at the CM adds none). The booms are
     quasi-static (first frequency >= 1.9 rad/s vs spin <= 0.1 rad/s); the step rule is relaxed to one step per
     bending period (those vibrations are numerically damped, not of interest), so steps are 0.05-0.25 s.
-    Measured: H constant to 1.4e-4 and omega_z on the law to 5.8e-4 over 400 s (boom 1 from 5 to 35 m, the spin
-    drops by a factor ~30); tolerances 1e-3 and 3e-3.
+    Measured: H constant to 1.2e-5 (1.4e-4 before the split took material rates) and omega_z on the law to 3.5e-4
+    over 400 s (boom 1 from 5 to 35 m, the spin drops by a factor ~30); tolerances 1e-4 and 2e-3.
     """
     sc = scenarios.load(
         "analytic_spin_deploy_stiff",
@@ -203,8 +203,8 @@ def test_spin_deploy_stiff_follows_rigid_law():
     t = df.t_s.to_numpy()
     Iz = sc.hub.inertia[2, 2] + sum(b.density_kgpm * b.length_m_at(t) ** 3 / 3 for b in sc.booms)
     H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
-    assert np.abs(H - H[0]).max() < 1e-3 * abs(H[0, 2])
-    np.testing.assert_allclose(df.omega_z_radps.to_numpy(), H[0, 2] / Iz, rtol=3e-3)
+    assert np.abs(H - H[0]).max() < 1e-4 * abs(H[0, 2])
+    np.testing.assert_allclose(df.omega_z_radps.to_numpy(), H[0, 2] / Iz, rtol=2e-3)
     assert df.omega_z_radps.iloc[-1] < 0.05 * df.omega_z_radps.iloc[0]
 
 
