@@ -218,3 +218,29 @@ def test_rate_jump_matches_inextensible_chain():
     assert scale > 0.5 * abs(dU) * L * c  # the effect is there: ~|dU| L r''(0)
     np.testing.assert_allclose(normal_mesh, normal_chain, atol=0.05 * scale)
     np.testing.assert_allclose(mesh.qd[0], 0.0)  # the clamp node keeps the hub's velocity
+
+
+def test_split_keeps_material_velocity_field():
+    """After a split of the growing root element the material velocity field along the boom is unchanged.
+
+    The new root element (with its sliding-material terms) and the new material element (plain S q') must both
+    reproduce the truth F_t + U F_s of the manufactured boom: this is why P and H are continuous at a split
+    (docs/exudyn-model.md, "Exact split"). Tolerance as in the velocity test (central differences, 1e-6).
+    """
+    t, le = 6.0, 4.0
+    l, q, qd, _ = element_data(t)
+    spec = scenarios.load("spin_deploy_flexible").booms[0]
+    mesh = BoomMesh(0, spec, le, q.copy(), qd.copy(), [l])
+    mesh.split_root(U)
+    la = mesh.lengths[0]
+    xi = np.linspace(0.0, 1.0, 7)
+    dv, _ = root_convective_terms(mesh.q[:2], mesh.qd[:2], la, U, xi)
+    ed_root = np.stack((mesh.qd[0, :3], mesh.qd[0, 3:], mesh.qd[1, :3], mesh.qd[1, 3:]))
+    v_root = hermite(xi, la) @ ed_root + dv
+    ed_mat = np.stack((mesh.qd[1, :3], mesh.qd[1, 3:], mesh.qd[2, :3], mesh.qd[2, 3:]))
+    v_mat = hermite(xi, le) @ ed_mat
+    v_true_root, _ = material_fields(t, xi * la)
+    v_true_mat, _ = material_fields(t, la + xi * le)
+    scale = max(np.abs(v_true_root).max(), np.abs(v_true_mat).max())
+    np.testing.assert_allclose(v_root, v_true_root, atol=1e-6 * scale)
+    np.testing.assert_allclose(v_mat, v_true_mat, atol=1e-6 * scale)
