@@ -76,6 +76,10 @@ def hermite_dxi2(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.f
     return np.stack((one * (-6 + 12 * x), length * (-4 + 6 * x), one * (6 - 12 * x), length * (-2 + 6 * x)), axis=-1)
 
 
+_DN_GAUSS = hermite_dxi(XI_GAUSS, 1.0)
+_DDN_GAUSS = hermite_dxi2(XI_GAUSS, 1.0)
+
+
 @dataclass
 class BoomMesh:
     """Lagrangian mesh of one flexible boom, node 0 at the attachment point (the root node).
@@ -195,8 +199,8 @@ def root_convective_terms(
     N, dN, ddN = _plain_hermite(xi)
     sc = np.array([1.0, length, 1.0, length])[:, None]
     # rows [r0, r0', r1, r1'] of the two nodes; c = [r0, l r0', r1, l r1'] and its rate at fixed l
-    e = q2.reshape(2, 2, 3).reshape(4, 3)
-    ed = qd2.reshape(2, 2, 3).reshape(4, 3)
+    e = q2.reshape(4, 3)
+    ed = qd2.reshape(4, 3)
     c, c_rate = sc * e, sc * ed
     slopes, slope_rates = e.copy(), ed.copy()
     slopes[0::2] = 0.0
@@ -211,19 +215,11 @@ def root_convective_terms(
     return dv, da
 
 
-_PLAIN_CACHE: dict[bytes, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
-
-
 def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """N, N', N'' (the plain polynomials, l = 1) at xi, cached (the Gauss points recur every step)."""
-    key = xi.tobytes()
-    out = _PLAIN_CACHE.get(key)
-    if out is None:
-        out = (hermite(xi, 1.0), hermite_dxi(xi, 1.0), hermite_dxi2(xi, 1.0))
-        if len(_PLAIN_CACHE) > 64:
-            _PLAIN_CACHE.clear()
-        _PLAIN_CACHE[key] = out
-    return out
+    """N, N', N'' (the plain polynomials, l = 1) at xi; at the Gauss points (every step) the precomputed ones."""
+    if xi is XI_GAUSS:
+        return _N_GAUSS, _DN_GAUSS, _DDN_GAUSS
+    return hermite(xi, 1.0), hermite_dxi(xi, 1.0), hermite_dxi2(xi, 1.0)
 
 
 def root_inertia_force(
@@ -234,7 +230,7 @@ def root_inertia_force(
     f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
     """
     _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
-    N = _plain_hermite(XI_GAUSS)[0]
+    N = _N_GAUSS
     fe = (-rho * length) * (N * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
     fe[1::2] *= length  # ... and S = N [1, l, 1, l]: the slope rows carry l
     return fe.reshape(2, 6)
@@ -245,28 +241,25 @@ def material_rates(
 ) -> NDArray[np.float64]:
     """Velocity and slope rate ``[v, v']`` of the material point at ``xi`` of a root element growing at U = l'.
 
-    The element interpolates ``r(xi, t) = S(xi; l(t)) q(t)`` with material entering at the root (xi = 0), so the
-    material point at xi moves with ``xi' = (1 - xi) U / l``. With ``dr/dt|xi = S q' + U (S2 r0' + S4 r1')`` (the
-    slope terms of S scale with l) and ``r' = r_xi / l``:
+    The velocity is ``S q' + dv`` of :func:`root_convective_terms`. The slope's material rate, with
+    ``r' = r_xi / l`` and ``xi' = (1 - xi) U / l``, is
 
-        v_mat  = dr/dt|xi + (1 - xi) U r'
-        v'_mat = [d/dxi dr/dt|xi] / l - U r' / l + (1 - xi) U r_xixi / l^2
+        v'_mat = [d/dxi (S q' + U N_s q_s)] / l - U r' / l + (1 - xi) U r_xixi / l^2
 
     ``q2``/``qd2``: (2, 6) coordinates and rates of the element's two nodes.
     """
     U = growth_rate_mps
-    e = np.stack((q2[0, :3], q2[0, 3:], q2[1, :3], q2[1, 3:]))
-    ed = np.stack((qd2[0, :3], qd2[0, 3:], qd2[1, :3], qd2[1, 3:]))
-    # d/dl of S(xi; l) q at fixed q: only the slope columns scale with l
-    e_slopes = np.stack((np.zeros(3), q2[0, 3:], np.zeros(3), q2[1, 3:]))
-    S, dS, ddS = hermite(xi, length), hermite_dxi(xi, length), hermite_dxi2(xi, length)
-    r_xi, r_xixi = dS @ e, ddS @ e
-    slope = r_xi / length
-    v_xi = S @ ed + U * (hermite(xi, 1.0) @ e_slopes)
-    v_xi_dxi = dS @ ed + U * (hermite_dxi(xi, 1.0) @ e_slopes)
-    v = v_xi + (1.0 - xi) * U * slope
-    vs = v_xi_dxi / length - U * slope / length + (1.0 - xi) * U * r_xixi / length**2
-    return np.concatenate((v, vs))
+    x = np.array([xi], dtype=float)
+    dv, _ = root_convective_terms(q2, qd2, length, U, x)
+    e = q2.reshape(4, 3)
+    ed = qd2.reshape(4, 3)
+    slopes = e.copy()
+    slopes[0::2] = 0.0
+    v = hermite(x, length) @ ed + dv
+    slope = hermite_dxi(xi, length) @ e / length
+    v_xi_dxi = hermite_dxi(xi, length) @ ed + U * (hermite_dxi(xi, 1.0) @ slopes)
+    vs = v_xi_dxi / length - U * slope / length + (1.0 - xi) * U * (hermite_dxi2(xi, length) @ e) / length**2
+    return np.concatenate((v[0], vs))
 
 
 def initial_layout(spec: BoomSpec, elements_per_boom: int) -> tuple[float, list[float]]:

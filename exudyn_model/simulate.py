@@ -217,7 +217,7 @@ class _Segment:
         -rho U^2 e_i at O_i. Rigid boom: part of the hub body, its growth redistributes mass within the body at
         fixed body velocity and its sliding material carries momentum, so the correction is -(dP/dp) p' of the hub
         body with the rigid lengths changed (central difference about the end of the step, exact on a linear piece
-        of the profile).
+        of the profile), plus the Coriolis reaction of the sliding material (its momentum turns with the body).
         """
         A = state.hub.A
         F = np.zeros(3)
@@ -276,18 +276,18 @@ def _split_and_change_rates(
 ) -> tuple[float, ...]:
     """Between segments: split root elements that reached 2 l_e, then apply deployment-rate jumps at t.
 
-    A split gives the new node the material velocity (``BoomMesh.split_root``), a rate jump dU changes every
-    material node's velocity by dU r' (``BoomMesh.change_deployment_rate``): both are the deployment mechanism's
-    impulses on the boom, so the opposite impulse goes to the whole model (``restore_momentum``), which keeps the
-    system's momentum and angular momentum exactly. Returns the rates the state moves with from t on.
+    A split gives the new node the material velocity (``BoomMesh.split_root``), a rate jump dU the inextensible
+    boom's impulsive velocity change (``BoomMesh.change_deployment_rate``); any momentum the new state differs by is
+    returned to the whole model (``restore_momentum``), so the system's momentum and angular momentum are kept
+    exactly. Returns the rates the state moves with from t on.
     """
     meshes = state.meshes
-    new_rates = deployment_at(scenario, t).rates_mps
+    now = deployment_at(scenario, t)
     splitting = any(needs_split(m, t) for m in meshes)
-    jumps = [u1 - u0 for u0, u1 in zip(rates, new_rates, strict=True)]
+    jumps = [u1 - u0 for u0, u1 in zip(rates, now.rates_mps, strict=True)]
     if not splitting and not any(jumps):
         return rates
-    before = Deployment(deployment_at(scenario, t).lengths_m, rates)
+    before = Deployment(now.lengths_m, rates)
     mp_t = hub_mass_properties(scenario, before)
     _, _, P_before, H_before = momentum(scenario, state, mp_t, before)
     for m in meshes:
@@ -295,8 +295,8 @@ def _split_and_change_rates(
             m.split_root(rates[m.index])
         if jumps[m.index]:
             m.change_deployment_rate(jumps[m.index])
-    restore_momentum(scenario, state, mp_t, Deployment(before.lengths_m, new_rates), P_before, H_before)
-    return new_rates
+    restore_momentum(scenario, state, mp_t, now, P_before, H_before)
+    return now.rates_mps
 
 
 def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:

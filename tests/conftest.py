@@ -1,4 +1,4 @@
-"""Shared test helpers (signal analysis only: no model code lives here)."""
+"""Shared test helpers (signal analysis and shared problem statements only: no model code lives here)."""
 
 from __future__ import annotations
 
@@ -42,3 +42,33 @@ def fit_sinusoids(t: np.ndarray, y: np.ndarray, n: int) -> np.ndarray:
 @pytest.fixture
 def sinusoid_fit():
     return fit_sinusoids
+
+
+#: The general-configuration problem both models' conservation tests run (overrides of ``spin_deploy_flexible``):
+#: offset attachments, skew booms, a deploying boom deflected in both planes, one stopping at 8 m, a rigid boom,
+#: a tumbling hub, gravity off, 150 s.
+GENERAL_CONFIGURATION = (
+    "orbit.gravity=false",
+    "booms.1.attach_m=[0.3, 0.1, -0.2]",
+    "booms.1.direction=[1.0, 0.2, 0.1]",
+    "booms.1.length_start_m=4.0",
+    "booms.1.length_final_m=12.0",
+    "booms.1.tip_v_initial_fraction=0.03",
+    "booms.1.tip_w_initial_fraction=-0.02",
+    "booms.2.attach_m=[-0.2, 0.4, 0.1]",
+    "booms.2.length_final_m=8.0",
+    "booms.3.rigid=true",
+    "booms.4.attach_m=[0.0, -0.3, 0.25]",
+    "booms.4.normal=[1.0, 0.0, 1.0]",
+    "booms.4.deploy_rate_mps=0.05",
+    "initial.roll_rate_radps=0.02",
+    "initial.yaw_rate_radps=-0.01",
+    "output.duration_s=150.0",
+    "output.step_s=1.0",
+)
+
+
+@pytest.fixture
+def general_configuration() -> tuple[str, ...]:
+    """Overrides of ``spin_deploy_flexible`` for the general configuration (see ``GENERAL_CONFIGURATION``)."""
+    return GENERAL_CONFIGURATION

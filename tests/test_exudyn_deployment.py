@@ -14,6 +14,18 @@ from exudyn_model.mesh import BoomMesh, hermite, hermite_dxi  # noqa: E402
 pytestmark = pytest.mark.exudyn
 
 
+def _scaled_step_rules(
+    k: int, step_s: float, min_step_s: float, per_period: float, per_rev: float | None = None
+) -> list[str]:
+    """Overrides that divide every Exudyn step rule by k (for fitted convergence orders in the step)."""
+    rules = [
+        f"exudyn.step_s={step_s / k}",
+        f"exudyn.min_step_s={min_step_s / k}",
+        f"exudyn.steps_per_bending_period={per_period * k}",
+    ]
+    return rules + ([f"exudyn.steps_per_revolution={per_rev * k}"] if per_rev else [])
+
+
 def _field(mesh: BoomMesh, s: np.ndarray, coords: np.ndarray) -> np.ndarray:
     """Interpolated position (or velocity) and slope at arc lengths s from the root."""
     edges = np.concatenate(([0.0], np.cumsum(mesh.lengths)))
@@ -108,9 +120,7 @@ def test_angular_momentum_through_splits_converges_second_order():
                 "orbit.gravity=false",
                 "output.duration_s=400.0",
                 "exudyn.elements_per_boom=8",
-                f"exudyn.steps_per_bending_period={20 * k}",
-                f"exudyn.step_s={4.0 / k}",
-                f"exudyn.min_step_s={0.02 / k}",
+                *_scaled_step_rules(k, step_s=4.0, min_step_s=0.02, per_period=20),
             ],
         )
         df = simulate(sc)
@@ -234,7 +244,7 @@ def test_spinning_rigid_deployment_despin_second_order():
     assert np.log(err[0] / err[1]) / np.log(2.0) > 1.7
 
 
-def test_momentum_conserved_general_configuration_second_order():
+def test_momentum_conserved_general_configuration_second_order(general_configuration):
     """Gravity off, the formulation exercised at once: offset attachments, skew booms, a deploying boom that starts
     deflected in both planes, one that stops at 8 m, a rigid boom sliding out of a tumbling hub.
 
@@ -248,29 +258,7 @@ def test_momentum_conserved_general_configuration_second_order():
     for k in (1, 2):
         sc = scenarios.load(
             "spin_deploy_flexible",
-            [
-                "orbit.gravity=false",
-                "booms.1.attach_m=[0.3, 0.1, -0.2]",
-                "booms.1.direction=[1.0, 0.2, 0.1]",
-                "booms.1.length_start_m=4.0",
-                "booms.1.length_final_m=12.0",
-                "booms.1.tip_v_initial_fraction=0.03",
-                "booms.1.tip_w_initial_fraction=-0.02",
-                "booms.2.attach_m=[-0.2, 0.4, 0.1]",
-                "booms.2.length_final_m=8.0",
-                "booms.3.rigid=true",
-                "booms.4.attach_m=[0.0, -0.3, 0.25]",
-                "booms.4.normal=[1.0, 0.0, 1.0]",
-                "booms.4.deploy_rate_mps=0.05",
-                "initial.roll_rate_radps=0.02",
-                "initial.yaw_rate_radps=-0.01",
-                "output.duration_s=150.0",
-                "output.step_s=1.0",
-                f"exudyn.steps_per_revolution={250 * k}",
-                f"exudyn.steps_per_bending_period={80 * k}",
-                f"exudyn.step_s={4.0 / k}",
-                f"exudyn.min_step_s={0.01 / k}",
-            ],
+            [*general_configuration, *_scaled_step_rules(k, step_s=4.0, min_step_s=0.01, per_period=80, per_rev=250)],
         )
         df = simulate(sc)
         H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()

@@ -240,32 +240,17 @@ def test_cantilever_frequencies_converge_with_modes():
     np.testing.assert_allclose(w_eig, exact, rtol=1e-6)
 
 
-def test_momentum_conserved_general_configuration():
+def test_momentum_conserved_general_configuration(general_configuration):
     """Gravity off, the full formulation exercised at once: offsets, three booms in skew directions, one boom
-    deploying from 4 to 12 m and one stopping at 8 m, initial deflections in both planes, a tumbling hub, CM shift.
-    The angular momentum about the system CM is constant: at rtol 1e-10 to 1e-8 relative (the attitude error,
-    rtol times the ~20 rad turned, also enters H in inertial axes); energy is not (deployment does work)."""
+    deploying from 4 to 12 m and one stopping at 8 m, initial deflections in both planes, a tumbling hub, CM shift,
+    and here also anisotropic bending of boom 2. The angular momentum about the system CM is constant: at rtol
+    1e-10 to 1e-8 relative (the attitude error, rtol times the ~20 rad turned, also enters H in inertial axes);
+    energy is not (deployment does work)."""
     sc = scenarios.load(
         "spin_deploy_flexible",
         [
-            "orbit.gravity=false",
-            "booms.1.attach_m=[0.3, 0.1, -0.2]",
-            "booms.1.direction=[1.0, 0.2, 0.1]",
-            "booms.1.length_start_m=4.0",
-            "booms.1.length_final_m=12.0",
-            "booms.1.tip_v_initial_fraction=0.03",
-            "booms.1.tip_w_initial_fraction=-0.02",
-            "booms.2.attach_m=[-0.2, 0.4, 0.1]",
-            "booms.2.length_final_m=8.0",
+            *general_configuration,
             "booms.2.bending_stiffness_w_Nm2=20.0",
-            "booms.3.rigid=true",
-            "booms.4.attach_m=[0.0, -0.3, 0.25]",
-            "booms.4.normal=[1.0, 0.0, 1.0]",
-            "booms.4.deploy_rate_mps=0.05",
-            "initial.roll_rate_radps=0.02",
-            "initial.yaw_rate_radps=-0.01",
-            "output.duration_s=150.0",
-            "output.step_s=1.0",
             "reference.rtol=1e-10",
             "reference.modes_per_direction=2",  # the tolerance was measured with 2 modes (the library has 4)
         ],
