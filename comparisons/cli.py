@@ -11,8 +11,9 @@
     xval paper RUN_DIR [--doc FILE]             paper figure pages and the claims table from a run
     xval sweep SPEC.toml --out DIR [--workers N | --scheduler tcp://HOST:PORT]   stability maps on Dask
 
-Exit codes: 0 success (every scenario passes), 1 a model failed or a scenario/gate failed,
-2 bad input (unknown scenario or suite, bad key or value, mismatched trajectories).
+Exit codes: 0 success (every scenario passes), 1 a model failed, a scenario failed or is incomplete,
+or the gate failed, 2 bad input (unknown scenario or suite, bad key or value, mismatched or corrupt files,
+an unusable or busy --out folder), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM); finished work is kept.
 """
 
 from __future__ import annotations
@@ -20,11 +21,16 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from comparisons.errors import InputError, interrupt_exit_code, raise_terminated
+from comparisons.outdir import output_folder
 from scenarios import ScenarioError, list_library, load
+
+RESUME_HINT = "finished work is kept; run the same command again to resume"
 
 MODELS = ("reference", "exudyn")
 
@@ -47,27 +53,31 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from comparisons.runner import simulator
     from scenarios import trajectory
 
     sc = load(args.scenario, args.set)
-    from comparisons.runner import simulator
-
     simulate = simulator(args.model)
-    try:
-        if "progress" in inspect.signature(simulate).parameters:
-            df = simulate(sc, progress=not args.quiet)
-        else:
-            df = simulate(sc)
-    except Exception as exc:  # a model failure: report it, keep what was computed
-        partial = getattr(exc, "partial", None)
-        print(f"error: {exc}", file=sys.stderr)
-        if partial is not None and len(partial):
-            path, _ = trajectory.write(partial, Path(args.out) / "partial")
-            print(f"the part computed before the failure is in {path}", file=sys.stderr)
-        return 1
-    traj_path, meta_path = trajectory.write(df, Path(args.out))
+    with output_folder(Path(args.out), log=_stderr) as out:
+        try:
+            if "progress" in inspect.signature(simulate).parameters:
+                df = simulate(sc, progress=not args.quiet)
+            else:
+                df = simulate(sc)
+        except Exception as exc:  # noqa: BLE001 - a model failure: report it, keep what was computed
+            partial = getattr(exc, "partial", None)
+            print(f"error: {args.model} failed: {exc}", file=sys.stderr)
+            if partial is not None and len(partial):
+                path, _ = trajectory.write(partial, out / "partial")
+                print(f"the part computed before the failure is in {path}", file=sys.stderr)
+            return 1
+        traj_path, _ = trajectory.write(df, out)
     print(f"{args.model} {sc.name}: {len(df)} samples in {df.attrs['wall_time_s']:.2f} s -> {traj_path}")
     return 0
+
+
+def _stderr(msg: str) -> None:
+    print(msg, file=sys.stderr)
 
 
 def _entries(args: argparse.Namespace):
@@ -85,31 +95,28 @@ def _entries(args: argparse.Namespace):
 def _cmd_validate(args: argparse.Namespace) -> int:
     from comparisons.report import write_reports
     from comparisons.runner import validate_scenarios
+    from comparisons.verdict import PASS
 
     scenarios = _entries(args)  # validate every input before running anything
     models = tuple(args.models.split(","))
     if len(models) != 2 or not set(models) <= set(MODELS):
         raise ScenarioError(f"--models: two of {list(MODELS)} separated by a comma, got {args.models!r}")
     title = args.title or f"Cross-validation: {args.suite or ', '.join(args.scenarios)}"
-    results = []
-    try:
+    with output_folder(Path(args.out), log=_stderr) as out:  # writable and ours before any model runs
         results = validate_scenarios(
             scenarios,
-            Path(args.out),
+            out,
             models=models,  # type: ignore[arg-type]
             use_cache=not args.no_cache,
             resume=not args.no_resume,
             recording=not args.no_recording,
             progress=not args.quiet,
         )
-    except KeyboardInterrupt:
-        print("interrupted: finished scenarios are kept; run the same command again to resume", file=sys.stderr)
-        return 130
-    paths = write_reports(results, Path(args.out), title)
-    n_pass = sum(r.verdict == "pass" for r in results)
+        paths = write_reports(results, out, title)
+    n_pass = sum(r.verdict == PASS for r in results)
     print(f"{n_pass}/{len(results)} scenarios pass; report: {paths['html']}")
     for r in results:
-        print(f"  {r.verdict.upper():5s} {r.name}  worst {r.worst_channel} {r.worst_normalized}")
+        print(f"  {r.verdict.upper():10s} {r.name}  worst {r.worst_channel} {r.worst_normalized}")
     return 0 if n_pass == len(results) else 1
 
 
@@ -117,43 +124,56 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from comparisons.align import AlignmentError
     from comparisons.report import write_reports
     from comparisons.runner import compare_frames, save_result
-    from scenarios import trajectory
+    from comparisons.verdict import PASS
 
-    a, b = trajectory.read(Path(args.a)), trajectory.read(Path(args.b))
+    a, b = _read_trajectory(Path(args.a)), _read_trajectory(Path(args.b))
     name = a.attrs.get("scenario")
-    if not name:
+    if not name or not isinstance(name, str):
         raise ScenarioError(f"{args.a}: no scenario in the trajectory metadata")
     sc = load(name, args.set)
-    try:
-        result = compare_frames(sc, a, b, Path(args.out), recording=not args.no_recording)
-    except AlignmentError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    save_result(Path(args.out), result)
-    paths = write_reports([result], Path(args.out), args.title or f"Comparison: {name}")
+    with output_folder(Path(args.out), log=_stderr) as out:
+        try:
+            result = compare_frames(sc, a, b, out, recording=not args.no_recording)
+        except AlignmentError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        save_result(out, result)
+        paths = write_reports([result], out, args.title or f"Comparison: {name}")
     print(f"{result.verdict.upper()} {name}: worst {result.worst_channel} {result.worst_normalized}; {paths['html']}")
-    return 0 if result.verdict == "pass" else 1
+    return 0 if result.verdict == PASS else 1
+
+
+def _read_trajectory(path: Path):
+    """A stored trajectory, or an InputError naming the file (missing, a folder, not Parquet)."""
+    from scenarios import trajectory
+
+    if not path.is_file():
+        raise InputError(f"{path}: no such trajectory file")
+    try:
+        return trajectory.read(path)
+    except (OSError, ValueError) as exc:  # pyarrow raises ArrowInvalid (a ValueError) on a non-Parquet file
+        raise InputError(f"{path}: not a readable Parquet trajectory ({type(exc).__name__}: {exc})") from exc
 
 
 def _cmd_gate(args: argparse.Namespace) -> int:
-    from comparisons.gate import failed, gate, update_baselines
+    from comparisons.gate import check_drift, failed, gate, update_baselines
 
+    check_drift(args.drift)
     metrics = Path(args.run) / "metrics.json"
-    if not metrics.exists():
-        raise ScenarioError(f"{metrics}: no metrics.json (run xval validate first)")
+    if not metrics.is_file():
+        raise InputError(f"{metrics}: no metrics.json (run xval validate first)")
     if args.update:
-        for p in update_baselines(metrics, Path(args.baseline)):
-            print(f"wrote {p}")
+        with output_folder(Path(args.baseline), option="--baseline"):
+            for p in update_baselines(metrics, Path(args.baseline)):
+                print(f"wrote {p}")
         return 0
-    try:
-        findings = gate(metrics, Path(args.baseline), args.drift)
-    except FileNotFoundError as exc:
-        raise ScenarioError(str(exc)) from exc
+    findings = gate(metrics, Path(args.baseline), args.drift)
     for f in findings:
         if f.status != "ok":
-            print(f"{f.status.upper():7s} {f.scenario} {f.channel} {f.message}")
+            print(f"{f.status.upper():10s} {f.scenario} {f.channel} {f.message}")
     bad = failed(findings)
-    print("gate FAILED" if bad else "gate passed")
+    n_ok = sum(f.status == "ok" for f in findings)
+    print(f"gate FAILED ({len(findings)} findings, {n_ok} ok)" if bad else f"gate passed ({n_ok} metrics within drift)")
     return 1 if bad else 0
 
 
@@ -161,7 +181,8 @@ def _cmd_converge(args: argparse.Namespace) -> int:
     from comparisons.converge import converge
 
     load(args.scenario, args.set)
-    converge(args.scenario, Path(args.out), tuple(args.set))
+    with output_folder(Path(args.out), log=_stderr) as out:
+        converge(args.scenario, out, tuple(args.set))
     print(f"convergence table: {Path(args.out) / 'convergence.md'}")
     return 0
 
@@ -169,10 +190,13 @@ def _cmd_converge(args: argparse.Namespace) -> int:
 def _cmd_paper(args: argparse.Namespace) -> int:
     from comparisons.paper import write_paper_pages
 
+    if not Path(args.run).is_dir():
+        raise InputError(f"{args.run}: not a folder (give the --out folder of xval validate)")
     try:
-        paths = write_paper_pages(Path(args.run), Path(args.doc) if args.doc else None, args.switches, args.choices)
+        with output_folder(Path(args.run), option="run folder", log=_stderr) as run:
+            paths = write_paper_pages(run, Path(args.doc) if args.doc else None, args.switches, args.choices)
     except (FileNotFoundError, ValueError) as exc:
-        raise ScenarioError(str(exc)) from exc
+        raise InputError(str(exc)) from exc
     print(
         f"figure pages: {paths['html']}; claims table: {paths['claims']}"
         + (f"; updated {args.doc}" if args.doc else "")
@@ -185,13 +209,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from comparisons.sweep import load_spec, run_sweep
 
     spec = load_spec(args.spec)
-    try:
-        table = run_sweep(spec, Path(args.out), workers=args.workers, scheduler=args.scheduler,
+    with output_folder(Path(args.out), log=_stderr) as out:
+        table = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler,
                           progress=not args.quiet)  # fmt: skip
-    except KeyboardInterrupt:
-        print("interrupted: finished cases are kept; run the same command again to resume", file=sys.stderr)
-        return 130
-    paths = write_maps(spec, table, Path(args.out))
+        paths = write_maps(spec, table, out)
     n_failed = int((table.status != "ok").sum()) if len(table) else 0
     print(f"{len(table)} cases ({n_failed} failed) -> {Path(args.out) / 'results'}; map: {paths['html']}")
     return 0
@@ -293,16 +314,30 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = _install_sigterm()
     try:
         return args.func(args)
-    except ScenarioError as exc:
+    except (ScenarioError, InputError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into head and closed
         return 0
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (comparisons.errors.Terminated)
+        code = interrupt_exit_code(exc)
+        print(f"{'terminated' if code == 143 else 'interrupted'}: {RESUME_HINT}", file=sys.stderr)
+        return code
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _install_sigterm():
+    """SIGTERM raises Terminated in the main thread, so writers clean up and the run exits 143 (only possible
+    from the main thread; elsewhere, e.g. a test's worker thread, the default action stays)."""
+    try:
+        return signal.signal(signal.SIGTERM, raise_terminated)
+    except ValueError:
+        return None
 
 
 if __name__ == "__main__":

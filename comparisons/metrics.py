@@ -108,11 +108,15 @@ def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
         scale = max(float(np.max(np.linalg.norm(H, axis=1))), H_SCALE_FLOOR_NMS)
     else:
         scale = max(float(np.max(np.abs(a))), _floor(channel))
+    if not math.isfinite(scale):
+        scale = math.nan  # max() may have dropped a NaN peak in favour of the floor
     normalized = max_abs / scale if scale > 0 else math.nan
     peak_a = float(np.max(np.abs(a))) if a.size else math.nan
     peak_b = float(np.max(np.abs(b))) if b.size else math.nan
-    wa, share_a = dominant_frequency(t, a)
-    wb, share_b = dominant_frequency(t, b)
+    finite = bool(np.all(np.isfinite(a)) and np.all(np.isfinite(b)))
+    # a non-finite sample poisons every metric (the verdict fails it); no spectrum of garbage
+    wa, share_a = dominant_frequency(t, a) if finite else (math.nan, 0.0)
+    wb, share_b = dominant_frequency(t, b) if finite else (math.nan, 0.0)
     oscillatory = math.isfinite(wa) and math.isfinite(wb) and min(share_a, share_b) > 0.2 and scale > _floor(channel)
     if oscillatory:
         f_rel = abs(wb - wa) / wa

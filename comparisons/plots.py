@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import io
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from comparisons.align import Aligned
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 COLORS = {"a": "#1f77b4", "b": "#d62728"}
 
@@ -98,4 +102,42 @@ def convergence_png(rows: list[dict], title: str) -> bytes:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title(title, fontsize=10)
+    return _png(plt, fig)
+
+
+def failure_png(title: str, frames: dict[str, pd.DataFrame], failures: dict[str, tuple[float | None, str]]) -> bytes:
+    """What each model computed (a failed model's partial trajectory ends early), its failure time marked.
+
+    ``frames``: model -> trajectory (full or partial); ``failures``: model -> (failure time [s] or None, reason).
+    """
+    panels = [
+        ("roll", ["roll_rad"], 180 / np.pi, "deg"),
+        ("yaw", ["yaw_rad"], 180 / np.pi, "deg"),
+        ("pitch", ["pitch_rad"], 180 / np.pi, "deg"),
+        ("body rates", ["omega_x_radps", "omega_y_radps", "omega_z_radps"], 1.0, "rad/s"),
+    ]
+    tips = sorted({c for df in frames.values() for c in df.columns if "_tip_" in c and c.startswith("boom")})
+    if tips:
+        panels.append(("tip deflections", tips, 1.0, "m"))
+    plt, fig, axes = _figure(len(panels))
+    styles = ["-", "--", ":", "-."]
+    for ax, (name, cols, factor, unit) in zip(axes, panels):
+        for j, (model, df) in enumerate(frames.items()):
+            for k, c in enumerate(cols):
+                if c in df and len(df):
+                    ax.plot(df.t_s, df[c] * factor, color=f"C{k}", lw=1.1, ls=styles[j % 4], label=f"{c} ({model})")
+        for model, (t_fail, _) in failures.items():
+            if t_fail is not None and np.isfinite(t_fail):
+                j = list(frames).index(model) if model in frames else 0
+                ax.axvline(t_fail, color="k", lw=1.0, ls=styles[j % 4])
+        ax.set_ylabel(f"{name} [{unit}]")
+        ax.grid(alpha=0.3)
+        if len(cols) * len(frames) <= 6:
+            ax.legend(fontsize=7, ncol=2, loc="best")
+    what = "; ".join(
+        f"{m} failed at t = {t:.6g} s" if t is not None and np.isfinite(t) else f"{m} failed before any output"
+        for m, (t, _) in failures.items()
+    )
+    axes[0].set_title(f"{title}: {what}", fontsize=9)
+    axes[-1].set_xlabel("t [s]")
     return _png(plt, fig)

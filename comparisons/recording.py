@@ -12,7 +12,6 @@ import json
 import math
 import os
 import re
-import tempfile
 import zlib
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from scenarios.atomic import atomic_path
 from scenarios.frames import dcm_body_from_orbital
 from scenarios.shapes import first_mode_shape
 from scenarios.trajectory import column_unit, required_columns
@@ -97,34 +97,27 @@ def write_recording(
     if max_geometry_frames < 2:
         raise ValueError("max_geometry_frames must be at least 2")
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    tmp = Path(tmp_name)
     rec = rr.RecordingStream(application_id, recording_id=recording_id)
-    try:
-        # only sim_time: data sent with log() must not get the automatic log_time / log_tick timelines
-        rec.set_log_time_enabled(False)
-        rec.set_log_tick_enabled(False)
-        rec.save(tmp, default_blueprint=_blueprint(scenario, trajectories, errors))
-        rec.send_recording_name(scenario.name)
-        _log_scenario(rec, scenario, trajectories)
-        _log_orbital_frame(rec, scenario, trajectories)
-        for k, (model, df) in enumerate(trajectories.items()):
-            _log_series(rec, model, df, scenario)
-            _log_geometry(rec, model, df, scenario, _MODEL_COLORS[k % len(_MODEL_COLORS)], max_geometry_frames)
-        if errors is not None:
-            _log_errors(rec, errors, scenario, list(trajectories))
-        rec.flush()
+    with atomic_path(path) as tmp:  # a crash, Ctrl-C or SIGTERM never leaves a half-written .rrd
+        try:
+            # only sim_time: data sent with log() must not get the automatic log_time / log_tick timelines
+            rec.set_log_time_enabled(False)
+            rec.set_log_tick_enabled(False)
+            rec.save(tmp, default_blueprint=_blueprint(scenario, trajectories, errors))
+            rec.send_recording_name(scenario.name)
+            _log_scenario(rec, scenario, trajectories)
+            _log_orbital_frame(rec, scenario, trajectories)
+            for k, (model, df) in enumerate(trajectories.items()):
+                _log_series(rec, model, df, scenario)
+                _log_geometry(rec, model, df, scenario, _MODEL_COLORS[k % len(_MODEL_COLORS)], max_geometry_frames)
+            if errors is not None:
+                _log_errors(rec, errors, scenario, list(trajectories))
+            rec.flush()
+        except BaseException:
+            with contextlib.suppress(Exception):  # the original error is the one to report
+                rec.disconnect()
+            raise
         rec.disconnect()  # closes the file sink: writes the RRD footer
-        _fsync(tmp)
-        os.chmod(tmp, 0o644 & ~_umask())  # mkstemp makes 0600; a recording is an ordinary artefact
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(Exception):  # the original error is the one to report
-            rec.disconnect()
-        tmp.unlink(missing_ok=True)
-        raise
     return path
 
 
@@ -534,20 +527,3 @@ def _unit_from_suffix(channel: str) -> str:
         if channel.endswith(suffix):
             return unit
     return ""
-
-
-def _fsync(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _umask() -> int:
-    """The process umask, read without setting it (os.umask would change it for other threads meanwhile)."""
-    with contextlib.suppress(OSError, ValueError):
-        for line in Path("/proc/self/status").read_text().splitlines():
-            if line.startswith("Umask:"):
-                return int(line.split()[1], 8)
-    return 0o022

@@ -1,9 +1,14 @@
 """Validation reports: report.md, self-contained report.html, metrics.json and junit.xml.
 
+Every table is built from one column specification (:class:`Column`): the header and each row's cells
+come from the same list, so no header can drift from its rows. Text that comes from scenario files or
+models (names, titles, sources, reasons, messages) is escaped for each format: HTML entities in the
+page, HTML and table syntax in Markdown, and characters XML 1.0 forbids replaced in JUnit.
+
 metrics.json schema (``docs/comparisons.md``)::
 
-    {"schema_version": 1, "title": str, "created_utc": str, "models": [a, b],
-     "summary": {"scenarios": int, "passed": int, "failed": int, "errors": int},
+    {"schema_version": 2, "title": str, "created_utc": str, "models": [a, b],
+     "summary": {"scenarios": int, "passed": int, "incomplete": int, "failed": int, "errors": int},
      "scenarios": {NAME: ScenarioResult.as_dict()}}
 """
 
@@ -14,21 +19,188 @@ import datetime as dt
 import html
 import json
 import math
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 from xml.etree import ElementTree as ET
 
-from comparisons.runner import ScenarioResult, _json_default
-from scenarios.trajectory import atomic_write_bytes
+from comparisons.jsonio import dumps, json_ready
+from comparisons.runner import ScenarioResult
+from comparisons.verdict import ERROR, FAIL, FAILED, INCOMPLETE, NOT_EVALUATED, PASS, PASSED
+from scenarios.atomic import atomic_write_bytes
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
-def _fmt(x, digits: int = 3) -> str:
+# --------------------------------------------------------------------------- escaping
+_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]#!|~])")  # emphasis, code, links, headings, images, tables
+#: characters XML 1.0 does not allow (C0 controls but tab, newline, carriage return; surrogates; U+FFFE/F)
+_XML_FORBIDDEN = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def md_text(text: Any) -> str:
+    """Inline Markdown text that renders as the literal characters: one line, no HTML, no table or heading syntax."""
+    s = " ".join(str(text).split())  # newlines (and a '# heading' after them) become plain spaces
+    s = _XML_FORBIDDEN.sub("\ufffd", s)
+    s = s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")  # no raw HTML
+    return _MD_SPECIAL.sub(r"\\\1", s)
+
+
+def _md_cell(text: str) -> str:
+    """A generated (numeric or fixed) cell: only table syntax and HTML can matter."""
+    return html.escape(text, quote=False).replace("|", "\\|")
+
+
+def md_fence(text: str, lang: str = "") -> list[str]:
+    """A fenced code block whose fence is longer than any backtick run inside (so the text cannot close it)."""
+    longest = max((len(m) for m in re.findall(r"`+", text)), default=0)
+    fence = "`" * max(3, longest + 1)
+    return [fence + lang, text, fence]
+
+
+def xml_text(text: Any) -> str:
+    """Text that is legal in XML 1.0 (ElementTree escapes <, >, & and quotes itself)."""
+    return _XML_FORBIDDEN.sub("\ufffd", str(text))
+
+
+def _fmt(x: Any, digits: int = 3) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
     if isinstance(x, float):
         return f"{x:.{digits}g}"
     return str(x)
+
+
+# --------------------------------------------------------------------------- tables
+@dataclass(frozen=True)
+class Column:
+    """One column of a generated table: its header and how a row item gives its cell."""
+
+    header: str
+    cell: Callable[[Any], str]
+    css: Callable[[Any], str] | None = None  # HTML class of the cell (verdict colours)
+    text: bool = False  # free text from scenario files or models: escaped for Markdown
+
+
+def table_rows(columns: Sequence[Column], items: Sequence[Any]) -> list[list[str]]:
+    return [[col.cell(item) for col in columns] for item in items]
+
+
+def md_table(columns: Sequence[Column], items: Sequence[Any]) -> str:
+    head = "| " + " | ".join(md_text(c.header) for c in columns) + " |"
+    lines = [head, "|" + "---|" * len(columns)]
+    for item in items:
+        cells = [md_text(c.cell(item)) if c.text else _md_cell(c.cell(item)) for c in columns]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def html_table(columns: Sequence[Column], items: Sequence[Any], table_class: str = "") -> str:
+    head = "".join(f"<th>{html.escape(c.header)}</th>" for c in columns)
+    body = []
+    for item in items:
+        cells = []
+        for c in columns:
+            cls = f' class="{html.escape(c.css(item))}"' if c.css is not None else ""
+            cells.append(f"<td{cls}>{html.escape(c.cell(item))}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    cls = f' class="{table_class}"' if table_class else ""
+    return f"<table{cls}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _verdict_css(verdict: str) -> str:
+    return verdict.replace(" ", "-")
+
+
+def _status_css(status: str) -> str:
+    return {PASSED: PASS, FAILED: FAIL, NOT_EVALUATED: INCOMPLETE}.get(status, status).replace(" ", "-")
+
+
+def _check_counts(r: ScenarioResult) -> str:
+    counts = {s: sum(c["status"] == s for c in r.checks) for s in (PASSED, FAILED, NOT_EVALUATED)}
+    return ", ".join(f"{n} {s}" for s, n in counts.items() if n) or "-"
+
+
+def _worst_check(r: ScenarioResult) -> str:
+    c = r.worst_check
+    if not c:
+        return "-"
+    where = f"{c['channel']} {c['metric']}"
+    if c.get("margin") is None:
+        return f"{where}: {c['status']}"
+    return f"{_fmt(c['margin'])} ({where})"
+
+
+def summary_columns(models: Sequence[str]) -> list[Column]:
+    cols = [
+        Column("scenario", lambda r: r.name, text=True),
+        Column("verdict", lambda r: r.verdict.upper(), css=lambda r: _verdict_css(r.verdict)),
+        Column("checks", _check_counts),
+        Column("worst margin (measured / limit)", _worst_check, text=True),
+        Column("worst channel", lambda r: r.worst_channel or "-", text=True),
+        Column("worst normalized error", lambda r: _fmt(r.worst_normalized)),
+    ]
+    for k, model in enumerate(models):
+        cols.append(Column(f"time {model} [s]", lambda r, k=k: _fmt(_wall_time(r, k)), text=True))
+    cols.append(Column("source", lambda r: r.source, text=True))
+    return cols
+
+
+def _wall_time(r: ScenarioResult, k: int) -> float | None:
+    if k >= len(r.models):
+        return None
+    return r.wall_time_s.get(r.models[k])
+
+
+CHECK_COLUMNS = [
+    Column("channel", lambda c: c["channel"], text=True),
+    Column("metric", lambda c: c["metric"]),
+    Column("limit", lambda c: _fmt(c["limit"], 4)),
+    Column("measured", lambda c: _fmt(c["value"], 4)),
+    Column("margin", lambda c: _fmt(c.get("margin"))),
+    Column(
+        "verdict",
+        lambda c: c["status"] + (" (optional)" if c.get("optional") else ""),
+        css=lambda c: _status_css(c["status"]),
+    ),  # fmt: skip
+    Column("evidence", lambda c: c.get("message", ""), text=True),
+    Column("reason for the limit", lambda c: c.get("reason", ""), text=True),
+]
+
+CHANNEL_COLUMNS = [
+    Column("channel", lambda cm: cm[0], text=True),
+    Column("max abs", lambda cm: _fmt(cm[1]["max_abs"])),
+    Column("rms", lambda cm: _fmt(cm[1]["rms"])),
+    Column("scale", lambda cm: _fmt(cm[1]["scale"])),
+    Column("normalized", lambda cm: _fmt(cm[1]["normalized"])),
+    Column("peak rel", lambda cm: _fmt(cm[1]["peak_rel"])),
+    Column("freq A [rad/s]", lambda cm: _fmt(cm[1]["frequency_a"])),
+    Column("freq B [rad/s]", lambda cm: _fmt(cm[1]["frequency_b"])),
+    Column("freq rel diff", lambda cm: _fmt(cm[1]["frequency_rel"])),
+    Column("phase [rad]", lambda cm: _fmt(cm[1]["phase_rad"])),
+]
+
+FAILURE_COLUMNS = [
+    Column("model", lambda f: f[0], text=True),
+    Column("failure time [s]", lambda f: _fmt(f[1].get("t_s"), 6)),
+    Column("reason", lambda f: f[1].get("message", ""), text=True),
+    Column("partial trajectory", lambda f: f[1].get("partial") or "none", text=True),
+]
+
+
+# --------------------------------------------------------------------------- documents
+def summary_counts(results: list[ScenarioResult]) -> dict[str, int]:
+    return {
+        "scenarios": len(results),
+        "passed": sum(r.verdict == PASS for r in results),
+        "incomplete": sum(r.verdict == INCOMPLETE for r in results),
+        "failed": sum(r.verdict == FAIL for r in results),
+        "errors": sum(r.verdict == ERROR for r in results),
+    }
 
 
 def metrics_document(results: list[ScenarioResult], title: str) -> dict:
@@ -38,194 +210,183 @@ def metrics_document(results: list[ScenarioResult], title: str) -> dict:
         "title": title,
         "created_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "models": models,
-        "summary": {
-            "scenarios": len(results),
-            "passed": sum(r.verdict == "pass" for r in results),
-            "failed": sum(r.verdict == "fail" for r in results),
-            "errors": sum(r.verdict == "error" for r in results),
-        },
-        "scenarios": {r.name: r.as_dict() for r in results},
+        "summary": summary_counts(results),
+        "scenarios": {r.name: json_ready(r.as_dict()) for r in results},
     }
 
 
+def _check_evidence(c: dict) -> str:
+    return (
+        f"{c['status']}: {c['channel']} {c['metric']}: measured {_fmt(c['value'], 6)}, limit {_fmt(c['limit'], 6)}, "
+        f"margin {_fmt(c.get('margin'))}; {c.get('message', '')} (reason: {c.get('reason', '')})"
+    )
+
+
 def junit_xml(results: list[ScenarioResult], title: str) -> bytes:
-    """One testsuite per scenario, one testcase per criterion (skipped ones marked skipped)."""
-    root = ET.Element("testsuites", name=title)
+    """One testsuite per scenario, one testcase per check, each with its evidence (valid XML for any input).
+
+    failed -> <failure> "measured X > limit Y (reason)"; not evaluated -> <failure type="not evaluated">, or
+    <skipped> when the limit is optional; a model failure -> one <error> testcase per failed model.
+    """
+    root = ET.Element("testsuites", name=xml_text(title))
     for r in results:
         checks = r.checks or []
+        n_fail = sum(c["status"] == FAILED or (c["status"] == NOT_EVALUATED and not c.get("optional")) for c in checks)
         suite = ET.SubElement(
             root,
             "testsuite",
-            name=r.name,
-            tests=str(max(1, len(checks))),
-            failures=str(sum(c["status"] == "failed" for c in checks)),
-            errors=str(int(r.verdict == "error")),
-            skipped=str(sum(c["status"] == "skipped" for c in checks)),
+            name=xml_text(r.name),
+            tests=str(max(1, len(checks), len(r.failures))),
+            failures=str(n_fail),
+            errors=str((len(r.failures) or 1) if r.verdict == ERROR else 0),
+            skipped=str(sum(c["status"] == NOT_EVALUATED and bool(c.get("optional")) for c in checks)),
         )
-        if r.verdict == "error":
-            case = ET.SubElement(suite, "testcase", classname=r.name, name="run")
-            ET.SubElement(case, "error", message=r.error[:500]).text = r.error
+        if r.verdict == ERROR:
+            failures = r.failures or {"comparison": {"message": r.error, "t_s": None}}
+            for model, f in failures.items():
+                case = ET.SubElement(suite, "testcase", classname=xml_text(r.name), name=xml_text(f"run {model}"))
+                when = f" at t = {_fmt(f.get('t_s'), 6)} s" if f.get("t_s") is not None else ""
+                msg = xml_text(f"{model} failed{when}: {f.get('message', '')}")
+                ET.SubElement(case, "error", message=msg[:1000]).text = msg
             continue
         for c in checks:
-            case = ET.SubElement(suite, "testcase", classname=r.name, name=f"{c['channel']}.{c['metric']}")
-            if c["status"] == "failed":
-                ET.SubElement(case, "failure", message=c["message"]).text = f"{c['message']} ({c['reason']})"
-            elif c["status"] == "skipped":
-                ET.SubElement(case, "skipped", message=c["message"])
+            case = ET.SubElement(suite, "testcase", classname=xml_text(r.name),
+                                 name=xml_text(f"{c['channel']}.{c['metric']}"))  # fmt: skip
+            evidence = xml_text(_check_evidence(c))
+            if c["status"] == FAILED:
+                if c["value"] is not None:
+                    msg = f"measured {_fmt(c['value'], 6)} > limit {_fmt(c['limit'], 6)} ({c.get('reason', '')})"
+                else:
+                    msg = f"{c.get('message', '')} ({c.get('reason', '')})"
+                ET.SubElement(case, "failure", message=xml_text(msg)[:1000], type="failed").text = evidence
+            elif c["status"] == NOT_EVALUATED and c.get("optional"):
+                ET.SubElement(case, "skipped", message=xml_text(c.get("message", ""))[:1000])
+            elif c["status"] == NOT_EVALUATED:
+                msg = xml_text(f"not evaluated: {c.get('message', '')} ({c.get('reason', '')})")
+                ET.SubElement(case, "failure", message=msg[:1000], type="not evaluated").text = evidence
+            ET.SubElement(case, "system-out").text = evidence
     ET.indent(root)
     return ET.tostring(root, encoding="utf-8", xml_declaration=True)
 
 
-def _summary_rows(results: list[ScenarioResult]) -> list[list[str]]:
-    rows = []
-    for r in results:
-        a, b = r.models
-        rows.append(
-            [
-                r.name,
-                r.verdict.upper(),
-                r.worst_channel or "-",
-                _fmt(r.worst_normalized),
-                _fmt(r.wall_time_s.get(a)),
-                _fmt(r.wall_time_s.get(b)),
-                r.source,
-            ]
-        )
-    return rows
+def _summary_sentence(s: dict[str, int]) -> str:
+    return (
+        f"{s['scenarios']} scenarios: {s['passed']} passed, {s['incomplete']} incomplete, {s['failed']} failed, "
+        f"{s['errors']} errors"
+    )
 
 
-SUMMARY_HEADER = [
-    "scenario",
-    "verdict",
-    "worst channel",
-    "worst normalized error",
-    "time A [s]",
-    "time B [s]",
-    "source",
-]
-CHANNEL_HEADER = [
-    "channel",
-    "max abs",
-    "rms",
-    "normalized",
-    "peak rel",
-    "freq A [rad/s]",
-    "freq rel diff",
-    "phase [rad]",
-]
-
-
-def _channel_rows(r: ScenarioResult) -> list[list[str]]:
-    return [
-        [
-            c,
-            _fmt(m["max_abs"]),
-            _fmt(m["rms"]),
-            _fmt(m["normalized"]),
-            _fmt(m["frequency_a"]),
-            _fmt(m["frequency_rel"]),
-            _fmt(m["phase_rad"]),
-        ]  # fmt: skip
-        for c, m in r.metrics.items()
-    ]
-
-
-def _md_table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(x.replace("|", "/") for x in row) + " |" for row in rows]
-    return "\n".join(lines)
+VERDICT_MEANING = (
+    "PASS: every check holds. INCOMPLETE: a required check could not be evaluated (not a pass). "
+    "FAIL: a check does not hold (a non-finite value always fails). ERROR: a model or the comparison failed."
+)
 
 
 def report_markdown(results: list[ScenarioResult], title: str) -> str:
     doc = metrics_document(results, title)
-    s = doc["summary"]
-    a, b = (doc["models"] + ["A", "B"])[:2]
+    models = doc["models"]
+    names = ", ".join(f"{k} = {md_text(m)}" for k, m in zip("AB", models))
     out = [
-        f"# {title}",
+        f"# {md_text(title)}",
         "",
-        f"Models: A = `{a}`, B = `{b}`. {s['scenarios']} scenarios: {s['passed']} passed, {s['failed']} failed, "
-        f"{s['errors']} errors. Generated {doc['created_utc']}. Metrics are B - A inside the comparison window "
-        "(up to the earlier instability onset); definitions in docs/comparisons.md.",
+        f"Models: {names}. {_summary_sentence(doc['summary'])}. Generated {doc['created_utc']}. Metrics are B - A "
+        "inside the comparison window (up to the earlier onset); definitions in docs/comparisons.md.",
         "",
-        _md_table(SUMMARY_HEADER, _summary_rows(results)),
+        md_text(VERDICT_MEANING),
+        "",
+        md_table(summary_columns(models), results),
         "",
     ]
     for r in results:
-        out += [f"## {r.name}: {r.verdict.upper()}", "", f"{r.title}. Source: {r.source}.", ""]
-        if r.error:
-            out += [f"Error: `{r.error}`", ""]
+        out += [
+            f"## {md_text(r.name)}: {r.verdict.upper()}",
+            "",
+            f"{md_text(r.title)}. Source: {md_text(r.source)}.",
+            "",
+        ]
+        if r.verdict == ERROR:
+            out += [f"Error: {md_text(r.error)}", ""]
+            if r.failures:
+                out += [md_table(FAILURE_COLUMNS, list(r.failures.items())), ""]
+            if "failure_plot" in r.artifacts:
+                out += [f"![failure]({r.artifacts['failure_plot']})", ""]
             continue
-        onset = ", ".join(f"{m}: {_fmt(v, 5) if v is not None else 'stable'}" for m, v in r.onset_s.items())
-        out += [f"Instability onset [s]: {onset}; compared up to t = {_fmt(r.window_end_s, 6)} s.", ""]
-        failed = [c for c in r.checks if c["status"] == "failed"]
-        if failed:
-            out += ["Failed criteria:", ""] + [f"- {c['channel']} {c['message']} ({c['reason']})" for c in failed]
-            out += [""]
-        out += [_md_table(CHANNEL_HEADER, _channel_rows(r)), ""]
+        onset = ", ".join(f"{md_text(m)}: {_fmt(v, 5) if v is not None else 'none'}" for m, v in r.onset_s.items())
+        out += [f"Onset [s]: {onset}; compared up to t = {_fmt(r.window_end_s, 6)} s.", ""]
+        out += ["Checks:", "", md_table(CHECK_COLUMNS, r.checks), ""]
+        out += ["Metrics per channel:", "", md_table(CHANNEL_COLUMNS, list(r.metrics.items())), ""]
         for key in ("overlay", "errors_plot"):
             if key in r.artifacts:
                 out += [f"![{key}]({r.artifacts[key]})", ""]
         if "recording" in r.artifacts:
-            out += [f"Recording: `{r.artifacts['recording']}` (open with `rerun {r.artifacts['recording']}`)", ""]
-        out += ["<details><summary>settings</summary>", "", "```json",
-                json.dumps(r.settings, indent=1, default=_json_default), "```", "</details>", ""]  # fmt: skip
+            out += [f"Recording: {md_text(r.artifacts['recording'])} (open with rerun)", ""]
+        settings = json.dumps(json_ready(r.settings), indent=1)
+        out += ["<details><summary>settings</summary>", "", *md_fence(settings, "json"), "</details>", ""]
     return "\n".join(out)
 
 
-def _html_table(header: list[str], rows: list[list[str]], verdict_col: int | None = None) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = []
-    for row in rows:
-        cells = []
-        for k, x in enumerate(row):
-            cls = f' class="{x.lower()}"' if k == verdict_col else ""
-            cells.append(f"<td{cls}>{html.escape(x)}</td>")
-        body.append("<tr>" + "".join(cells) + "</tr>")
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
-
-
-CSS = """body{font-family:system-ui,sans-serif;margin:2em;max-width:1100px;color:#222}
+CSS = """body{font-family:system-ui,sans-serif;margin:2em;max-width:1200px;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:0.85em}td,th{border:1px solid #ccc;padding:3px 8px}
 th{background:#f0f0f0}.pass{background:#d8f5d8;font-weight:bold}.fail,.error{background:#f8d0d0;font-weight:bold}
+.incomplete{background:#fbe7b5;font-weight:bold}.not-applicable{background:#e4e4e4}
+.badges span{display:inline-block;padding:4px 12px;margin-right:6px;border-radius:4px}
 img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}code{background:#f4f4f4}"""
+
+
+def _embedded_image(out_dir: Path, rel: str | None, alt: str) -> str:
+    if not rel:
+        return ""
+    path = Path(out_dir) / rel
+    if not path.is_file():
+        return ""
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f"<img alt='{html.escape(alt)}' src='data:image/png;base64,{data}'>"
 
 
 def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str:
     """Self-contained page: plots are embedded as data URIs so it opens offline, alone."""
     doc = metrics_document(results, title)
     s = doc["summary"]
-    a, b = (doc["models"] + ["A", "B"])[:2]
+    models = doc["models"]
+    names = ", ".join(f"{k} = <code>{html.escape(m)}</code>" for k, m in zip("AB", models))
+    badges = "".join(
+        f"<span class='{cls}'>{n} {label}</span>"
+        for cls, label, n in (
+            (PASS, "passed", s["passed"]),
+            (INCOMPLETE, "incomplete", s["incomplete"]),
+            (FAIL, "failed", s["failed"]),
+            (ERROR, "errors", s["errors"]),
+        )
+    )
     parts = [
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
         f"<style>{CSS}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>",
-        f"<p>Models: A = <code>{html.escape(a)}</code>, B = <code>{html.escape(b)}</code>. "
-        f"{s['scenarios']} scenarios: {s['passed']} passed, {s['failed']} failed, {s['errors']} errors. "
-        f"Generated {doc['created_utc']}. Errors are B - A inside the comparison window.</p>",
-        _html_table(SUMMARY_HEADER, _summary_rows(results), verdict_col=1),
+        f"<p class='badges'>{badges}</p>",
+        html_table(summary_columns(models), results, "summary"),
+        f"<p>Models: {names}. {html.escape(_summary_sentence(s))}. Generated {doc['created_utc']}. "
+        f"Errors are B - A inside the comparison window. {html.escape(VERDICT_MEANING)}</p>",
     ]
     for r in results:
         parts.append(f"<h2 id='{html.escape(r.name)}'>{html.escape(r.name)}: "
-                     f"<span class='{r.verdict}'>{r.verdict.upper()}</span></h2>")  # fmt: skip
+                     f"<span class='{_verdict_css(r.verdict)}'>{r.verdict.upper()}</span></h2>")  # fmt: skip
         parts.append(f"<p>{html.escape(r.title)}. Source: {html.escape(r.source)}.</p>")
-        if r.error:
+        if r.verdict == ERROR:
             parts.append(f"<pre>{html.escape(r.error)}</pre>")
+            if r.failures:
+                parts.append(html_table(FAILURE_COLUMNS, list(r.failures.items()), "failures"))
+            parts.append(_embedded_image(out_dir, r.artifacts.get("failure_plot"), f"failure {r.name}"))
             continue
-        failed = [c for c in r.checks if c["status"] == "failed"]
-        if failed:
-            items = "".join(f"<li>{html.escape(c['channel'])}: {html.escape(c['message'])} "
-                            f"({html.escape(c['reason'])})</li>" for c in failed)  # fmt: skip
-            parts.append(f"<p>Failed criteria:</p><ul>{items}</ul>")
-        parts.append(_html_table(CHANNEL_HEADER, _channel_rows(r)))
+        parts.append("<h3>Checks</h3>")
+        parts.append(html_table(CHECK_COLUMNS, r.checks, "checks"))
+        parts.append("<h3>Metrics per channel</h3>")
+        parts.append(html_table(CHANNEL_COLUMNS, list(r.metrics.items()), "channels"))
         for key in ("overlay", "errors_plot"):
-            path = Path(out_dir) / r.artifacts.get(key, "missing")
-            if path.exists():
-                data = base64.b64encode(path.read_bytes()).decode()
-                parts.append(f"<img alt='{key} {html.escape(r.name)}' src='data:image/png;base64,{data}'>")
-        settings = html.escape(json.dumps(r.settings, indent=1, default=_json_default))
+            parts.append(_embedded_image(out_dir, r.artifacts.get(key), f"{key} {r.name}"))
+        settings = html.escape(json.dumps(json_ready(r.settings), indent=1))
         parts.append(f"<details><summary>settings</summary><pre>{settings}</pre></details>")
     parts.append("</body></html>")
-    return "\n".join(parts)
+    return "\n".join(p for p in parts if p)
 
 
 def write_reports(results: list[ScenarioResult], out_dir: Path, title: str) -> dict[str, Path]:
@@ -237,7 +398,7 @@ def write_reports(results: list[ScenarioResult], out_dir: Path, title: str) -> d
         "html": out_dir / "report.html",
     }
     doc = metrics_document(results, title)
-    atomic_write_bytes(paths["metrics"], (json.dumps(doc, indent=2, default=_json_default) + "\n").encode())
+    atomic_write_bytes(paths["metrics"], (dumps(doc, indent=2) + "\n").encode())
     atomic_write_bytes(paths["junit"], junit_xml(results, title))
     atomic_write_bytes(paths["markdown"], report_markdown(results, title).encode())
     atomic_write_bytes(paths["html"], report_html(results, title, out_dir).encode())

@@ -6,6 +6,7 @@ Layout of an output folder (``docs/comparisons.md``)::
     DIR/SCENARIO.rrd                                          (rerun recording)
     DIR/scenarios/SCENARIO/result.json                        (metrics, checks, verdict: the resume point)
     DIR/scenarios/SCENARIO/{a,b}.parquet, errors.parquet, overlay.png, errors.png
+    DIR/scenarios/SCENARIO/partial-MODEL.parquet, failure.png   (a model failed: what it computed, and when)
     DIR/cache/MODEL/SCENARIO-KEY.parquet                      (trajectory cache)
 """
 
@@ -26,11 +27,13 @@ from typing import Any
 import pandas as pd
 
 from comparisons.align import AlignmentError, align
+from comparisons.jsonio import dumps
 from comparisons.metrics import all_metrics
-from comparisons.verdict import evaluate, verdict, worst
+from comparisons.outdir import inside
+from comparisons.verdict import ERROR, evaluate, verdict, worst, worst_margin
 from scenarios import Scenario
 from scenarios import trajectory as schema
-from scenarios.trajectory import atomic_write_bytes
+from scenarios.atomic import atomic_write_bytes
 
 MODEL_PACKAGES = {"reference": "reference_model", "exudyn": "exudyn_model"}
 ROOT = Path(__file__).resolve().parents[1]
@@ -74,6 +77,12 @@ def cache_key(model: str, scenario: Scenario) -> str:
     return hashlib.sha256(f"{inputs}|{model}|{pkg}|{code_fingerprint(model)}".encode()).hexdigest()
 
 
+def _parquet_bytes(df: pd.DataFrame) -> bytes:
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    return buf.getvalue()
+
+
 def run_model(
     model: str, scenario: Scenario, cache_dir: Path | None, progress: bool = False
 ) -> tuple[pd.DataFrame, bool]:
@@ -87,9 +96,7 @@ def run_model(
     accepts_progress = "progress" in inspect.signature(simulate).parameters
     df = simulate(scenario, progress=progress) if accepts_progress else simulate(scenario)
     if path is not None:
-        buf = io.BytesIO()
-        df.to_parquet(buf, index=False)
-        atomic_write_bytes(path, buf.getvalue())
+        atomic_write_bytes(path, _parquet_bytes(df))
     return df, False
 
 
@@ -100,12 +107,13 @@ class ScenarioResult:
     name: str
     title: str
     source: str
-    verdict: str  # "pass" | "fail" | "error"
+    verdict: str  # comparisons.verdict.VERDICTS: "pass" | "incomplete" | "fail" | "error"
     models: tuple[str, str]
     checks: list[dict] = field(default_factory=list)
     metrics: dict[str, dict] = field(default_factory=dict)
     worst_channel: str = ""
     worst_normalized: float | None = None
+    worst_check: dict | None = None  # the check with the largest margin (measured / limit), or a failed one
     onset_s: dict[str, float | None] = field(default_factory=dict)
     window_end_s: float | None = None
     wall_time_s: dict[str, float] = field(default_factory=dict)
@@ -113,6 +121,7 @@ class ScenarioResult:
     settings: dict[str, Any] = field(default_factory=dict)
     scenario_hash: str = ""
     error: str = ""
+    failures: dict[str, dict] = field(default_factory=dict)  # model -> {t_s, message, partial}: a model failed
     artifacts: dict[str, str] = field(default_factory=dict)
     comparisons_code: str = ""  # fingerprint of comparisons/ + scenarios/: a result is reused only with the same
 
@@ -142,12 +151,10 @@ def compare_frames(
     checks = evaluate(crit, aligned, metrics)
     w_channel, w_value = worst(metrics)
     name = scenario.name
-    case_dir = Path(out_dir) / "scenarios" / name
+    case_dir = inside(out_dir, "scenarios", name)
     artifacts: dict[str, str] = {}
     for key, df in (("a", a), ("b", b), ("errors", aligned.errors)):
-        buf = io.BytesIO()
-        df.to_parquet(buf, index=False)
-        atomic_write_bytes(case_dir / f"{key}.parquet", buf.getvalue())
+        atomic_write_bytes(case_dir / f"{key}.parquet", _parquet_bytes(df))
         artifacts[key] = f"scenarios/{name}/{key}.parquet"
     if plots:
         from comparisons.plots import error_png, overlay_png
@@ -160,22 +167,24 @@ def compare_frames(
         from comparisons.recording import write_recording
 
         write_recording(
-            Path(out_dir) / f"{name}.rrd",
+            inside(out_dir, f"{name}.rrd"),
             scenario,
             {aligned.model_a: a, aligned.model_b: b},
             aligned.errors,
         )
         artifacts["recording"] = f"{name}.rrd"
+    check_dicts = [c.as_dict() for c in checks]
     return ScenarioResult(
         name=name,
         title=scenario.title,
         source=scenario.source,
         verdict=verdict(checks),
         models=(aligned.model_a, aligned.model_b),
-        checks=[c.as_dict() for c in checks],
+        checks=check_dicts,
         metrics={c: m.as_dict() for c, m in metrics.items()},
         worst_channel=w_channel,
         worst_normalized=w_value if w_value >= 0 else None,
+        worst_check=worst_margin(check_dicts),
         onset_s={aligned.model_a: aligned.onset_a_s, aligned.model_b: aligned.onset_b_s},
         window_end_s=aligned.window_end_s,
         wall_time_s={
@@ -193,20 +202,12 @@ def compare_frames(
 
 
 def _result_path(out_dir: Path, name: str) -> Path:
-    return Path(out_dir) / "scenarios" / name / "result.json"
+    return inside(out_dir, "scenarios", name, "result.json")
 
 
 def save_result(out_dir: Path, result: ScenarioResult) -> None:
-    payload = json.dumps(result.as_dict(), indent=2, sort_keys=True, default=_json_default) + "\n"
+    payload = dumps(result.as_dict(), indent=2, sort_keys=True) + "\n"
     atomic_write_bytes(_result_path(out_dir, result.name), payload.encode())
-
-
-def _json_default(x: Any) -> Any:
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if hasattr(x, "item"):
-        return x.item()
-    return str(x)
 
 
 def load_result(out_dir: Path, scenario: Scenario, models: tuple[str, str]) -> ScenarioResult | None:
@@ -223,7 +224,7 @@ def load_result(out_dir: Path, scenario: Scenario, models: tuple[str, str]) -> S
         return None
     if result.comparisons_code != source_fingerprint(("comparisons", "scenarios")):
         return None  # metrics or criteria code changed: the stored judgement is stale
-    if result.verdict == "error":  # failures are retried
+    if result.verdict == ERROR:  # failures are retried
         return None
     return result
 
@@ -264,27 +265,72 @@ def validate_scenarios(
 
 
 def _validate_one(sc, out_dir, models, cache, recording, progress, log) -> ScenarioResult:
-    frames = {}
-    cached = {}
-    try:
-        for model in models:
-            t0 = time.perf_counter()
+    frames: dict[str, pd.DataFrame] = {}
+    cached: dict[str, bool] = {}
+    failures: dict[str, Exception] = {}
+    for model in models:
+        t0 = time.perf_counter()
+        try:
             frames[model], cached[model] = run_model(model, sc, cache, progress=progress)
-            log(f"{sc.name}: {model} {'from cache' if cached[model] else f'ran in {time.perf_counter() - t0:.1f} s'}")
-        result = compare_frames(sc, frames[models[0]], frames[models[1]], out_dir, recording=recording)
-        result.cached = cached
-    except (AlignmentError, RuntimeError, ValueError, ArithmeticError) as exc:
-        log(f"{sc.name}: ERROR {exc}")
-        result = ScenarioResult(
-            name=sc.name,
-            title=sc.title,
-            source=sc.source,
-            verdict="error",
-            models=tuple(models),
-            scenario_hash=sc.content_hash,
-            error=f"{type(exc).__name__}: {exc}",
-            settings={"traceback": traceback.format_exc(limit=4)},
-        )
+        except Exception as exc:  # noqa: BLE001 - any failure of a model is its result; interrupts are not Exceptions
+            failures[model] = exc
+            log(f"{sc.name}: {model} FAILED: {exc}")
+            continue
+        log(f"{sc.name}: {model} {'from cache' if cached[model] else f'ran in {time.perf_counter() - t0:.1f} s'}")
+    if failures:
+        result = _failure_result(sc, out_dir, models, frames, failures, recording)
+    else:
+        try:
+            result = compare_frames(sc, frames[models[0]], frames[models[1]], out_dir, recording=recording)
+            result.cached = cached
+        except (AlignmentError, schema.TrajectoryError) as exc:
+            log(f"{sc.name}: ERROR {exc}")
+            result = _error_result(sc, models, f"{type(exc).__name__}: {exc}", traceback.format_exc(limit=4))
     save_result(out_dir, result)
     log(f"{sc.name}: {result.verdict} (worst {result.worst_channel} {result.worst_normalized})")
+    return result
+
+
+def _error_result(sc: Scenario, models: tuple[str, ...], error: str, tb: str = "") -> ScenarioResult:
+    return ScenarioResult(
+        name=sc.name,
+        title=sc.title,
+        source=sc.source,
+        verdict=ERROR,
+        models=tuple(models),  # type: ignore[arg-type]
+        scenario_hash=sc.content_hash,
+        error=error,
+        settings={"traceback": tb} if tb else {},
+    )
+
+
+def _failure_result(sc, out_dir, models, frames, failures, plots: bool) -> ScenarioResult:
+    """An error result that keeps the evidence: each failed model's partial trajectory, the finished ones, a plot."""
+    result = _error_result(
+        sc, models, "; ".join(f"{m}: {type(e).__name__}: {e}" for m, e in failures.items()),
+        "".join("".join(traceback.format_exception(e, limit=6)) for e in failures.values()),
+    )  # fmt: skip
+    case_dir = inside(out_dir, "scenarios", sc.name)
+    shown: dict[str, pd.DataFrame] = {}
+    for key, model in zip("ab", models):
+        if model in frames:
+            atomic_write_bytes(case_dir / f"{key}.parquet", _parquet_bytes(frames[model]))
+            result.artifacts[key] = f"scenarios/{sc.name}/{key}.parquet"
+            shown[model] = frames[model]
+    for model, exc in failures.items():
+        partial = getattr(exc, "partial", None)
+        t_s = getattr(exc, "t_s", None)
+        entry = {"t_s": float(t_s) if t_s is not None else None, "message": str(exc), "partial": ""}
+        if isinstance(partial, pd.DataFrame) and len(partial):
+            atomic_write_bytes(case_dir / f"partial-{model}.parquet", _parquet_bytes(partial))
+            entry["partial"] = f"scenarios/{sc.name}/partial-{model}.parquet"
+            shown[model] = partial
+        result.failures[model] = entry
+    if plots and shown:
+        from comparisons.plots import failure_png
+
+        failed = {m: (e["t_s"], e["message"]) for m, e in result.failures.items()}
+        atomic_write_bytes(case_dir / "failure.png", failure_png(sc.name, shown, failed))
+        result.artifacts["failure_plot"] = f"scenarios/{sc.name}/failure.png"
+    result.comparisons_code = source_fingerprint(("comparisons", "scenarios"))
     return result

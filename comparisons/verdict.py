@@ -1,75 +1,169 @@
-"""Acceptance checks: a scenario's criteria applied to the metrics of an aligned pair."""
+"""Acceptance checks: a scenario's criteria applied to the metrics of an aligned pair. They fail closed.
+
+Every check carries its evidence (channel, metric, limit, measured value, margin = measured / limit, status,
+the limit's reason from the scenario, and a message saying what happened). Rules (``docs/comparisons.md``):
+
+* a metric that is NaN or infinite, or a channel holding a non-finite sample inside the comparison window,
+  **fails** with that reason: a model that blew up silently must never pass;
+* a check that cannot be evaluated (a frequency or phase of a channel that does not oscillate in the window,
+  a scenario limit that matches no compared channel) is **not evaluated**; it makes the scenario
+  **incomplete**, which is not a pass, unless the limit is marked ``optional`` with an ``optional_reason``.
+"""
 
 from __future__ import annotations
 
+import fnmatch
 import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from comparisons.align import Aligned
 from comparisons.metrics import ChannelMetrics
-from scenarios.criteria import CriteriaSpec
+from scenarios.criteria import CriteriaSpec, Limit
+
+PASSED, FAILED, NOT_EVALUATED = "passed", "failed", "not evaluated"
+#: verdicts of a scenario, from the worst: a model failed, a check failed, a check could not be made, all passed
+ERROR, FAIL, INCOMPLETE, PASS = "error", "fail", "incomplete", "pass"
+VERDICTS = (ERROR, FAIL, INCOMPLETE, PASS)
+#: metrics that exist only for oscillatory channels (NaN otherwise: not a failure, "not evaluated")
+OSCILLATION_METRICS = ("frequency_rel", "phase_rad")
+#: the check that every compared channel of both models is finite inside the window
+FINITE_CHECK = ("all channels", "non_finite_samples")
 
 
 @dataclass
 class Check:
-    """One criterion on one channel: passed, failed, or skipped (metric not applicable)."""
+    """One criterion on one channel, with its evidence."""
 
     channel: str
     metric: str
-    value: float | None
+    value: float | None  # measured (None: could not be measured)
     limit: float | None
-    status: str  # "passed" | "failed" | "skipped"
-    reason: str
-    message: str = ""
+    status: str  # PASSED | FAILED | NOT_EVALUATED
+    reason: str  # why this limit (the scenario's words)
+    message: str = ""  # what happened
+    optional: bool = False  # not evaluated is acceptable (the limit says why)
+
+    @property
+    def margin(self) -> float | None:
+        """measured / limit (below 1 passes); None when either is missing or the limit is zero."""
+        if self.value is None or self.limit is None or not math.isfinite(self.value) or self.limit <= 0.0:
+            return None
+        if not math.isfinite(self.limit):
+            return 0.0
+        return self.value / self.limit
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        return dict(asdict(self), margin=self.margin)
+
+
+def _judge(channel: str, metric: str, value: float, bound: float, lim: Limit) -> Check:
+    ok = value <= bound
+    msg = f"measured {value:.4g} <= limit {bound:.4g}" if ok else f"measured {value:.4g} > limit {bound:.4g}"
+    return Check(channel, metric, float(value), bound, PASSED if ok else FAILED, lim.reason, msg, lim.optional)
+
+
+def non_finite_samples(aligned: Aligned) -> dict[str, tuple[int, float]]:
+    """Per ``model/channel``: the number of non-finite samples inside the window and the first such time."""
+    w = aligned.window
+    t = aligned.t_s[w]
+    out: dict[str, tuple[int, float]] = {}
+    for name, df in ((aligned.model_a, aligned.a), (aligned.model_b, aligned.b)):
+        for c in aligned.channels:
+            bad = ~np.isfinite(df[c].to_numpy(dtype=float)[w])
+            if bad.any():
+                out[f"{name}/{c}"] = (int(bad.sum()), float(t[int(np.argmax(bad))]))
+    return out
 
 
 def evaluate(criteria: CriteriaSpec, aligned: Aligned, metrics: dict[str, ChannelMetrics]) -> list[Check]:
     checks: list[Check] = []
+    bad = non_finite_samples(aligned)
+    n_bad = sum(n for n, _ in bad.values())
+    if bad:
+        first = min(bad.items(), key=lambda kv: kv[1][1])
+        msg = (
+            f"{n_bad} non-finite samples inside the window, first in {first[0]} at t = {first[1][1]:.6g} s"
+            f" ({len(bad)} model channels affected)"
+        )
+    else:
+        msg = f"every compared channel of both models is finite up to t = {aligned.window_end_s:.6g} s"
+    checks.append(
+        Check(*FINITE_CHECK, float(n_bad), 0.0, FAILED if bad else PASSED, "a model that blew up must never pass", msg)
+    )
+    bad_channels = {key.split("/", 1)[1] for key in bad}
     for channel, m in metrics.items():
         lim = criteria.limit_for(channel)
         if lim is None:
             continue
         for metric, bound in lim.bounds().items():
             value = getattr(m, metric)
-            if value is None or not math.isfinite(value):
-                checks.append(Check(channel, metric, None, bound, "skipped", lim.reason, "not oscillatory"))
-                continue
-            if metric == "phase_rad":
-                value = abs(value)
-            ok = value <= bound
-            msg = "" if ok else f"{metric} = {value:.4g} exceeds {bound:.4g}"
-            checks.append(Check(channel, metric, float(value), bound, "passed" if ok else "failed", lim.reason, msg))
-    lim = criteria.limit_for("onset_time_s")
-    if lim is not None:
-        oa, ob = aligned.onset_a_s, aligned.onset_b_s
-        bound = lim.max_abs if lim.max_abs is not None else math.inf
-        if oa is None and ob is None:
-            checks.append(Check("onset_time_s", "max_abs", None, bound, "passed", lim.reason, "stable in both models"))
-        elif oa is None or ob is None:
-            who, when = (aligned.model_b, ob) if oa is None else (aligned.model_a, oa)
-            msg = f"only {who} becomes unstable (at t = {when:.0f} s)"
-            checks.append(Check("onset_time_s", "max_abs", None, bound, "failed", lim.reason, msg))
-        else:
-            d = abs(ob - oa)
-            ok = d <= bound
-            msg = f"onsets {oa:.0f} s and {ob:.0f} s"
-            checks.append(Check("onset_time_s", "max_abs", d, bound, "passed" if ok else "failed", lim.reason, msg))
+            if channel in bad_channels:
+                checks.append(Check(channel, metric, None, bound, FAILED, lim.reason,
+                                    "the channel holds non-finite samples in the window", lim.optional))  # fmt: skip
+            elif metric in OSCILLATION_METRICS and not m.oscillatory:
+                msg = "not oscillatory in the window (needs two periods, one frequency carrying > 20 % of the variance)"
+                if lim.optional:
+                    msg += f"; optional: {lim.optional_reason}"
+                checks.append(Check(channel, metric, None, bound, NOT_EVALUATED, lim.reason, msg, lim.optional))
+            elif value is None or not math.isfinite(value):
+                checks.append(Check(channel, metric, None, bound, FAILED, lim.reason,
+                                    f"the metric could not be computed ({value})", lim.optional))  # fmt: skip
+            else:
+                checks.append(_judge(channel, metric, abs(value) if metric == "phase_rad" else value, bound, lim))
+    for pattern, lim in criteria.limits.items():
+        if pattern == "onset_time_s" or any(fnmatch.fnmatchcase(c, pattern) for c in metrics):
+            continue
+        msg = "no compared channel matches this limit"
+        if lim.optional:
+            msg += f"; optional: {lim.optional_reason}"
+        for metric, bound in lim.bounds().items():
+            checks.append(Check(pattern, metric, None, bound, NOT_EVALUATED, lim.reason, msg, lim.optional))
+    checks += _onset_checks(criteria, aligned)
     return checks
 
 
+def _onset_checks(criteria: CriteriaSpec, aligned: Aligned) -> list[Check]:
+    lim = criteria.limit_for("onset_time_s")
+    if lim is None:
+        return []
+    oa, ob = aligned.onset_a_s, aligned.onset_b_s
+    bound = lim.max_abs if lim.max_abs is not None else math.inf
+    if oa is None and ob is None:
+        return [Check("onset_time_s", "max_abs", 0.0, bound, PASSED, lim.reason, "no onset in either model")]
+    if oa is None or ob is None:
+        who, when = (aligned.model_b, ob) if oa is None else (aligned.model_a, oa)
+        msg = f"only {who} has an onset (at t = {when:.0f} s)"
+        return [Check("onset_time_s", "max_abs", None, bound, FAILED, lim.reason, msg)]
+    return [_judge("onset_time_s", "max_abs", abs(ob - oa), bound, lim)]
+
+
 def verdict(checks: list[Check]) -> str:
-    return "fail" if any(c.status == "failed" for c in checks) else "pass"
+    """fail if any check failed; incomplete if a required check was not evaluated (or there are no checks)."""
+    if any(c.status == FAILED for c in checks):
+        return FAIL
+    if not checks or any(c.status == NOT_EVALUATED and not c.optional for c in checks):
+        return INCOMPLETE
+    return PASS
 
 
 def worst(metrics: dict[str, ChannelMetrics]) -> tuple[str, float]:
-    """Channel with the largest normalized error (lengths excluded: they are prescribed)."""
+    """Channel with the largest normalized error (lengths excluded: they are prescribed); a non-finite one wins."""
     best = ("", -1.0)
     for c, m in metrics.items():
-        if c.endswith("_length_m") or m.normalized is None or not math.isfinite(m.normalized):
+        if c.endswith("_length_m"):
             continue
-        if m.normalized > best[1]:
-            best = (c, m.normalized)
+        value = m.normalized if m.normalized is not None and math.isfinite(m.normalized) else math.inf
+        if value > best[1]:
+            best = (c, value)
     return best
+
+
+def worst_margin(checks: list[dict]) -> dict | None:
+    """The evaluated check closest to (or furthest beyond) its limit: the scenario's margin at a glance."""
+    rated = [c for c in checks if c.get("margin") is not None]
+    failed = [c for c in checks if c["status"] == FAILED and c.get("margin") is None]
+    if failed:  # a failure without a number (non-finite, one-sided onset) is worse than any ratio
+        return failed[0]
+    return max(rated, key=lambda c: c["margin"]) if rated else None

@@ -11,6 +11,8 @@ instability_channels = ["roll_rad", "yaw_rad"]
 normalized = 0.02                # max |error| / channel peak
 max_abs = 0.01                   # in the channel's unit
 reason = "..."                   # required: why this number
+optional = true                  # optional: the check may be "not evaluated" without making the scenario
+optional_reason = "..."          #   incomplete (e.g. a frequency of a channel that may not oscillate); needs a reason
 [criteria.limits.onset_time_s]
 max_abs = 300.0
 reason = "..."
@@ -37,6 +39,8 @@ class Limit:
     peak_rel: float | None = None
     frequency_rel: float | None = None
     phase_rad: float | None = None
+    optional: bool = False  # a check that cannot be evaluated does not make the scenario incomplete
+    optional_reason: str = ""
 
     def bounds(self) -> dict[str, float]:
         return {m: getattr(self, m) for m in METRICS if getattr(self, m) is not None}
@@ -97,8 +101,16 @@ def parse_criteria(t: Any) -> CriteriaSpec:
         values = {m: sub.opt_float(m, positive=True) for m in METRICS}
         if all(v is None for v in values.values()):
             raise ScenarioError(f"{sub.path}: give at least one of {list(METRICS)}")
+        optional = sub.bool("optional", False)
+        optional_reason = sub.str("optional_reason", "")
+        if optional and not optional_reason.strip():
+            raise ScenarioError(
+                f"{sub.key('optional_reason')}: an optional limit needs the reason it may go unevaluated"
+            )
+        if optional_reason and not optional:
+            raise ScenarioError(f"{sub.key('optional_reason')}: given without optional = true")
         sub.finish()
-        limits[channel] = Limit(reason=reason, **values)
+        limits[channel] = Limit(reason=reason, **values, optional=optional, optional_reason=optional_reason)
     limits_table.finish()
     t.finish()
     return CriteriaSpec(threshold, tuple(raw_channels), limits)

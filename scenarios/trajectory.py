@@ -10,13 +10,13 @@ columns carry a model prefix (``ref_``, ``exu_``).
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from scenarios.atomic import atomic_write_bytes
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -117,22 +117,6 @@ def metadata(scenario: Scenario, model: str, settings: Mapping[str, Any], wall_t
         "wall_time_s": float(wall_time_s),
         "n_booms": len(scenario.booms),
     }
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write via a temporary file in the same folder and rename, so readers never see half a file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write(df: pd.DataFrame, out_dir: Path) -> tuple[Path, Path]:

@@ -225,7 +225,7 @@ def test_validate_resumes_finished_scenarios(tmp_path, capsys):
     assert "gg_pitch_impulse_fixed_rigid: pass (finished earlier, reused)" in out
     assert "analytic_pitch_libration: reference from cache" in out
     doc = json.loads((tmp_path / "metrics.json").read_text())
-    assert doc["summary"] == {"scenarios": 2, "passed": 2, "failed": 0, "errors": 0}
+    assert doc["summary"] == {"scenarios": 2, "passed": 2, "incomplete": 0, "failed": 0, "errors": 0}
 
 
 def test_validate_bad_input_exits_2_before_running(tmp_path, capsys):

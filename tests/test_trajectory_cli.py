@@ -55,22 +55,6 @@ def test_write_read_round_trip_is_atomic(short_run, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["meta.json", "trajectory.parquet"]
 
 
-def test_atomic_write_leaves_old_file_on_failure(tmp_path, monkeypatch):
-    """A write that fails midway (here: in fsync, after the bytes went out) keeps the previous complete file and
-    leaves no partial one."""
-    target = tmp_path / "f.bin"
-    trajectory.atomic_write_bytes(target, b"complete")
-
-    def broken_fsync(fd):
-        raise OSError("disk on fire")
-
-    monkeypatch.setattr(trajectory.os, "fsync", broken_fsync)
-    with pytest.raises(OSError, match="disk on fire"):
-        trajectory.atomic_write_bytes(target, b"half-written")
-    assert target.read_bytes() == b"complete"
-    assert [p.name for p in tmp_path.iterdir()] == ["f.bin"]
-
-
 def test_cli_run_list_show(tmp_path, capsys):
     """xval run writes the trajectory; bad input exits 2 naming the key; list shows the library."""
     out = tmp_path / "run"
