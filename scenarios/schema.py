@@ -8,9 +8,12 @@ The key reference is ``docs/scenarios.md``.
 
 from __future__ import annotations
 
+import builtins
 import hashlib
 import json
 import math
+import re
+import reprlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,19 +23,248 @@ from numpy.typing import NDArray
 
 from scenarios.criteria import CriteriaSpec, parse_criteria
 from scenarios.orbit import KeplerOrbit
+from scenarios.shapes import BETA1
 
 
 class ScenarioError(ValueError):
     """A scenario file or override is invalid; the message names the key."""
 
 
+# --------------------------------------------------------------------------- names
+#: Scenario and boom names (they become file names and entity paths): letters, digits, ``_ . -``, not starting
+#: with a dot, 1 to 100 characters. Match with ``re.fullmatch`` (``$`` alone would admit a trailing newline).
+SAFE_NAME_PATTERN = r"^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}$"
+_SAFE_NAME_RE = re.compile(SAFE_NAME_PATTERN)
+
+
+def is_safe_name(value: object) -> bool:
+    """True if ``value`` is a string matching :data:`SAFE_NAME_PATTERN` (safe as one path component)."""
+    return isinstance(value, str) and _SAFE_NAME_RE.fullmatch(value) is not None
+
+
+def check_safe_name(value: object, key: str) -> str:
+    """Return ``value`` if it is a safe name, else raise ScenarioError naming ``key``.
+
+    Safe: 1-100 characters from letters, digits, ``_``, ``.``, ``-``, not starting with a dot, so never a path
+    separator, ``..``, an absolute path, a hidden file, a NUL byte or whitespace.
+    """
+    if not is_safe_name(value):
+        raise ScenarioError(
+            f"{key}: must be 1-100 characters of letters, digits, '_', '.', '-', not starting with '.' "
+            f"(pattern {SAFE_NAME_PATTERN}), got {_show(value)}"
+        )
+    return value  # type: ignore[return-value]
+
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = 60
+_REPR.maxlong = 40
+
+
+def _show(value: object) -> str:
+    """A short repr for error messages (long strings, deep lists and 5000-digit integers cannot break it)."""
+    try:
+        return _REPR.repr(value)
+    except (ValueError, RecursionError):  # int beyond sys.get_int_max_str_digits, or absurd nesting
+        if isinstance(value, int):
+            return f"<integer of about {int(value.bit_length() * 0.30103)} digits>"
+        return f"<{type(value).__name__}>"
+
+
+# --------------------------------------------------------------------------- ranges
+@dataclass(frozen=True)
+class Range:
+    """The documented range of one numeric key (closed interval) and its physical reason."""
+
+    lo: float
+    hi: float
+    unit: str
+    reason: str
+    integer: bool = False
+
+
+_DEG = "deg"
+_ANGLE_TURN = "one turn either way; larger values only repeat the attitude"
+_ATOL = "absolute error per state component: below 1e-20 is beneath any state's round-off, above 1e-2 is no reference"
+
+#: Every numeric key (``booms[*]`` for every boom, ``*`` for any channel); each element for list-valued keys.
+#: The single source of the range table in docs/scenarios.md (tests/test_scenarios.py compares the two).
+RANGES: dict[str, Range] = {
+    "orbit.mu_m3ps2": Range(1.0, 1e21, "m^3/s^2", "a small asteroid (Bennu: 4.9) up to the Sun (1.33e20)"),
+    "orbit.earth_radius_m": Range(100.0, 1e9, "m", "central-body radius: a 100 m asteroid up to the Sun (6.96e8 m)"),
+    "orbit.perigee_altitude_m": Range(0.0, 1e12, "m", "from the surface out to ~7 AU; keeps the period finite"),
+    "orbit.eccentricity": Range(
+        0.0,
+        0.95,
+        "-",
+        "closed orbits up to a highly elliptic HEO; Kepler's equation converges (checked to 0.99)",
+    ),
+    "orbit.true_anomaly0_deg": Range(-360.0, 360.0, _DEG, _ANGLE_TURN),
+    "hub.mass_kg": Range(1e-3, 1e12, "kg", "a gram-scale chip satellite up to the 'clamped root' hubs (1e9 kg)"),
+    "hub.inertia_kgm2": Range(
+        -1e15,
+        1e15,
+        "kg m^2",
+        "per entry; principal moments in [1e-6, 1e15] (a 10 g body to 1e3 x the clamp hub)",
+    ),
+    "hub.box_size_m": Range(1e-3, 1e3, "m", "drawing only: a millimetre to a kilometre"),
+    "booms[*].attach_m": Range(-1e3, 1e3, "m", "per component: within a kilometre of the hub CM"),
+    "booms[*].direction": Range(-1e6, 1e6, "-", "per component (normalised); bounded so the norm cannot overflow"),
+    "booms[*].normal": Range(-1e6, 1e6, "-", "per component (orthogonalised); bounded so the norm cannot overflow"),
+    "booms[*].density_kgpm": Range(1e-6, 1e4, "kg/m", "a thin tether (1e-5 kg/m) up to a 10 t/m truss"),
+    "booms[*].bending_stiffness_Nm2": Range(1e-3, 1e12, "N m^2", "a fibre up to a 10 m steel truss (STEM: 1-1e4)"),
+    "booms[*].bending_stiffness_v_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].bending_stiffness_w_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].axial_stiffness_N": Range(1.0, 1e12, "N", "a soft tether up to a steel truss (1 m^2 steel: 2e11)"),
+    "booms[*].length_start_m": Range(1e-3, 1e4, "m", "a stowed millimetre up to 10 km booms"),
+    "booms[*].length_final_m": Range(1e-3, 1e4, "m", "up to 10 km booms (the paper: 100 m)"),
+    "booms[*].deploy_rate_mps": Range(
+        0.0, 10.0, "m/s", "real deployers run at 0.01-1 m/s; faster deployments (or ~0 s ones) break both models"
+    ),
+    "booms[*].deploy_start_s": Range(0.0, 1e9, "s", "within the longest duration (about 30 years)"),
+    "booms[*].deploy_profile_t_s": Range(0.0, 1e9, "s", "per entry: within the longest duration; slopes <= 10 m/s"),
+    "booms[*].deploy_profile_length_m": Range(1e-3, 1e4, "m", "per entry: as length_start_m / length_final_m"),
+    "booms[*].tip_v_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: both models are linear in them"),
+    "booms[*].tip_w_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: both models are linear in them"),
+    "initial.roll_deg": Range(-360.0, 360.0, _DEG, _ANGLE_TURN),
+    "initial.yaw_deg": Range(-89.9, 89.9, _DEG, "the roll-yaw-pitch sequence is singular at +-90 deg"),
+    "initial.pitch_deg": Range(-360.0, 360.0, _DEG, _ANGLE_TURN),
+    "initial.roll_rate_radps": Range(-10.0, 10.0, "rad/s", "95 rpm, beyond any spin-stabilised spacecraft with booms"),
+    "initial.yaw_rate_radps": Range(-10.0, 10.0, "rad/s", "as roll_rate_radps"),
+    "initial.pitch_rate_radps": Range(-10.0, 10.0, "rad/s", "as roll_rate_radps"),
+    "initial.roll_rate_thetadot": Range(-1e6, 1e6, "theta'(0)", "and the rate in rad/s within +-10 rad/s"),
+    "initial.yaw_rate_thetadot": Range(-1e6, 1e6, "theta'(0)", "and the rate in rad/s within +-10 rad/s"),
+    "initial.pitch_rate_thetadot": Range(-1e6, 1e6, "theta'(0)", "and the rate in rad/s within +-10 rad/s"),
+    "output.duration_orbits": Range(1e-6, 100.0, "orbits", "the paper's runs are 1-3 orbits; 100 is 16 days in LEO"),
+    "output.duration_s": Range(1e-3, 1e9, "s", "about 30 years, and at most 100 orbits (below)"),
+    "output.step_s": Range(1e-4, 1e6, "s", "and at most the duration, at most 2e6 samples (below)"),
+    "reference.modes_per_direction": Range(1, 8, "-", "the shape-function tables hold 8 modes", integer=True),
+    "reference.rtol": Range(1e-13, 1e-2, "-", "scipy raises rtol below 100 eps (2.2e-14); above 1e-2 no reference"),
+    "reference.atol_attitude": Range(1e-20, 1e-2, "-", _ATOL),
+    "reference.atol_rate_radps": Range(1e-20, 1e-2, "rad/s", _ATOL),
+    "reference.atol_deflection_m": Range(1e-20, 1e-2, "m", _ATOL),
+    "reference.atol_deflection_rate_mps": Range(1e-20, 1e-2, "m/s", _ATOL),
+    "reference.quadrature_points": Range(
+        4,
+        128,
+        "-",
+        "Gauss points per boom: 128 is exact to degree 255 (the model uses >= 4 n + 8 <= 40)",
+        integer=True,
+    ),
+    "exudyn.elements_per_boom": Range(
+        1, 128, "-", "converged at 8 (docs/exudyn-model.md); 128 is 16x that at a few thousand unknowns", integer=True
+    ),
+    "exudyn.step_s": Range(1e-5, 100.0, "s", "largest step: 100 s resolves gravity-gradient libration (~0.6 orbit)"),
+    "exudyn.min_step_s": Range(1e-6, 100.0, "s", "and at most step_s; the Exudyn step count is bounded below"),
+    "exudyn.steps_per_bending_period": Range(1.0, 1e4, "-", "one step per period (quasi-static) up to far-converged"),
+    "exudyn.steps_per_revolution": Range(1.0, 1e5, "-", "one step per revolution up to far-converged"),
+    "exudyn.spectral_radius": Range(0.0, 1.0, "-", "generalized-alpha rho_inf is defined on [0, 1]"),
+    "exudyn.axial_stiffness_N": Range(1.0, 1e12, "N", "as booms[*].axial_stiffness_N"),
+    "exudyn.newton_relative_tolerance": Range(1e-16, 1e-2, "-", "double precision (1e-16) up to a loose 1 %"),
+    "exudyn.newton_absolute_tolerance": Range(1e-16, 1.0, "-", "double precision up to a loose 1 (residual units)"),
+    "criteria.instability_angle_deg": Range(1e-3, 180.0, _DEG, "an attitude angle never exceeds 180 deg"),
+    "criteria.limits.*.max_abs": Range(1e-15, 1e15, "channel unit", "positive and finite in any channel unit"),
+    "criteria.limits.*.rms": Range(1e-15, 1e15, "channel unit", "positive and finite in any channel unit"),
+    "criteria.limits.*.normalized": Range(1e-12, 1e3, "-", "a ratio to the channel peak; 1e3 already disables it"),
+    "criteria.limits.*.peak_rel": Range(1e-12, 1e3, "-", "a relative error; 1e3 already disables it"),
+    "criteria.limits.*.frequency_rel": Range(1e-12, 1e3, "-", "a relative error; 1e3 already disables it"),
+    "criteria.limits.*.phase_rad": Range(1e-12, math.pi, "rad", "a phase difference is at most pi"),
+}
+
+#: principal moments of the hub inertia (see hub.inertia_kgm2)
+INERTIA_PRINCIPAL_RANGE_KGM2 = (1e-6, 1e15)
+#: bounds on what a whole scenario implies (docs/scenarios.md, "Bounds on what a scenario implies")
+MAX_OUTPUT_SAMPLES = 2_000_000
+MAX_DURATION_ORBITS = 100.0
+MAX_RATE_RADPS = 10.0
+MAX_REVOLUTIONS = 1.0e4
+MAX_EXUDYN_STEPS = 2.0e7
+MIN_ORBIT_RADIUS_PER_BOOM_REACH = 1.0e3
+MAX_DEPLOY_RATE_MPS = RANGES["booms[*].deploy_rate_mps"].hi
+
+#: name, bound, what it bounds, reason; the second table of docs/scenarios.md
+IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
+    ("output samples", MAX_OUTPUT_SAMPLES, "duration / output.step_s + 1",
+     "2e6 rows x ~40 channels is ~0.6 GB of trajectory per model"),
+    ("duration in orbits", MAX_DURATION_ORBITS, "duration / orbital period (either duration key)",
+     "the reference model takes ~0.5 s per orbit, Exudyn ~5 s; 100 orbits stay below ~10 min"),
+    ("angular rate in rad/s", MAX_RATE_RADPS, "each initial rate, also when given in theta'(0)",
+     "95 rpm, beyond any spin-stabilised spacecraft with booms"),
+    ("revolutions", MAX_REVOLUTIONS, "duration x (|initial rate| + theta'(0)) / 2 pi",
+     "each revolution costs both integrators tens to 250 steps (Exudyn's spin rule); 1e4 is ~2.5e6 steps"),
+    ("Exudyn steps", MAX_EXUDYN_STEPS, "duration / the smallest step exudyn.* allows (worst case)",
+     "Exudyn runs ~1e3-1e4 steps/s here; 2e7 steps is hours, beyond that a run looks like a hang"),
+    ("perigee radius / boom reach", MIN_ORBIT_RADIUS_PER_BOOM_REACH, "(R + perigee altitude) / largest boom reach",
+     "both models neglect orbit-attitude coupling and expand gravity in size / radius"),
+    ("deployment rate", MAX_DEPLOY_RATE_MPS, "every segment of a deployment profile (m/s)",
+     "as deploy_rate_mps; also refuses profiles too short to represent in time"),
+)  # fmt: skip
+
+
+def range_pattern(key: str) -> str:
+    """The RANGES pattern of a concrete dotted key: ``booms[3].x`` -> ``booms[*].x``,
+    ``criteria.limits.pitch_rad.max_abs`` -> ``criteria.limits.*.max_abs``."""
+    pattern = re.sub(r"\[\d+\]", "[*]", key)
+    if pattern.startswith("criteria.limits.") and pattern.count(".") >= 3:
+        head, _, metric = pattern.rpartition(".")
+        pattern = f"criteria.limits.*.{metric}"
+    return pattern
+
+
+def range_for(key: str) -> Range:
+    """The documented range of a concrete key; a key without one is a bug in this module (KeyError)."""
+    pattern = range_pattern(key)
+    if pattern not in RANGES:
+        raise KeyError(f"{key}: no documented range (add it to scenarios.schema.RANGES and docs/scenarios.md)")
+    return RANGES[pattern]
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+def range_table_markdown() -> str:
+    """The two range tables of docs/scenarios.md, generated from RANGES and IMPLIED_BOUNDS."""
+    lines = ["| key | unit | min | max | reason |", "|---|---|---|---|---|"]
+    for key, r in RANGES.items():
+        lo, hi = (str(int(r.lo)), str(int(r.hi))) if r.integer else (_fmt(r.lo), _fmt(r.hi))
+        lines.append(f"| `{key}` | {r.unit} | {lo} | {hi} | {r.reason} |")
+    lines += ["", "| bound | limit | on | reason |", "|---|---|---|---|"]
+    for name, value, on, reason in IMPLIED_BOUNDS:
+        limit = (">= " if name.startswith("perigee") else "<= ") + _fmt(value)
+        lines.append(f"| {name} | {limit} | {on} | {reason} |")
+    return "\n".join(lines)
+
+
+def _number(value: Any, key: str, what: str = "a number") -> float:
+    """A finite float from a TOML int/float (not a bool), else ScenarioError naming ``key``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{key}: expected {what}, got {_show(value)}")
+    try:
+        x = float(value)
+    except OverflowError:
+        raise ScenarioError(f"{key}: {_show(value)} is too large for a number (ranges: docs/scenarios.md)") from None
+    if not math.isfinite(x):
+        raise ScenarioError(f"{key}: must be finite, got {x}")
+    return x
+
+
+def _in_range(x: float, key: str, pattern_key: str | None = None) -> float:
+    r = range_for(pattern_key or key)
+    if not r.lo <= x <= r.hi:
+        raise ScenarioError(
+            f"{key}: {_fmt(x)} is outside the documented range [{_fmt(r.lo)}, {_fmt(r.hi)}] {r.unit} ({r.reason})"
+        )
+    return x
+
+
 # --------------------------------------------------------------------------- helpers
 class _Table:
-    """Reads keys from one TOML table, checking types, and rejects leftovers."""
+    """Reads keys from one TOML table, checking types and documented ranges, and rejects leftovers."""
 
     def __init__(self, data: Any, path: str):
         if not isinstance(data, Mapping):
-            raise ScenarioError(f"{path}: expected a table, got {type(data).__name__}")
+            raise ScenarioError(f"{path or 'scenario'}: expected a table, got {_show(data)}")
         self.data = dict(data)
         self.path = path
         self.used: set[str] = set()
@@ -54,64 +286,63 @@ class _Table:
         return self.data[name]
 
     def float(self, name: str, default: Any = None, *, min: float | None = None, positive: bool = False) -> float:
+        """A number within the key's documented range (``RANGES``); ``min``/``positive`` add to it."""
         if default is None:
             default = _REQUIRED
-        value = self._get(name, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{self.key(name)}: expected a number, got {value!r}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise ScenarioError(f"{self.key(name)}: must be finite, got {value}")
+        key = self.key(name)
+        value = _number(self._get(name, default), key)
         if positive and value <= 0.0:
-            raise ScenarioError(f"{self.key(name)}: must be positive, got {value}")
+            raise ScenarioError(f"{key}: must be positive, got {value}")
         if min is not None and value < min:
-            raise ScenarioError(f"{self.key(name)}: must be >= {min}, got {value}")
-        return value
+            raise ScenarioError(f"{key}: must be >= {min}, got {value}")
+        return _in_range(value, key)
 
     def opt_float(self, name: str, **kw: Any) -> float | None:
         return self.float(name, **kw) if self.has(name) else (self.used.add(name) or None)
 
     def int(self, name: str, default: Any = None, *, min: int | None = None) -> int:
+        """An integer within the key's documented range."""
+        key = self.key(name)
         value = self._get(name, _REQUIRED if default is None else default)
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"{self.key(name)}: expected an integer, got {value!r}")
-        if min is not None and value < min:
-            raise ScenarioError(f"{self.key(name)}: must be >= {min}, got {value}")
+            raise ScenarioError(f"{key}: expected an integer, got {_show(value)}")
+        r = range_for(key)
+        if (min is not None and value < min) or not r.lo <= value <= r.hi:
+            lo = int(r.lo) if min is None else builtins.max(int(r.lo), min)
+            raise ScenarioError(
+                f"{key}: {_show(value)} is outside the documented range [{lo}, {int(r.hi)}] ({r.reason})"
+            )
         return value
 
     def bool(self, name: str, default: Any = None) -> bool:
         value = self._get(name, _REQUIRED if default is None else default)
         if not isinstance(value, bool):
-            raise ScenarioError(f"{self.key(name)}: expected true or false, got {value!r}")
+            raise ScenarioError(f"{self.key(name)}: expected true or false, got {_show(value)}")
         return value
 
     def str(self, name: str, default: Any = None, *, choices: tuple[str, ...] | None = None) -> str:
         value = self._get(name, _REQUIRED if default is None else default)
         if not isinstance(value, str):
-            raise ScenarioError(f"{self.key(name)}: expected a string, got {value!r}")
+            raise ScenarioError(f"{self.key(name)}: expected a string, got {_show(value)}")
         if choices is not None and value not in choices:
-            raise ScenarioError(f"{self.key(name)}: must be one of {list(choices)}, got {value!r}")
+            raise ScenarioError(f"{self.key(name)}: must be one of {list(choices)}, got {_show(value)}")
         return value
 
     def vector(self, name: str, n: int = 3, default: Any = None) -> tuple[float, ...]:
+        """``n`` numbers, each within the key's documented range."""
+        key = self.key(name)
         value = self._get(name, _REQUIRED if default is None else default)
         if not isinstance(value, (list, tuple)) or len(value) != n:
-            raise ScenarioError(f"{self.key(name)}: expected a list of {n} numbers, got {value!r}")
-        out = []
-        for item in value:
-            if isinstance(item, bool) or not isinstance(item, (int, float)) or not math.isfinite(item):
-                raise ScenarioError(f"{self.key(name)}: expected finite numbers, got {value!r}")
-            out.append(float(item))
-        return tuple(out)
+            raise ScenarioError(f"{key}: expected a list of {n} numbers, got {_show(value)}")
+        return tuple(_in_range(_number(item, key, "finite numbers"), key) for item in value)
 
     def float_list(self, name: str) -> tuple[float, ...]:
+        """At least two numbers, each within the key's documented range."""
+        key = self.key(name)
         value = self._get(name, _REQUIRED)
         if not isinstance(value, (list, tuple)) or len(value) < 2:
-            raise ScenarioError(f"{self.key(name)}: expected a list of at least two numbers")
-        for item in value:
-            if isinstance(item, bool) or not isinstance(item, (int, float)) or not math.isfinite(item):
-                raise ScenarioError(f"{self.key(name)}: expected finite numbers, got {item!r}")
-        return tuple(float(v) for v in value)
+            raise ScenarioError(f"{key}: expected a list of at least two numbers, got {_show(value)}")
+        return tuple(_in_range(_number(item, key, "finite numbers"), key) for item in value)
 
     def table(self, name: str, required: bool = False) -> _Table:
         self.used.add(name)
@@ -122,9 +353,11 @@ class _Table:
         return _Table(self.data[name], self.key(name))
 
     def finish(self) -> None:
-        unknown = sorted(set(self.data) - self.used)
+        unknown = sorted(set(self.data) - self.used, key=str)
         if unknown:
-            raise ScenarioError(f"{self.key(unknown[0])}: unknown key (known: {sorted(self.used | self.known)})")
+            first = unknown[0]
+            name = first if isinstance(first, str) and len(first) <= 100 else _show(first)
+            raise ScenarioError(f"{self.key(name)}: unknown key (known: {sorted(self.used | self.known)})")
 
 
 _REQUIRED = object()
@@ -151,15 +384,13 @@ class OrbitSpec:
     @classmethod
     def from_table(cls, t: _Table) -> OrbitSpec:
         spec = cls(
-            mu_m3ps2=t.float("mu_m3ps2", cls.mu_m3ps2, positive=True),
-            earth_radius_m=t.float("earth_radius_m", cls.earth_radius_m, positive=True),
-            perigee_altitude_m=t.float("perigee_altitude_m", cls.perigee_altitude_m, min=0.0),
-            eccentricity=t.float("eccentricity", cls.eccentricity, min=0.0),
+            mu_m3ps2=t.float("mu_m3ps2", cls.mu_m3ps2),
+            earth_radius_m=t.float("earth_radius_m", cls.earth_radius_m),
+            perigee_altitude_m=t.float("perigee_altitude_m", cls.perigee_altitude_m),
+            eccentricity=t.float("eccentricity", cls.eccentricity),
             true_anomaly0_rad=math.radians(t.float("true_anomaly0_deg", 0.0)),
             gravity=t.bool("gravity", True),
         )
-        if spec.eccentricity >= 1.0:
-            raise ScenarioError(f"{t.key('eccentricity')}: must be below 1 (closed orbit), got {spec.eccentricity}")
         t.finish()
         return spec
 
@@ -178,27 +409,30 @@ class HubSpec:
 
     @classmethod
     def from_table(cls, t: _Table) -> HubSpec:
-        mass = t.float("mass_kg", positive=True)
+        mass = t.float("mass_kg")
         raw = t._get("inertia_kgm2", _REQUIRED)
         key = t.key("inertia_kgm2")
-        if isinstance(raw, (list, tuple)) and len(raw) == 3 and all(isinstance(x, (int, float)) for x in raw):
-            raw = [[raw[0], 0, 0], [0, raw[1], 0], [0, 0, raw[2]]]
-        try:
-            J = np.array(raw, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ScenarioError(f"{key}: expected a 3x3 matrix or 3 principal values") from exc
-        if J.shape != (3, 3) or not np.all(np.isfinite(J)):
-            raise ScenarioError(f"{key}: expected a 3x3 matrix or 3 principal values, got shape {J.shape}")
+        shape_error = ScenarioError(f"{key}: expected a 3x3 matrix or 3 principal values (numbers), got {_show(raw)}")
+        if not isinstance(raw, (list, tuple)) or len(raw) != 3:
+            raise shape_error
+        if all(not isinstance(row, (list, tuple)) for row in raw):  # three principal values
+            d = [_in_range(_number(x, key, "numbers"), key) for x in raw]
+            J = np.diag(d)
+        else:
+            if not all(isinstance(row, (list, tuple)) and len(row) == 3 for row in raw):
+                raise shape_error
+            J = np.array([[_in_range(_number(x, key, "numbers"), key) for x in row] for row in raw])
         if not np.allclose(J, J.T, rtol=1e-12, atol=1e-12 * np.abs(J).max()):
             raise ScenarioError(f"{key}: inertia matrix must be symmetric")
         eig = np.linalg.eigvalsh(J)
         if eig[0] <= 0.0:
             raise ScenarioError(f"{key}: inertia matrix must be positive definite (eigenvalues {eig})")
+        lo, hi = INERTIA_PRINCIPAL_RANGE_KGM2
+        if eig[0] < lo or eig[2] > hi:
+            raise ScenarioError(f"{key}: principal moments {eig} must lie in [{lo:g}, {hi:g}] kg m^2")
         if eig[0] + eig[1] < eig[2] * (1.0 - 1e-12):
             raise ScenarioError(f"{key}: principal moments violate the triangle inequality {eig}")
         box = t.vector("box_size_m", 3, [1.0, 1.0, 1.0])
-        if min(box) <= 0.0:
-            raise ScenarioError(f"{t.key('box_size_m')}: sizes must be positive")
         t.finish()
         return cls(mass, tuple(tuple(float(x) for x in row) for row in J), box)  # type: ignore[arg-type]
 
@@ -231,6 +465,18 @@ class DeploymentProfile:
     @property
     def is_fixed(self) -> bool:
         return self.length_m[0] == self.length_m[-1]
+
+
+def _check_profile_rates(profile: DeploymentProfile, key: str) -> None:
+    """Every segment of L(t) lasts a representable time and deploys at most MAX_DEPLOY_RATE_MPS."""
+    t, L = profile.t_s, profile.length_m
+    for k in range(len(t) - 1):
+        dt = t[k + 1] - t[k]
+        if not dt > 0.0 or (L[k + 1] - L[k]) > MAX_DEPLOY_RATE_MPS * dt * (1.0 + 1e-9):
+            raise ScenarioError(
+                f"{key}: deploying {L[k + 1] - L[k]:g} m in {dt:g} s (from t = {t[k]:g} s) exceeds "
+                f"{MAX_DEPLOY_RATE_MPS:g} m/s or is too short to represent; both models need a finite deployment time"
+            )
 
 
 @dataclass(frozen=True)
@@ -277,7 +523,7 @@ class BoomSpec:
 
     @classmethod
     def from_table(cls, t: _Table) -> BoomSpec:
-        name = t.str("name")
+        name = check_safe_name(t.str("name"), t.key("name"))
         attach = t.vector("attach_m", 3, [0.0, 0.0, 0.0])
         d = np.array(t.vector("direction"))
         if np.linalg.norm(d) < 1e-12:
@@ -288,17 +534,17 @@ class BoomSpec:
         if np.linalg.norm(nz) < 1e-9 * max(1.0, np.linalg.norm(n)):
             raise ScenarioError(f"{t.key('normal')}: zero or parallel to the boom direction")
         ez = nz / np.linalg.norm(nz)
-        rho = t.float("density_kgpm", positive=True)
-        EI = t.opt_float("bending_stiffness_Nm2", positive=True)
-        EIv = t.opt_float("bending_stiffness_v_Nm2", positive=True)
-        EIw = t.opt_float("bending_stiffness_w_Nm2", positive=True)
+        rho = t.float("density_kgpm")
+        EI = t.opt_float("bending_stiffness_Nm2")
+        EIv = t.opt_float("bending_stiffness_v_Nm2")
+        EIw = t.opt_float("bending_stiffness_w_Nm2")
         EIv = EIv if EIv is not None else EI
         EIw = EIw if EIw is not None else EI
         if EIv is None or EIw is None:
             raise ScenarioError(
                 f"{t.key('bending_stiffness_Nm2')}: required (or both bending_stiffness_v_Nm2 and _w_Nm2)"
             )
-        EA = t.float("axial_stiffness_N", 1.0e6, positive=True)
+        EA = t.float("axial_stiffness_N", 1.0e6)
         has_table = t.has("deploy_profile_t_s") or t.has("deploy_profile_length_m")
         if has_table:
             for k in ("deploy_rate_mps", "deploy_start_s"):
@@ -316,33 +562,32 @@ class BoomSpec:
                 raise ScenarioError(f"{t.key('deploy_profile_t_s')}: times must be >= 0")
             if any(b < a for a, b in zip(lengths, lengths[1:])):
                 raise ScenarioError(f"{t.key('deploy_profile_length_m')}: lengths must not decrease (no retraction)")
-            L0 = t.float("length_start_m", lengths[0], positive=True)
-            Lf = t.float("length_final_m", lengths[-1], positive=True)
+            L0 = t.float("length_start_m", lengths[0])
+            Lf = t.float("length_final_m", lengths[-1])
             if not (math.isclose(L0, lengths[0]) and math.isclose(Lf, lengths[-1])):
                 raise ScenarioError(
                     f"{t.key('deploy_profile_length_m')}: first/last entries must equal length_start_m/length_final_m"
                 )
             profile = DeploymentProfile(times, lengths)
+            _check_profile_rates(profile, t.key("deploy_profile_t_s"))
         else:
-            L0 = t.float("length_start_m", positive=True)
-            Lf = t.float("length_final_m", L0, positive=True)
+            L0 = t.float("length_start_m")
+            Lf = t.float("length_final_m", L0)
             if Lf < L0:
                 raise ScenarioError(f"{t.key('length_final_m')}: {Lf} m is below length_start_m = {L0} m")
-            rate = t.float("deploy_rate_mps", 0.0, min=0.0)
-            t0 = t.float("deploy_start_s", 0.0, min=0.0)
+            rate = t.float("deploy_rate_mps", 0.0)
+            t0 = t.float("deploy_start_s", 0.0)
             if Lf > L0 and rate <= 0.0:
                 raise ScenarioError(
                     f"{t.key('deploy_rate_mps')}: must be positive when length_final_m > length_start_m"
                 )
             if Lf > L0:
                 profile = DeploymentProfile((t0, t0 + (Lf - L0) / rate), (L0, Lf))
+                _check_profile_rates(profile, t.key("deploy_rate_mps"))
             else:
                 profile = DeploymentProfile((0.0, 1.0), (L0, L0))
         v0 = t.float("tip_v_initial_fraction", 0.0)
         w0 = t.float("tip_w_initial_fraction", 0.0)
-        for key, value in (("tip_v_initial_fraction", v0), ("tip_w_initial_fraction", w0)):
-            if abs(value) > 0.3:
-                raise ScenarioError(f"{t.key(key)}: {value} is beyond the small-deflection range (|value| <= 0.3)")
         rigid = t.bool("rigid", False)
         if rigid and (v0 or w0):
             raise ScenarioError(f"{t.key('rigid')}: a rigid boom cannot have an initial tip deflection")
@@ -391,11 +636,14 @@ class InitialSpec:
                 raise ScenarioError(f"{t.key(k_rad)}: give either {k_theta} or {k_rad}, not both")
             if t.has(k_theta):
                 values[k_rad] = t.float(k_theta) * thetadot0_radps
+                if abs(values[k_rad]) > MAX_RATE_RADPS:
+                    raise ScenarioError(
+                        f"{t.key(k_theta)}: {values[k_rad]:g} rad/s exceeds {MAX_RATE_RADPS:g} rad/s "
+                        f"(theta'(0) = {thetadot0_radps:g} rad/s)"
+                    )
             else:
                 values[k_rad] = t.float(k_rad, 0.0)
             t.used.update({k_theta, k_rad})
-        if abs(values["yaw_rad"]) >= math.pi / 2 - 1e-6:
-            raise ScenarioError(f"{t.key('yaw_deg')}: must be inside (-90, 90) degrees (angle singularity)")
         t.finish()
         return cls(**values)
 
@@ -416,16 +664,26 @@ class OutputSpec:
         if t.has("duration_orbits") and t.has("duration_s"):
             raise ScenarioError(f"{t.key('duration_s')}: give either duration_orbits or duration_s, not both")
         if t.has("duration_s"):
-            duration = t.float("duration_s", positive=True)
+            duration = t.float("duration_s")
             t.used.add("duration_orbits")
+            if duration > MAX_DURATION_ORBITS * period_s:
+                raise ScenarioError(
+                    f"{t.key('duration_s')}: {duration:g} s is {duration / period_s:.3g} orbits, "
+                    f"more than {MAX_DURATION_ORBITS:g} (period {period_s:g} s)"
+                )
         else:
-            duration = t.float("duration_orbits", 1.0, positive=True) * period_s
+            duration = t.float("duration_orbits", 1.0) * period_s
             t.used.add("duration_s")
-        step = t.float("step_s", 10.0, positive=True)
+            if not duration <= RANGES["output.duration_s"].hi:
+                raise ScenarioError(
+                    f"{t.key('duration_orbits')}: {duration:g} s exceeds {RANGES['output.duration_s'].hi:g} s "
+                    f"(period {period_s:g} s)"
+                )
+        step = t.float("step_s", 10.0)
         if step > duration:
             raise ScenarioError(f"{t.key('step_s')}: {step} s exceeds the duration {duration} s")
-        if duration / step > 2e6:
-            raise ScenarioError(f"{t.key('step_s')}: more than 2e6 output samples requested")
+        if duration / step > MAX_OUTPUT_SAMPLES:
+            raise ScenarioError(f"{t.key('step_s')}: more than {MAX_OUTPUT_SAMPLES:g} output samples requested")
         t.finish()
         return cls(duration, step)
 
@@ -450,21 +708,19 @@ class ReferenceOptions:
     @classmethod
     def from_table(cls, t: _Table) -> ReferenceOptions:
         opts = cls(
-            modes_per_direction=t.int("modes_per_direction", 2, min=1),
+            modes_per_direction=t.int("modes_per_direction", 2),
             foreshortening=t.bool("foreshortening", True),
             cm_shift=t.bool("cm_shift", True),
             offsets=t.bool("offsets", True),
-            rtol=t.float("rtol", 1e-8, positive=True),
-            atol_attitude=t.float("atol_attitude", 1e-10, positive=True),
-            atol_rate_radps=t.float("atol_rate_radps", 1e-13, positive=True),
-            atol_deflection_m=t.float("atol_deflection_m", 1e-7, positive=True),
-            atol_deflection_rate_mps=t.float("atol_deflection_rate_mps", 1e-7, positive=True),
+            rtol=t.float("rtol", 1e-8),
+            atol_attitude=t.float("atol_attitude", 1e-10),
+            atol_rate_radps=t.float("atol_rate_radps", 1e-13),
+            atol_deflection_m=t.float("atol_deflection_m", 1e-7),
+            atol_deflection_rate_mps=t.float("atol_deflection_rate_mps", 1e-7),
             method=t.str("method", "LSODA", choices=("LSODA", "Radau", "BDF", "DOP853", "RK45")),
-            quadrature_points=t.int("quadrature_points", 16, min=4),
+            quadrature_points=t.int("quadrature_points", 16),
             shape_functions=t.str("shape_functions", "eigen", choices=("eigen", "polynomial")),
         )
-        if opts.modes_per_direction > 8:
-            raise ScenarioError(f"{t.key('modes_per_direction')}: at most 8 modes are supported")
         t.finish()
         return opts
 
@@ -487,29 +743,82 @@ class ExudynOptions:
 
     @classmethod
     def from_table(cls, t: _Table) -> ExudynOptions:
-        ea = t.opt_float("axial_stiffness_N", positive=True) if t.has("axial_stiffness_N") else 1.0e5
+        ea = t.opt_float("axial_stiffness_N") if t.has("axial_stiffness_N") else 1.0e5
         if t.has("boom_axial_stiffness") and t.bool("boom_axial_stiffness"):
             ea = None
         t.used.add("boom_axial_stiffness")
         opts = cls(
-            elements_per_boom=t.int("elements_per_boom", 8, min=1),
-            step_s=t.float("step_s", 4.0, positive=True),
-            min_step_s=t.float("min_step_s", 0.01, positive=True),
-            steps_per_bending_period=t.float("steps_per_bending_period", 80.0, positive=True),
-            steps_per_revolution=t.float("steps_per_revolution", 250.0, positive=True),
-            spectral_radius=t.float("spectral_radius", 0.6, min=0.0),
+            elements_per_boom=t.int("elements_per_boom", 8),
+            step_s=t.float("step_s", 4.0),
+            min_step_s=t.float("min_step_s", 0.01),
+            steps_per_bending_period=t.float("steps_per_bending_period", 80.0),
+            steps_per_revolution=t.float("steps_per_revolution", 250.0),
+            spectral_radius=t.float("spectral_radius", 0.6),
             axial_stiffness_N=ea,
-            newton_relative_tolerance=t.float("newton_relative_tolerance", 1e-10, positive=True),
-            newton_absolute_tolerance=t.float("newton_absolute_tolerance", 1e-7, positive=True),
+            newton_relative_tolerance=t.float("newton_relative_tolerance", 1e-10),
+            newton_absolute_tolerance=t.float("newton_absolute_tolerance", 1e-7),
             linear_solver=t.str("linear_solver", "EigenSparse", choices=("EigenSparse", "EXUdense")),
             lobatto_axial_integration=t.bool("lobatto_axial_integration", True),
         )
-        if opts.spectral_radius > 1.0:
-            raise ScenarioError(f"{t.key('spectral_radius')}: must be in [0, 1], got {opts.spectral_radius}")
         if opts.min_step_s > opts.step_s:
             raise ScenarioError(f"{t.key('min_step_s')}: {opts.min_step_s} s exceeds step_s = {opts.step_s} s")
         t.finish()
         return opts
+
+
+def exudyn_smallest_step_s(
+    booms: tuple[BoomSpec, ...], initial: InitialSpec, exudyn: ExudynOptions, thetadot0_radps: float
+) -> float:
+    """The smallest step the Exudyn step rule (``exudyn_model/deployment.py``) can choose for this scenario:
+    its spin rule at |omega(0)| <= |initial rate| + theta'(0), and its bending rule at each flexible boom's
+    start length (the shortest; lengths only grow), each floored at ``min_step_s``."""
+    h = exudyn.step_s
+    spin = math.hypot(initial.roll_rate_radps, initial.yaw_rate_radps, initial.pitch_rate_radps) + thetadot0_radps
+    if spin > 0.0:
+        h = min(h, max(exudyn.min_step_s, 2.0 * math.pi / (exudyn.steps_per_revolution * spin)))
+    for b in booms:
+        if b.rigid:
+            continue
+        EI = min(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)
+        T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / b.density_kgpm))
+        h = min(h, max(exudyn.min_step_s, T1 / exudyn.steps_per_bending_period))
+    return h
+
+
+def _check_implied_bounds(
+    orbit: OrbitSpec,
+    booms: tuple[BoomSpec, ...],
+    initial: InitialSpec,
+    output: OutputSpec,
+    exudyn: ExudynOptions,
+    thetadot0_radps: float,
+    raw_output: Any,
+) -> None:
+    """Bounds on what the scenario as a whole implies (``IMPLIED_BOUNDS``): revolutions simulated, Exudyn steps,
+    orbit radius against the boom reach. The output-grid and duration bounds are checked in OutputSpec."""
+    given = "duration_s" if isinstance(raw_output, Mapping) and "duration_s" in raw_output else "duration_orbits"
+    duration_key = f"output.{given}"
+    spin = math.hypot(initial.roll_rate_radps, initial.yaw_rate_radps, initial.pitch_rate_radps)
+    revolutions = output.duration_s * (spin + thetadot0_radps) / (2.0 * math.pi)
+    if revolutions > MAX_REVOLUTIONS:
+        raise ScenarioError(
+            f"{duration_key}: {output.duration_s:g} s at |initial rate| {spin:g} rad/s + theta'(0) "
+            f"{thetadot0_radps:g} rad/s is {revolutions:.3g} revolutions, more than {MAX_REVOLUTIONS:g}"
+        )
+    h = exudyn_smallest_step_s(booms, initial, exudyn, thetadot0_radps)
+    steps = output.duration_s / h
+    if steps > MAX_EXUDYN_STEPS:
+        raise ScenarioError(
+            f"exudyn.min_step_s: the Exudyn step rule may go down to {h:g} s, {steps:.3g} steps over "
+            f"{output.duration_s:g} s, more than {MAX_EXUDYN_STEPS:g} (raise min_step_s or shorten {duration_key})"
+        )
+    reach = max((b.length_final_m + math.sqrt(sum(a * a for a in b.attach_m)) for b in booms), default=0.0)
+    radius = orbit.earth_radius_m + orbit.perigee_altitude_m
+    if reach > 0.0 and radius < MIN_ORBIT_RADIUS_PER_BOOM_REACH * reach:
+        raise ScenarioError(
+            f"orbit.perigee_altitude_m: perigee radius {radius:g} m is below {MIN_ORBIT_RADIUS_PER_BOOM_REACH:g} x "
+            f"the boom reach {reach:g} m (both models treat the spacecraft as small against its orbit)"
+        )
 
 
 @dataclass(frozen=True)
@@ -563,9 +872,7 @@ class Scenario:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
         top = _Table(data, "")
-        name = top.str("name")
-        if not name or any(c.isspace() for c in name):
-            raise ScenarioError(f"name: must be a non-empty identifier without spaces, got {name!r}")
+        name = check_safe_name(top.str("name"), "name")
         title = top.str("title", name)
         source = top.str("source")
         if not source.strip():
@@ -579,7 +886,7 @@ class Scenario:
         top.used.add("booms")
         raw_booms = data.get("booms", [])
         if not isinstance(raw_booms, list):
-            raise ScenarioError("booms: expected an array of tables [[booms]]")
+            raise ScenarioError(f"booms: expected an array of tables [[booms]], got {_show(raw_booms)}")
         booms = tuple(BoomSpec.from_table(_Table(b, f"booms[{i + 1}]")) for i, b in enumerate(raw_booms))
         names = [b.name for b in booms]
         if len(set(names)) != len(names):
@@ -590,8 +897,12 @@ class Scenario:
         output = OutputSpec.from_table(top.table("output"), kepler.period_s)
         reference = ReferenceOptions.from_table(top.table("reference"))
         exudyn = ExudynOptions.from_table(top.table("exudyn"))
-        criteria = parse_criteria(top.table("criteria"))
+        try:
+            criteria = parse_criteria(top.table("criteria"))
+        except TypeError as exc:  # e.g. an unhashable entry in instability_channels
+            raise ScenarioError(f"criteria: malformed table ({exc})") from exc
         top.finish()
+        _check_implied_bounds(orbit, booms, initial, output, exudyn, thetadot0, data.get("output"))
         return cls(
             name=name,
             title=title,
