@@ -3,22 +3,62 @@
 from __future__ import annotations
 
 import copy
+import os
+import stat
 import tomllib
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from scenarios.schema import Scenario, ScenarioError
+from scenarios.schema import Scenario, ScenarioError, _show
 
 LIBRARY_DIR = Path(__file__).parent / "library"
+#: largest scenario file read (the library's are ~2 kB); a bigger one is refused before reading
+MAX_FILE_BYTES = 1_000_000
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a scenario (or suite) TOML file; every failure is a ScenarioError naming the path.
+
+    Refused: a missing path, a directory or any non-regular file (a FIFO would block), a file not ending in
+    ``.toml``, a file above MAX_FILE_BYTES, an unreadable file, bytes that are not UTF-8, invalid TOML, integers
+    too long to convert and nesting too deep to parse.
+    """
+    path = Path(path)
+    try:
+        st = path.stat()
+    except (OSError, ValueError) as exc:  # ValueError: embedded NUL byte
+        raise ScenarioError(f"{path}: cannot read the scenario file ({exc})") from exc
+    if stat.S_ISDIR(st.st_mode):
+        raise ScenarioError(f"{path}: is a directory, not a scenario file")
+    if not stat.S_ISREG(st.st_mode):
+        raise ScenarioError(f"{path}: not a regular file")
+    if path.suffix != ".toml":
+        raise ScenarioError(f"{path}: a scenario file must end in .toml")
+    if st.st_size > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: {st.st_size} bytes, larger than {MAX_FILE_BYTES} (not a scenario)")
+    try:
+        with path.open("rb") as fh:
+            blob = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror or exc})") from exc
+    try:
+        text = blob.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8") from exc
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
+    except (ValueError, RecursionError) as exc:  # a 5000-digit integer; absurdly nested arrays
+        raise ScenarioError(f"{path}: invalid TOML: {str(exc)[:200]}") from exc
 
 
 def library_paths() -> dict[str, Path]:
     """Scenario name -> file for every TOML file of the built-in library."""
     out: dict[str, Path] = {}
     for path in sorted(LIBRARY_DIR.glob("*.toml")):
-        with path.open("rb") as fh:
-            name = tomllib.load(fh).get("name", path.stem)
+        name = read_toml(path).get("name", path.stem)
         if name != path.stem:
             raise ScenarioError(f"{path.name}: name = {name!r} must equal the file stem {path.stem!r}")
         out[name] = path
@@ -31,15 +71,21 @@ def list_library() -> list[Scenario]:
 
 def parse_override(text: str) -> tuple[str, Any]:
     """``"booms.*.rigid=true"`` -> ``("booms.*.rigid", True)``; the value is read as TOML, else as a string."""
-    if "=" not in text:
-        raise ScenarioError(f"--set {text!r}: expected dotted.key=value")
+    if not isinstance(text, str) or "=" not in text:
+        raise ScenarioError(f"--set {_show(text)}: expected dotted.key=value")
     key, value = (s.strip() for s in text.split("=", 1))
     if not key:
-        raise ScenarioError(f"--set {text!r}: empty key")
+        raise ScenarioError(f"--set {_show(text)}: empty key")
+    if any(not part for part in key.split(".")):
+        raise ScenarioError(f"--set {_show(key)}: empty segment in the dotted key")
+    if "\n" in value or "\r" in value:
+        raise ScenarioError(f"--set {_show(key)}: the value must be on one line")
     try:
         parsed = tomllib.loads(f"v = {value}")["v"]
     except tomllib.TOMLDecodeError:
         parsed = value
+    except (ValueError, RecursionError) as exc:  # a 5000-digit integer; absurd nesting
+        raise ScenarioError(f"--set {_show(key)}: value cannot be parsed ({str(exc)[:120]})") from exc
     return key, parsed
 
 
@@ -70,12 +116,21 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
     """
     data = copy.deepcopy(dict(raw))
     for item in overrides:
-        key, value = parse_override(item) if isinstance(item, str) else item
+        if isinstance(item, str):
+            key, value = parse_override(item)
+        elif isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], str) and item[0]:
+            key, value = item
+        else:
+            raise ScenarioError(f"--set {_show(item)}: expected 'dotted.key=value' or a (key, value) pair")
         parts = key.split(".")
+        if any(not part for part in parts):
+            raise ScenarioError(f"--set {_show(key)}: empty segment in the dotted key")
         if parts[0] == "booms":
             if len(parts) != 3:
                 raise ScenarioError(f"--set {key}: boom keys take the form booms.<*|index|name>.<key>")
             booms = data.get("booms", [])
+            if not isinstance(booms, list) or not all(isinstance(b, dict) for b in booms):
+                raise ScenarioError(f"--set {key}: booms: expected an array of tables [[booms]]")
             sel = parts[1]
             if sel == "*":
                 targets = booms
@@ -101,22 +156,36 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
     return data
 
 
-def load(name_or_path: str | Path, overrides: Iterable[str | tuple[str, Any]] = ()) -> Scenario:
-    """Load a library scenario by name, or a TOML file by path, and validate it."""
-    path = Path(name_or_path)
-    if not (path.suffix == ".toml" and path.exists()):
-        paths = library_paths()
-        if str(name_or_path) not in paths:
-            raise ScenarioError(
-                f"unknown scenario {str(name_or_path)!r}: not a .toml file and not in the library "
-                f"(xval list shows {len(paths)} names)"
-            )
-        path = paths[str(name_or_path)]
+def _looks_like_path(text: str) -> bool:
+    """A path on disk (read as a file) rather than a library name: it exists, ends in .toml or has a separator."""
+    if text.endswith(".toml") or os.sep in text or (os.altsep and os.altsep in text):
+        return True
     try:
-        with path.open("rb") as fh:
-            raw = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
+        return os.path.lexists(text)
+    except (OSError, ValueError):
+        return False
+
+
+def load(name_or_path: str | Path, overrides: Iterable[str | tuple[str, Any]] = ()) -> Scenario:
+    """Load a library scenario by name, or a TOML file by path, and validate it.
+
+    A library name wins; anything else that looks like a path is read by ``read_toml`` (every failure a
+    ScenarioError naming the path), and an unknown name is refused naming it.
+    """
+    if not isinstance(name_or_path, (str, Path)):
+        raise ScenarioError(f"scenario: expected a library name or a .toml path, got {_show(name_or_path)}")
+    text = str(name_or_path)
+    paths = library_paths()
+    if text in paths:
+        path = paths[text]
+    elif isinstance(name_or_path, Path) or _looks_like_path(text):
+        path = Path(text)
+    else:
+        raise ScenarioError(
+            f"unknown scenario {_show(text)}: not a .toml file and not in the library "
+            f"(xval list shows {len(paths)} names)"
+        )
+    raw = read_toml(path)
     data = apply_overrides(raw, overrides)
     try:
         return Scenario.from_dict(data)

@@ -1,15 +1,21 @@
-"""Named suites of library scenarios (``scenarios/suites.toml``)."""
+"""Named suites of library scenarios (``scenarios/suites.toml``).
+
+A suite is a table with ``description`` (a string), ``scenarios`` (names, or tables ``{name = ..., set = [...]}``),
+``tags`` (library scenarios carrying any of them) and ``set`` (overrides for every entry, before the entry's own).
+Every malformed entry is a ScenarioError naming the suite and the key (``suite quick: scenarios[2].set: ...``).
+"""
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from scenarios.library import library_paths, list_library, load
-from scenarios.schema import Scenario, ScenarioError
+from scenarios.library import library_paths, list_library, load, read_toml
+from scenarios.schema import Scenario, ScenarioError, _show
 
 SUITES_FILE = Path(__file__).with_name("suites.toml")
+_SUITE_KEYS = ("description", "scenarios", "tags", "set")
 
 
 @dataclass(frozen=True)
@@ -21,32 +27,64 @@ class SuiteEntry:
         return load(self.name, self.overrides + tuple(extra))
 
 
-def suite_names() -> list[str]:
-    return list(tomllib.loads(SUITES_FILE.read_text()))
+def _read(file: str | Path | None) -> dict[str, Any]:
+    return read_toml(SUITES_FILE if file is None else file)
 
 
-def suite(name: str) -> list[SuiteEntry]:
-    data = tomllib.loads(SUITES_FILE.read_text())
+def _strings(value: Any, where: str) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        raise ScenarioError(f"{where}: expected a list of strings, got {_show(value)}")
+    return tuple(value)
+
+
+def _spec(data: dict[str, Any], name: str) -> dict[str, Any]:
     if name not in data:
         raise ScenarioError(f"--suite {name}: unknown suite (known: {sorted(data)})")
     spec = data[name]
-    unknown = set(spec) - {"description", "scenarios", "tags", "set"}
+    if not isinstance(spec, dict):
+        raise ScenarioError(f"suite {name}: expected a table, got {_show(spec)}")
+    unknown = set(spec) - set(_SUITE_KEYS)
     if unknown:
-        raise ScenarioError(f"suite {name}: unknown keys {sorted(unknown)} (known: description, scenarios, tags, set)")
-    common = tuple(spec.get("set", ()))  # overrides for every entry, before the entry's own
+        raise ScenarioError(f"suite {name}: unknown keys {sorted(unknown)} (known: {', '.join(_SUITE_KEYS)})")
+    if "description" in spec and not isinstance(spec["description"], str):
+        raise ScenarioError(f"suite {name}: description: expected a string, got {_show(spec['description'])}")
+    return spec
+
+
+def suite_names(file: str | Path | None = None) -> list[str]:
+    return list(_read(file))
+
+
+def suite(name: str, file: str | Path | None = None) -> list[SuiteEntry]:
+    """The entries of one suite, each checked against the library (the scenarios themselves load later)."""
+    spec = _spec(_read(file), name)
+    common = _strings(spec.get("set", []), f"suite {name}: set")  # for every entry, before the entry's own
+    items = spec.get("scenarios", [])
+    if not isinstance(items, list):
+        raise ScenarioError(f"suite {name}: scenarios: expected a list, got {_show(items)}")
     entries: list[SuiteEntry] = []
     known = library_paths()
-    for item in spec.get("scenarios", []):
-        own = () if isinstance(item, str) else tuple(item.get("set", ()))
-        entry = SuiteEntry(item if isinstance(item, str) else item["name"], common + own)
-        if entry.name not in known:
-            raise ScenarioError(f"suite {name}: scenario {entry.name!r} is not in the library")
-        entries.append(entry)
+    for i, item in enumerate(items, start=1):
+        where = f"suite {name}: scenarios[{i}]"
+        if isinstance(item, str):
+            entry_name, own = item, ()
+        elif isinstance(item, dict):
+            extra = set(item) - {"name", "set"}
+            if extra:
+                raise ScenarioError(f"{where}: unknown keys {sorted(extra)} (known: name, set)")
+            if not isinstance(item.get("name"), str):
+                raise ScenarioError(f"{where}.name: expected a scenario name, got {_show(item.get('name'))}")
+            entry_name, own = item["name"], _strings(item.get("set", []), f"{where}.set")
+        else:
+            raise ScenarioError(f"{where}: expected a name or a table {{name = ..., set = [...]}}, got {_show(item)}")
+        if entry_name not in known:
+            raise ScenarioError(f"{where}: scenario {_show(entry_name)} is not in the library")
+        entries.append(SuiteEntry(entry_name, common + own))
     if "tags" in spec:
-        wanted = set(spec["tags"])
+        wanted = set(_strings(spec["tags"], f"suite {name}: tags"))
         entries += [SuiteEntry(s.name, common) for s in list_library() if wanted & set(s.tags)]
     return entries
 
 
-def describe(name: str) -> str:
-    return tomllib.loads(SUITES_FILE.read_text())[name].get("description", "")
+def describe(name: str, file: str | Path | None = None) -> str:
+    return _spec(_read(file), name).get("description", "")
