@@ -57,8 +57,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from scenarios import trajectory
 
     sc = load(args.scenario, args.set)
-    simulate = simulator(args.model)
     with output_folder(Path(args.out), log=_stderr) as out:
+        simulate = simulator(args.model)
         try:
             if "progress" in inspect.signature(simulate).parameters:
                 df = simulate(sc, progress=not args.quiet)

@@ -278,7 +278,7 @@ def _validate_one(sc, out_dir, models, cache, recording, progress, log) -> Scena
             continue
         log(f"{sc.name}: {model} {'from cache' if cached[model] else f'ran in {time.perf_counter() - t0:.1f} s'}")
     if failures:
-        result = _failure_result(sc, out_dir, models, frames, failures, recording)
+        result = _failure_result(sc, out_dir, models, frames, failures, plots=True)
     else:
         try:
             result = compare_frames(sc, frames[models[0]], frames[models[1]], out_dir, recording=recording)
