@@ -198,8 +198,12 @@ def hostile_results(pair, tmp_path_factory):
     """Results of a scenario whose title, source and criteria reason hold HTML, table and heading syntax, plus
     one failing and one not-evaluated check, and a model failure."""
     _, a, b, _ = pair
-    over = [("title", HOSTILE["title"]), ("source", HOSTILE["source"]),
-            ("criteria.limits.yaw_rad.frequency_rel", 0.01), ("criteria.limits.yaw_rad.reason", HOSTILE["reason"])]  # fmt: skip
+    over = [
+        ("title", HOSTILE["title"]),
+        ("source", HOSTILE["source"]),
+        ("criteria.limits.yaw_rad.frequency_rel", 0.01),
+        ("criteria.limits.yaw_rad.reason", HOSTILE["reason"]),
+    ]
     sc = scenarios.load(NAME, [*SHORT, *over])
     out = tmp_path_factory.mktemp("hostile")
     good = compare_frames(sc, a, a, out, recording=False, plots=False)
