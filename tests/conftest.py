@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import shutil
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.optimize import least_squares
@@ -72,3 +76,10 @@ GENERAL_CONFIGURATION = (
 def general_configuration() -> tuple[str, ...]:
     """Overrides of ``spin_deploy_flexible`` for the general configuration (see ``GENERAL_CONFIGURATION``)."""
     return GENERAL_CONFIGURATION
+
+
+def tool(name: str) -> str | None:
+    """The console script ``name`` of the environment running the tests (beside ``sys.executable``, so a
+    virtual environment that is not activated is used), else the one on PATH."""
+    sibling = Path(sys.executable).with_name(name)
+    return str(sibling) if sibling.exists() else shutil.which(name)

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import tool
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -15,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_import_contracts_hold():
     """import-linter (contracts in pyproject.toml): reference_model and exudyn_model never import each other or
     comparisons, and scenarios imports no model. A violation makes lint-imports exit non-zero."""
-    exe = shutil.which("lint-imports")
+    exe = tool("lint-imports")
     assert exe, "import-linter must be installed (pip install -e .[test])"
     proc = subprocess.run([exe], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -54,7 +55,7 @@ def test_heavy_dependencies_are_imported_lazily(module):
 @pytest.mark.parametrize("command", [["check", "."], ["format", "--check", "."]])
 def test_ruff_lint_and_format_clean(command):
     """The tree is ruff-clean (rules and line length in pyproject.toml), so style never drifts between sessions."""
-    exe = shutil.which("ruff")
+    exe = tool("ruff")
     assert exe, "ruff must be installed (pip install -e .[test])"
     proc = subprocess.run([exe, *command], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr

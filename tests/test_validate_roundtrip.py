@@ -4,12 +4,12 @@ recording are read back and must agree with each other and with the stored traje
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from conftest import tool
 
 from comparisons.cli import main
 from scenarios import trajectory
@@ -58,7 +58,7 @@ def test_recording_matches_trajectories(validated):
         np.testing.assert_allclose(got.t_s, df.t_s, atol=1e-9)
         value = [c for c in got.columns if c != "t_s"][0]
         np.testing.assert_allclose(got[value].to_numpy(float), df.pitch_rad, rtol=0, atol=0)
-    rerun = shutil.which("rerun")
+    rerun = tool("rerun")
     assert rerun, "the rerun CLI comes with rerun-sdk"
     proc = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -1,0 +1,31 @@
+"""The README's quick start is what CI runs: exactly two command lines, the second one verbatim in .ci/run."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def quick_start_lines() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Quick start", 1)[1]
+    block = re.search(r"```bash\n(.*?)```", section, re.S).group(1)
+    return [line for line in block.splitlines() if line.strip()]
+
+
+def test_quick_start_is_two_self_contained_command_lines():
+    """Two lines; each makes its own virtual environment and installs before it runs (a fresh machine whose
+    system Python refuses a global pip install must still run them as written)."""
+    lines = quick_start_lines()
+    assert len(lines) == 2
+    for line in lines:
+        assert line.startswith('python3 -m venv .venv && .venv/bin/python -m pip install -e ".[all]" && ')
+    assert "xval validate --suite quick" in lines[0] and "pytest" in lines[1]
+
+
+def test_ci_runs_the_readme_test_command_verbatim():
+    """The last command of .ci/run is the README's test line, so CI's summary line is the test run's."""
+    ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if line.strip() and not line.startswith("#")]
+    assert ci[-1] == quick_start_lines()[1]
