@@ -69,6 +69,11 @@ def list_library() -> list[Scenario]:
     return [load(p) for p in library_paths().values()]
 
 
+def _key_text(key: str) -> str:
+    """A dotted key as typed, or its short repr when it is long or has unprintable characters."""
+    return key if len(key) <= 200 and key.isprintable() else _show(key)
+
+
 def parse_override(text: str) -> tuple[str, Any]:
     """``"booms.*.rigid=true"`` -> ``("booms.*.rigid", True)``; the value is read as TOML, else as a string."""
     if not isinstance(text, str) or "=" not in text:
@@ -77,15 +82,15 @@ def parse_override(text: str) -> tuple[str, Any]:
     if not key:
         raise ScenarioError(f"--set {_show(text)}: empty key")
     if any(not part for part in key.split(".")):
-        raise ScenarioError(f"--set {_show(key)}: empty segment in the dotted key")
+        raise ScenarioError(f"--set {_key_text(key)}: empty segment in the dotted key")
     if "\n" in value or "\r" in value:
-        raise ScenarioError(f"--set {_show(key)}: the value must be on one line")
+        raise ScenarioError(f"--set {_key_text(key)}: the value must be on one line")
     try:
         parsed = tomllib.loads(f"v = {value}")["v"]
     except tomllib.TOMLDecodeError:
         parsed = value
     except (ValueError, RecursionError) as exc:  # a 5000-digit integer; absurd nesting
-        raise ScenarioError(f"--set {_show(key)}: value cannot be parsed ({str(exc)[:120]})") from exc
+        raise ScenarioError(f"--set {_key_text(key)}: value cannot be parsed ({str(exc)[:120]})") from exc
     return key, parsed
 
 
@@ -124,7 +129,7 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
             raise ScenarioError(f"--set {_show(item)}: expected 'dotted.key=value' or a (key, value) pair")
         parts = key.split(".")
         if any(not part for part in parts):
-            raise ScenarioError(f"--set {_show(key)}: empty segment in the dotted key")
+            raise ScenarioError(f"--set {_key_text(key)}: empty segment in the dotted key")
         if parts[0] == "booms":
             if len(parts) != 3:
                 raise ScenarioError(f"--set {key}: boom keys take the form booms.<*|index|name>.<key>")

@@ -71,6 +71,11 @@ def _show(value: object) -> str:
         return f"<{type(value).__name__}>"
 
 
+def _fmt(x: float) -> str:
+    """``1e+21`` -> ``1e21``, ``1e-06`` -> ``1e-6``: the number as one would type it in TOML."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), f"{x:g}")
+
+
 # --------------------------------------------------------------------------- ranges
 @dataclass(frozen=True)
 class Range:
@@ -83,6 +88,9 @@ class Range:
     integer: bool = False
 
 
+#: principal moments of the hub inertia (see hub.inertia_kgm2)
+INERTIA_PRINCIPAL_RANGE_KGM2 = (1e-6, 1e15)
+_INERTIA_TEXT = "[" + ", ".join(_fmt(x) for x in INERTIA_PRINCIPAL_RANGE_KGM2) + "]"
 _DEG = "deg"
 _ANGLE_TURN = "one turn either way; larger values only repeat the attitude"
 _ATOL = "absolute error per state component: below 1e-20 is beneath any state's round-off, above 1e-2 is no reference"
@@ -105,7 +113,7 @@ RANGES: dict[str, Range] = {
         -1e15,
         1e15,
         "kg m^2",
-        "per entry; principal moments in [1e-6, 1e15] (a 10 g body to 1e3 x the clamp hub)",
+        f"per entry; principal moments in {_INERTIA_TEXT} (a 10 g body up to 1e3 x the clamp hub)",
     ),
     "hub.box_size_m": Range(1e-3, 1e3, "m", "drawing only: a millimetre to a kilometre"),
     "booms[*].attach_m": Range(-1e3, 1e3, "m", "per component: within a kilometre of the hub CM"),
@@ -171,8 +179,6 @@ RANGES: dict[str, Range] = {
     "criteria.limits.*.phase_rad": Range(1e-12, math.pi, "rad", "a phase difference is at most pi"),
 }
 
-#: principal moments of the hub inertia (see hub.inertia_kgm2)
-INERTIA_PRINCIPAL_RANGE_KGM2 = (1e-6, 1e15)
 #: bounds on what a whole scenario implies (docs/scenarios.md, "Bounds on what a scenario implies")
 MAX_OUTPUT_SAMPLES = 2_000_000
 MAX_DURATION_ORBITS = 100.0
@@ -190,10 +196,10 @@ IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
      "the reference model takes ~0.5 s per orbit, Exudyn ~5 s; 100 orbits stay below ~10 min"),
     ("angular rate in rad/s", MAX_RATE_RADPS, "each initial rate, also when given in theta'(0)",
      "95 rpm, beyond any spin-stabilised spacecraft with booms"),
-    ("revolutions", MAX_REVOLUTIONS, "duration x (|initial rate| + theta'(0)) / 2 pi",
+    ("revolutions", MAX_REVOLUTIONS, "duration x (norm of the initial rates + theta'(0)) / 2 pi",
      "each revolution costs both integrators tens to 250 steps (Exudyn's spin rule); 1e4 is ~2.5e6 steps"),
     ("Exudyn steps", MAX_EXUDYN_STEPS, "duration / the smallest step exudyn.* allows (worst case)",
-     "Exudyn runs ~1e3-1e4 steps/s here; 2e7 steps is hours, beyond that a run looks like a hang"),
+     "Exudyn takes ~1e3 steps/s (README); the estimate is a worst case (deploying paper case: 1.4e6, 9754 taken)"),
     ("perigee radius / boom reach", MIN_ORBIT_RADIUS_PER_BOOM_REACH, "(R + perigee altitude) / largest boom reach",
      "both models neglect orbit-attitude coupling and expand gravity in size / radius"),
     ("deployment rate", MAX_DEPLOY_RATE_MPS, "every segment of a deployment profile (m/s)",
@@ -217,10 +223,6 @@ def range_for(key: str) -> Range:
     if pattern not in RANGES:
         raise KeyError(f"{key}: no documented range (add it to scenarios.schema.RANGES and docs/scenarios.md)")
     return RANGES[pattern]
-
-
-def _fmt(x: float) -> str:
-    return f"{x:g}"
 
 
 def range_table_markdown() -> str:
@@ -290,12 +292,12 @@ class _Table:
         if default is None:
             default = _REQUIRED
         key = self.key(name)
-        value = _number(self._get(name, default), key)
+        value = _in_range(_number(self._get(name, default), key), key)
         if positive and value <= 0.0:
             raise ScenarioError(f"{key}: must be positive, got {value}")
         if min is not None and value < min:
             raise ScenarioError(f"{key}: must be >= {min}, got {value}")
-        return _in_range(value, key)
+        return value
 
     def opt_float(self, name: str, **kw: Any) -> float | None:
         return self.float(name, **kw) if self.has(name) else (self.used.add(name) or None)
@@ -785,6 +787,17 @@ def exudyn_smallest_step_s(
     return h
 
 
+def _check_orbit_size(orbit: OrbitSpec, booms: tuple[BoomSpec, ...]) -> None:
+    """The perigee radius is at least MIN_ORBIT_RADIUS_PER_BOOM_REACH x the largest boom reach."""
+    reach = max((b.length_final_m + math.sqrt(sum(a * a for a in b.attach_m)) for b in booms), default=0.0)
+    radius = orbit.earth_radius_m + orbit.perigee_altitude_m
+    if reach > 0.0 and radius < MIN_ORBIT_RADIUS_PER_BOOM_REACH * reach:
+        raise ScenarioError(
+            f"orbit.perigee_altitude_m: perigee radius {radius:g} m is below {MIN_ORBIT_RADIUS_PER_BOOM_REACH:g} x "
+            f"the boom reach {reach:g} m (both models treat the spacecraft as small against its orbit)"
+        )
+
+
 def _check_implied_bounds(
     orbit: OrbitSpec,
     booms: tuple[BoomSpec, ...],
@@ -794,8 +807,8 @@ def _check_implied_bounds(
     thetadot0_radps: float,
     raw_output: Any,
 ) -> None:
-    """Bounds on what the scenario as a whole implies (``IMPLIED_BOUNDS``): revolutions simulated, Exudyn steps,
-    orbit radius against the boom reach. The output-grid and duration bounds are checked in OutputSpec."""
+    """Bounds on what the scenario as a whole implies (``IMPLIED_BOUNDS``): revolutions simulated and Exudyn steps.
+    The output-grid and duration bounds are checked in OutputSpec, the orbit size in _check_orbit_size."""
     given = "duration_s" if isinstance(raw_output, Mapping) and "duration_s" in raw_output else "duration_orbits"
     duration_key = f"output.{given}"
     spin = math.hypot(initial.roll_rate_radps, initial.yaw_rate_radps, initial.pitch_rate_radps)
@@ -811,13 +824,6 @@ def _check_implied_bounds(
         raise ScenarioError(
             f"exudyn.min_step_s: the Exudyn step rule may go down to {h:g} s, {steps:.3g} steps over "
             f"{output.duration_s:g} s, more than {MAX_EXUDYN_STEPS:g} (raise min_step_s or shorten {duration_key})"
-        )
-    reach = max((b.length_final_m + math.sqrt(sum(a * a for a in b.attach_m)) for b in booms), default=0.0)
-    radius = orbit.earth_radius_m + orbit.perigee_altitude_m
-    if reach > 0.0 and radius < MIN_ORBIT_RADIUS_PER_BOOM_REACH * reach:
-        raise ScenarioError(
-            f"orbit.perigee_altitude_m: perigee radius {radius:g} m is below {MIN_ORBIT_RADIUS_PER_BOOM_REACH:g} x "
-            f"the boom reach {reach:g} m (both models treat the spacecraft as small against its orbit)"
         )
 
 
@@ -891,6 +897,7 @@ class Scenario:
         names = [b.name for b in booms]
         if len(set(names)) != len(names):
             raise ScenarioError(f"booms: boom names must be unique, got {names}")
+        _check_orbit_size(orbit, booms)
         kepler = orbit.kepler
         thetadot0 = float(kepler.true_anomaly_rate_radps(0.0))
         initial = InitialSpec.from_table(top.table("initial"), thetadot0)

@@ -208,3 +208,394 @@ def test_library_files_carry_units_in_key_names():
 
     for path in library_paths().values():
         walk(tomllib.loads(path.read_text()), "")
+
+
+# --------------------------------------------------------------------------- every bad input refused by name
+def _refused(key: str, overrides: list[str] = (), data: dict | None = None) -> str:
+    """Build MINIMAL (or ``data``) with overrides; assert a ScenarioError whose message starts with ``key:``."""
+    with pytest.raises(ScenarioError) as err:
+        Scenario.from_dict(apply_overrides(MINIMAL if data is None else data, overrides))
+    assert str(err.value).startswith(key + ":"), str(err.value)
+    return str(err.value)
+
+
+@pytest.mark.parametrize(
+    "bad", ["../../../x", "/etc/passwd", "a/b", "a\\b", "x\x00y", "a" * 300, ".hidden", "", "a b", "x\n", "é"]
+)
+def test_unsafe_scenario_and_boom_names_are_refused(bad):
+    """Names become file names and entity paths: traversal, absolute paths, NUL bytes, 300 characters, hidden
+    files, whitespace, a trailing newline (which a bare `$` would admit) and non-ASCII letters are refused naming
+    `name` / `booms[1].name`, by the exported SAFE_NAME_PATTERN."""
+    from scenarios.schema import SAFE_NAME_PATTERN, check_safe_name, is_safe_name
+
+    data = apply_overrides(MINIMAL, [])
+    data["name"] = bad
+    _refused("name", data=data)
+    data = apply_overrides(MINIMAL, [])
+    data["booms"][0]["name"] = bad
+    _refused("booms[1].name", data=data)
+    assert not is_safe_name(bad) and SAFE_NAME_PATTERN.startswith("^")
+    with pytest.raises(ScenarioError, match=r"^out\.dir: "):
+        check_safe_name(bad, "out.dir")
+
+
+def test_safe_names_accepted_and_library_names_pass():
+    """The pattern admits letters, digits, `_ . -`, a 100-character name, and every library scenario and boom."""
+    from scenarios.schema import check_safe_name, is_safe_name
+
+    for good in ("a", "x.toml", "paper-coarse", "gg_roll_rate_0p25", "A" * 100, "-x", "_"):
+        assert check_safe_name(good, "k") == good
+    assert not is_safe_name("A" * 101) and not is_safe_name(3)
+    for sc in list_library():
+        assert is_safe_name(sc.name) and all(is_safe_name(b.name) for b in sc.booms)
+
+
+BIG = 10**400
+
+
+@pytest.mark.parametrize(
+    ("table", "key", "value", "name"),
+    [
+        ("hub", "mass_kg", BIG, "hub.mass_kg"),
+        ("hub", "inertia_kgm2", [1.0, BIG, 2.5], "hub.inertia_kgm2"),
+        ("hub", "inertia_kgm2", [[BIG, 0, 0], [0, 2, 0], [0, 0, 2.5]], "hub.inertia_kgm2"),
+        ("booms", "attach_m", [0.0, BIG, 0.0], "booms[1].attach_m"),
+        ("booms", "density_kgpm", -BIG, "booms[1].density_kgpm"),
+        ("output", "duration_s", BIG, "output.duration_s"),
+        ("exudyn", "elements_per_boom", BIG, "exudyn.elements_per_boom"),
+        pytest.param("reference", "quadrature_points", 10**5000, "reference.quadrature_points", id="5000-digits"),
+        ("initial", "roll_rate_thetadot", BIG, "initial.roll_rate_thetadot"),
+    ],
+)
+def test_huge_integers_are_refused_by_name(table, key, value, name):
+    """TOML integers are arbitrary precision (tomllib): a 400-digit (or 5000-digit, beyond Python's str
+    conversion limit) integer where a number is expected is a ScenarioError naming the key, not OverflowError."""
+    data = apply_overrides(MINIMAL, [])
+    (data["booms"][0] if table == "booms" else data.setdefault(table, {}))[key] = value
+    message = _refused(name, data=data)
+    assert len(message) < 1000
+
+
+def test_huge_numbers_from_overrides_and_files(tmp_path):
+    """`--set k=1e400` parses as TOML inf (refused as not finite), a 400-digit integer as an int (refused as out of
+    range), a 5000-digit one makes tomllib raise ValueError (refused naming the --set key); the same in a file."""
+    _refused("hub.mass_kg", ["hub.mass_kg=1e400"])
+    _refused("hub.mass_kg", ["hub.mass_kg=" + "9" * 400])
+    with pytest.raises(ScenarioError, match=r"--set hub\.mass_kg"):
+        build(["hub.mass_kg=" + "9" * 5000])
+    with pytest.raises(ScenarioError, match="nesting|recursion|cannot be parsed"):
+        build(["hub.mass_kg=" + "[" * 5000 + "]" * 5000])
+    path = tmp_path / "huge.toml"
+    path.write_text(load_text("gg_pitch_impulse_fixed_rigid").replace("mass_kg = ", "mass_kg = " + "9" * 5000 + " #"))
+    with pytest.raises(ScenarioError, match="huge.toml"):
+        load(path)
+
+
+def load_text(name: str) -> str:
+    return library_paths()[name].read_text()
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("hub.inertia_kgm2=[true, true, true]", "hub.inertia_kgm2"),
+        ("hub.inertia_kgm2=[[true, false, false], [false, true, false], [false, false, true]]", "hub.inertia_kgm2"),
+        ("hub.inertia_kgm2=[1.0, 2.0]", "hub.inertia_kgm2"),
+        ("hub.inertia_kgm2=[[1.0, 0.0, 0.0], 2.0, 2.5]", "hub.inertia_kgm2"),
+        ("hub.inertia_kgm2=3.0", "hub.inertia_kgm2"),
+        ("hub.mass_kg=true", "hub.mass_kg"),
+        ("hub.box_size_m=[1.0, true, 1.0]", "hub.box_size_m"),
+        ("booms.1.attach_m=[true, 0.0, 0.0]", "booms[1].attach_m"),
+        ("booms.1.direction=[1, false, 0]", "booms[1].direction"),
+        ("booms.1.density_kgpm=true", "booms[1].density_kgpm"),
+        ("reference.modes_per_direction=true", "reference.modes_per_direction"),
+        ("exudyn.elements_per_boom=2.0", "exudyn.elements_per_boom"),
+        ("output.step_s=false", "output.step_s"),
+        ("initial.roll_rate_thetadot=true", "initial.roll_rate_thetadot"),
+    ],
+)
+def test_booleans_are_not_numbers(override, key):
+    """TOML booleans are Python bools, which are ints: everywhere a number or a list of numbers is read, `true`
+    is refused naming the key (the 3-vector inertia shortcut used to turn [true, true, true] into ones)."""
+    _refused(key, [override])
+
+
+def test_boolean_profile_entries_refused():
+    """deploy_profile_* lists are numbers too."""
+    data = apply_overrides(MINIMAL, [])
+    data["booms"][0].pop("deploy_rate_mps")
+    data["booms"][0].update(deploy_profile_t_s=[0.0, True], deploy_profile_length_m=[1.0, 3.0])
+    _refused("booms[1].deploy_profile_t_s", data=data)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        # ZeroDivisionError in the Kepler orbit before ranges existed
+        (["orbit.earth_radius_m=1e-300", "orbit.perigee_altitude_m=0"], "orbit.earth_radius_m"),
+        (["orbit.mu_m3ps2=1e-300"], "orbit.mu_m3ps2"),
+        (["orbit.eccentricity=0.999"], "orbit.eccentricity"),
+        (["orbit.earth_radius_m=100.0", "orbit.perigee_altitude_m=0.0"], "orbit.perigee_altitude_m"),
+        # a deployment lasting 1e-298 s: division by zero in both models
+        (["booms.*.deploy_rate_mps=1e300"], "booms[1].deploy_rate_mps"),
+        # rate within range, but the deployment is too short to represent after a late start
+        (["booms.1.deploy_start_s=1e9", "booms.1.length_final_m=1.0000000000001"], "booms[1].deploy_rate_mps"),
+        # the reference model hung: 10 samples but a 1e300 s integration
+        (["output.duration_s=1e300", "output.step_s=1e299"], "output.duration_s"),
+        (["output.duration_s=1e8", "output.step_s=1e6"], "output.duration_s"),  # 7 000 orbits
+        (["output.duration_orbits=1e3"], "output.duration_orbits"),
+        (["orbit.perigee_altitude_m=1e12", "output.duration_orbits=50"], "output.duration_orbits"),  # 1e16 s
+        (["output.duration_s=1e6", "output.step_s=0.1"], "output.step_s"),  # 1e7 samples
+        (["output.step_s=20.0"], "output.step_s"),  # beyond the 10 s duration
+        # hangs: an astronomically fast initial rate
+        (["initial.roll_rate_thetadot=1e300"], "initial.roll_rate_thetadot"),
+        (["initial.roll_rate_thetadot=1e5"], "initial.roll_rate_thetadot"),  # in range, but 46 rad/s
+        (["initial.pitch_rate_radps=11.0"], "initial.pitch_rate_radps"),
+        # in range, but 3e4 revolutions
+        (["initial.pitch_rate_radps=10.0", "output.duration_s=20000.0", "output.step_s=10.0"], "output.duration_s"),
+        (["initial.pitch_rate_radps=10.0", "output.duration_orbits=1.5"], "output.duration_orbits"),
+        # the Exudyn step rule at its floor (a 1 cm boom's T1/80 is below 1e-6 s): 100 s / 1e-6 s
+        (["exudyn.min_step_s=1e-6", "booms.1.length_start_m=0.01", "output.duration_s=100.0"], "exudyn.min_step_s"),
+        (["exudyn.min_step_s=5.0"], "exudyn.min_step_s"),  # above step_s
+        (["exudyn.elements_per_boom=100000000000"], "exudyn.elements_per_boom"),  # "Unable to allocate 71 PiB"
+        (["reference.quadrature_points=100000000000"], "reference.quadrature_points"),
+        (["reference.modes_per_direction=9"], "reference.modes_per_direction"),
+        (["reference.rtol=1e-20"], "reference.rtol"),
+        (["exudyn.spectral_radius=-0.1"], "exudyn.spectral_radius"),
+        (["booms.1.length_final_m=2e4"], "booms[1].length_final_m"),
+        (["hub.inertia_kgm2=[1e-9, 1e-9, 1e-9]"], "hub.inertia_kgm2"),
+        (["initial.yaw_deg=89.95"], "initial.yaw_deg"),
+        (["criteria.instability_angle_deg=1e3"], "criteria.instability_angle_deg"),
+    ],
+)
+def test_values_that_break_the_models_are_refused(overrides, key):
+    """Valid-looking values that crashed or hung a model, and the scenario-wide bounds (output samples, duration
+    in orbits, angular rate, revolutions, Exudyn steps, orbit radius against boom reach, deployment rate) that
+    stop them: each is a ScenarioError naming the key to change. Bounds: scenarios.schema.RANGES / IMPLIED_BOUNDS."""
+    _refused(key, overrides)
+
+
+def test_deployment_profile_slope_bounded():
+    """A (t, L) table may not deploy faster than the rate bound (10 m/s) on any segment: 2 m in 0.01 s is refused
+    naming deploy_profile_t_s."""
+    data = apply_overrides(MINIMAL, [])
+    data["booms"][0].pop("deploy_rate_mps")
+    data["booms"][0].update(deploy_profile_t_s=[0.0, 0.01], deploy_profile_length_m=[1.0, 3.0])
+    _refused("booms[1].deploy_profile_t_s", data=data)
+
+
+def test_non_tables_and_non_lists_are_refused():
+    """A nested table replaced by a scalar, booms by a table or by a list of scalars, the scenario by a list: named
+    errors, not TypeError."""
+    data = apply_overrides(MINIMAL, [])
+    data["hub"] = 3
+    _refused("hub", data=data)
+    data = apply_overrides(MINIMAL, [])
+    data["booms"] = {"name": "b1"}
+    _refused("booms", data=data)
+    data["booms"] = [1, 2]
+    _refused("booms[1]", data=data)
+    with pytest.raises(ScenarioError, match="^scenario:"):
+        Scenario.from_dict([1, 2])  # type: ignore[arg-type]
+    data = apply_overrides(MINIMAL, [])
+    data["criteria"] = {"instability_channels": [["roll_rad"]]}
+    _refused("criteria", data=data)
+
+
+def test_override_errors_are_named():
+    """Malformed --set items: booms that are not an array of tables, empty key segments, a multi-line value, a
+    non-string, non-pair item."""
+    data = apply_overrides(MINIMAL, [])
+    data["booms"] = 3
+    with pytest.raises(ScenarioError, match=r"--set booms\.\*\.rigid"):
+        apply_overrides(data, ["booms.*.rigid=true"])
+    data["booms"] = [3]
+    with pytest.raises(ScenarioError, match=r"--set booms\.1\.rigid"):
+        apply_overrides(data, ["booms.1.rigid=true"])
+    with pytest.raises(ScenarioError, match="empty segment"):
+        apply_overrides(MINIMAL, ["orbit..x=1"])
+    with pytest.raises(ScenarioError, match="one line"):
+        apply_overrides(MINIMAL, ["title='a'\nname='b'"])
+    with pytest.raises(ScenarioError, match="--set"):
+        apply_overrides(MINIMAL, [3])  # type: ignore[list-item]
+
+
+# --------------------------------------------------------------------------- documented ranges: one source
+def test_range_table_in_docs_is_generated_from_the_code():
+    """docs/scenarios.md's range tables are exactly `range_table_markdown()` (from scenarios.schema.RANGES and
+    IMPLIED_BOUNDS): the docs cannot drift from the checks. To regenerate, replace the block between the
+    `ranges:begin` / `ranges:end` markers with the function's output."""
+    from pathlib import Path
+
+    from scenarios.schema import range_table_markdown
+
+    text = (Path(__file__).parents[1] / "docs" / "scenarios.md").read_text()
+    start = text.index("-->\n", text.index("<!-- ranges:begin")) + 4
+    block = text[start : text.index("<!-- ranges:end -->")].strip()
+    assert block == range_table_markdown(), "docs/scenarios.md range table is stale: regenerate it"
+
+
+def _every_numeric_key_read() -> set[str]:
+    """Range patterns of every key _Table reads as a number on the library (recorded through range_for)."""
+    import scenarios.schema as schema
+
+    seen: set[str] = set()
+    real = schema.range_for
+
+    def spy(key):
+        seen.add(schema.range_pattern(key))
+        return real(key)
+
+    schema.range_for = spy
+    try:
+        for path in library_paths().values():
+            load(path)
+        build(["initial.roll_rate_radps=0.1", "initial.yaw_rate_radps=0.0", "initial.pitch_rate_radps=0.0"])
+        build(
+            [
+                "booms.1.bending_stiffness_v_Nm2=1.0",
+                "booms.1.bending_stiffness_w_Nm2=2.0",
+                "exudyn.axial_stiffness_N=1e5",
+            ]
+        )
+        build(["criteria.limits.pitch_rad.reason='r'", *[f"criteria.limits.pitch_rad.{m}=0.1" for m in
+              ("max_abs", "rms", "normalized", "peak_rel", "frequency_rel", "phase_rad")]])  # fmt: skip
+        data = apply_overrides(MINIMAL, [])
+        data["booms"][0].pop("deploy_rate_mps")
+        data["booms"][0].update(deploy_profile_t_s=[0.0, 4.0], deploy_profile_length_m=[1.0, 3.0])
+        Scenario.from_dict(data)
+        for key in ("roll", "yaw", "pitch"):
+            build([f"initial.{key}_rate_thetadot=0.5", f"initial.{key}_deg=1.0"])
+        build(["output.duration_orbits=0.001"])
+    finally:
+        schema.range_for = real
+    return seen
+
+
+def test_every_numeric_key_has_a_range_and_every_range_a_key():
+    """Each numeric key the schema reads has a RANGES entry (else range_for raises KeyError), and each RANGES entry
+    is read by some scenario (no stale, undocumented-in-code rows)."""
+    from scenarios.schema import RANGES
+
+    assert _every_numeric_key_read() == set(RANGES)
+
+
+def _outside(r) -> list[float]:
+    step = 1 if r.integer else max(abs(r.lo), abs(r.hi)) * 1e-3
+    return [r.lo - step, r.hi + step]
+
+
+_LIST_KEYS = {"hub.inertia_kgm2", "hub.box_size_m", "booms[*].attach_m", "booms[*].direction", "booms[*].normal"}
+
+
+def _range_overrides(pattern: str, value) -> tuple[list[str], str]:
+    """Overrides that set one concrete instance of a RANGES pattern to ``value`` (lists: one entry), and its key."""
+    from scenarios.schema import RANGES
+
+    key = pattern.replace("booms[*].", "booms[1].").replace("criteria.limits.*.", "criteria.limits.pitch_rad.")
+    target = key.replace("booms[1].", "booms.1.")
+    extra = ["criteria.limits.pitch_rad.reason='r'"] if key.startswith("criteria.limits") else []
+    if pattern in _LIST_KEYS:
+        fill = {"hub.inertia_kgm2": 2.0, "booms[*].direction": 1.0, "booms[*].normal": 1.0}.get(pattern, 0.5)
+        return [*extra, f"{target}=[{value!r}, {fill}, {fill}]"], key
+    if pattern.startswith("booms[*].deploy_profile"):
+        other = "length_m" if pattern.endswith("t_s") else "t_s"
+        partner = "[1.0, 3.0]" if other == "length_m" else "[0.0, 1e9]"
+        mine = f"[{value!r}, 1e9]" if other == "length_m" else f"[{value!r}, 1e4]"
+        return [f"{target}={mine}", f"booms.1.deploy_profile_{other}={partner}"], key
+    assert pattern in RANGES
+    return [*extra, f"{target}={value!r}"], key
+
+
+@pytest.mark.parametrize("pattern", sorted(__import__("scenarios.schema").schema.RANGES))
+def test_every_documented_range_is_enforced(pattern):
+    """Just outside either end of each documented range (by 1e-3 of its magnitude, or 1 for integers) the key is
+    refused naming it; at the ends themselves, the range check does not fire (another check may)."""
+    from scenarios.schema import RANGES
+
+    r = RANGES[pattern]
+    for value in _outside(r):
+        overrides, key = _range_overrides(pattern, value)
+        message = _refused(key, overrides)
+        assert "documented range" in message or "principal moments" in message, message
+    for value in (r.lo, r.hi):
+        overrides, key = _range_overrides(pattern, int(value) if r.integer else value)
+        try:
+            build(overrides)
+        except ScenarioError as exc:
+            assert not (str(exc).startswith(key) and "outside the documented range" in str(exc)), str(exc)
+
+
+def test_ranges_admit_the_library_sweeps_and_suites():
+    """Every library scenario, every suite entry (with its overrides) and every case of every sweep spec in
+    scenarios/sweeps/ validates: the ranges and implied bounds refuse nothing the project itself runs."""
+    import itertools
+    from pathlib import Path
+
+    from scenarios.suites import suite, suite_names
+
+    for name in library_paths():
+        load(name)
+    for s in suite_names():
+        for entry in suite(s):
+            entry.load()
+    for spec_path in sorted((Path(__file__).parents[1] / "scenarios" / "sweeps").glob("*.toml")):
+        spec = tomllib.loads(spec_path.read_text())
+        keys = list(spec["grid"])
+        for combo in itertools.product(*spec["grid"].values()):
+            load(spec["base"], [*spec.get("set", []), *(f"{k}={v}" for k, v in zip(keys, combo))])
+
+
+def test_kepler_converges_at_the_eccentricity_bound():
+    """The eccentricity range ends at 0.95 because Kepler's equation must be solved: at the bound, Newton's
+    iteration (50 steps) satisfies M = E - e sin E to 1e-12 over a whole orbit."""
+    from scenarios.orbit import KeplerOrbit
+    from scenarios.schema import RANGES
+
+    e = RANGES["orbit.eccentricity"].hi
+    kep = KeplerOrbit(3.986004418e14, 7.0e6, e)
+    t = np.linspace(0.0, kep.period_s, 20001)
+    E = kep.eccentric_anomaly_rad(t)
+    assert np.abs(E - e * np.sin(E) - kep.mean_motion_radps * t).max() < 1e-12
+
+
+# --------------------------------------------------------------------------- suites
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("s = 3\n", "suite s: expected a table"),
+        ("[s]\nscenarios = 3\n", "suite s: scenarios"),
+        ("[s]\nscenarios = [3]\n", r"suite s: scenarios\[1\]"),
+        ("[s]\nscenarios = [{ set = [] }]\n", r"suite s: scenarios\[1\]\.name"),
+        ('[s]\nscenarios = [{ name = "gg_roll_rate_1p0", set = "x=1" }]\n', r"suite s: scenarios\[1\]\.set"),
+        ('[s]\nscenarios = [{ name = "gg_roll_rate_1p0", sets = [] }]\n', r"suite s: scenarios\[1\]: unknown keys"),
+        ('[s]\nscenarios = ["no_such_case"]\n', r"suite s: scenarios\[1\]: scenario 'no_such_case'"),
+        ('[s]\ntags = "paper"\n', "suite s: tags"),
+        ("[s]\nset = [1]\n", "suite s: set"),
+        ("[s]\ndescription = 3\n", "suite s: description"),
+        ("[s\n", "invalid TOML"),
+        ("[t]\n", "unknown suite"),
+    ],
+)
+def test_malformed_suites_are_refused_by_name(tmp_path, text, match):
+    """scenarios/suites.toml entries are validated: each malformed entry is a ScenarioError naming the suite and
+    key (it used to be KeyError / TypeError)."""
+    from scenarios.suites import describe, suite
+
+    path = tmp_path / "suites.toml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match=match):
+        suite("s", file=path)
+    if "description" in text or "expected a table" in match:
+        with pytest.raises(ScenarioError, match=match):
+            describe("s", file=path)
+
+
+def test_suites_file_not_utf8(tmp_path):
+    """A suites file that is not UTF-8 is refused naming it."""
+    from scenarios.suites import suite_names
+
+    path = tmp_path / "suites.toml"
+    path.write_bytes(b"[s]\ndescription = '\xff'\n")
+    with pytest.raises(ScenarioError, match="suites.toml: not UTF-8"):
+        suite_names(file=path)
