@@ -328,7 +328,7 @@ def report_markdown(results: list[ScenarioResult], title: str) -> str:
 CSS = """body{font-family:system-ui,sans-serif;margin:2em;max-width:1200px;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:0.85em}td,th{border:1px solid #ccc;padding:3px 8px}
 th{background:#f0f0f0}.pass{background:#d8f5d8;font-weight:bold}.fail,.error{background:#f8d0d0;font-weight:bold}
-.incomplete{background:#fbe7b5;font-weight:bold}.not-applicable{background:#e4e4e4}
+.incomplete{background:#fbe7b5;font-weight:bold}.not-applicable,.none{background:#eee;color:#777}
 .badges span{display:inline-block;padding:4px 12px;margin-right:6px;border-radius:4px}
 img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}code{background:#f4f4f4}"""
 
@@ -350,7 +350,7 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
     models = doc["models"]
     names = ", ".join(f"{k} = <code>{html.escape(m)}</code>" for k, m in zip("AB", models))
     badges = "".join(
-        f"<span class='{cls}'>{n} {label}</span>"
+        f"<span class='{cls if n else 'none'}'>{n} {label}</span>"
         for cls, label, n in (
             (PASS, "passed", s["passed"]),
             (INCOMPLETE, "incomplete", s["incomplete"]),
