@@ -8,6 +8,7 @@ rebuilt from stored trajectories: ``xval paper RUN_DIR --doc docs/paper-reproduc
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import json
 import math
@@ -18,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from scenarios import trajectory
+from comparisons.motion import DEFAULT_EXCURSION_DEG, MotionClass, classify, excursion_time
+from scenarios import ScenarioError, trajectory
 from scenarios.trajectory import atomic_write_bytes
 
 DEG = 180.0 / math.pi
@@ -53,22 +55,49 @@ def peak_deg(name: str, channel: str, until_orbit: float | None = None) -> Calla
     return f
 
 
-def _onset_row(df: pd.DataFrame, threshold_deg: float) -> int | None:
-    """Row at which |roll| or |yaw| first exceeds the threshold (the suite's instability onset), else None."""
-    limit = math.radians(threshold_deg)
-    over = (np.abs(df.roll_rad) > limit) | (np.abs(df.yaw_rad) > limit)
-    return int(np.argmax(over.to_numpy())) if over.any() else None
+@functools.lru_cache(maxsize=64)
+def _library_scenario(name: str):
+    from scenarios import load
+
+    return load(name)
 
 
-def onset_orbits(name: str, threshold_deg: float = 60.0) -> Callable[[Runs], float | None]:
-    """Orbit fraction of the instability onset; inf if never."""
+def motion_of(runs: Runs, name: str, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> MotionClass | None:
+    """The motion class (``comparisons.motion``) of a stored run of a library scenario; None without a run."""
+    df = runs.get(name)
+    if df is None:
+        return None
+    try:
+        sc = _library_scenario(name)
+    except ScenarioError:
+        return None
+    return classify(df, sc, threshold_deg)
+
+
+def excursion_orbits(name: str, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> Callable[[Runs], float | None]:
+    """Orbit fraction of the first large excursion (|roll| or |yaw| above the threshold); inf if never."""
 
     def f(runs: Runs) -> float | None:
         df = runs.get(name)
         if df is None:
             return None
-        k = _onset_row(df, threshold_deg)
-        return math.inf if k is None else float(df.orbit_fraction.iloc[k])
+        t = excursion_time(df.t_s, {"roll_rad": df.roll_rad, "yaw_rad": df.yaw_rad}, threshold_deg)
+        return math.inf if math.isinf(t) else float(df.orbit_fraction.to_numpy()[np.searchsorted(df.t_s, t)])
+
+    return f
+
+
+def tumbling_orbits(name: str) -> Callable[[Runs], float | None]:
+    """Orbit fraction at which the hub leaves its potential well (``comparisons.motion``); inf when the motion is
+    a bounded libration over the run."""
+
+    def f(runs: Runs) -> float | None:
+        m = motion_of(runs, name)
+        if m is None:
+            return None
+        df = runs[name]
+        t = m.tumbling_time_s
+        return math.inf if math.isinf(t) else float(df.orbit_fraction.to_numpy()[np.searchsorted(df.t_s, t)])
 
     return f
 
@@ -82,11 +111,12 @@ def max_diff_deg(a: str, b: str, channel: str) -> Callable[[Runs], float | None]
     return f
 
 
-def onset_order(names: list[str]) -> Callable[[Runs], float | None]:
-    """1.0 if the onsets (inf when stable) strictly decrease along ``names`` (growing disturbance), else 0.0."""
+def decreasing(measures: list[Callable[[Runs], float | None]]) -> Callable[[Runs], float | None]:
+    """1.0 if the measured times (inf when never) are all finite and strictly decrease along the list (growing
+    disturbance), else 0.0."""
 
     def f(runs: Runs) -> float | None:
-        values = [onset_orbits(n)(runs) for n in names]
+        values = [m(runs) for m in measures]
         if any(v is None for v in values):
             return None
         finite = [v for v in values if math.isfinite(v)]
@@ -156,15 +186,25 @@ def tip_frequency_ratio(a: str, b: str) -> Callable[[Runs], float | None]:
     return f
 
 
-def tumble_minutes(name: str, threshold_deg: float = 60.0) -> Callable[[Runs], float | None]:
-    """Minutes to the instability onset; inf if never."""
+def excursion_minutes(name: str, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> Callable[[Runs], float | None]:
+    """Minutes to the first large excursion (|roll| or |yaw| above the threshold); inf if never."""
 
     def f(runs: Runs) -> float | None:
         df = runs.get(name)
         if df is None:
             return None
-        k = _onset_row(df, threshold_deg)
-        return math.inf if k is None else float(df.t_s.iloc[k] / 60.0)
+        return excursion_time(df.t_s, {"roll_rad": df.roll_rad, "yaw_rad": df.yaw_rad}, threshold_deg) / 60.0
+
+    return f
+
+
+def tumbling_minutes(name: str) -> Callable[[Runs], float | None]:
+    """Minutes to tumbling (for a spinner: its spin axis turned past 90 deg from the orbit normal); inf when
+    bounded over the run."""
+
+    def f(runs: Runs) -> float | None:
+        m = motion_of(runs, name)
+        return None if m is None else m.tumbling_time_s / 60.0
 
     return f
 
@@ -182,6 +222,9 @@ class Claim:
 
 
 GG_DEPLOY_END_ORBIT = 995.0 / 13705.0
+EXCURSION = "large excursion: first |roll| or |yaw| > 60 deg"
+TUMBLE = "tumbling: hub out of its potential well, docs/motion.md (never: bounded libration over the run)"
+ROLL_RATE_CASES = ["gg_roll_rate_0p25", "gg_roll_rate_0p5", "gg_roll_rate_1p0"]
 CLAIMS: list[Claim] = [
     Claim("3a", "Fig. 3", "Pitch impulse phi'(0) = theta' gives a large (about 35 deg) pitch motion",
           "peak |pitch| [deg], 100 m flexible", peak_deg("gg_pitch_impulse_fixed_flexible", "pitch_rad"),
@@ -201,21 +244,34 @@ CLAIMS: list[Claim] = [
     Claim("3e", "Fig. 3", "Deployment causes an early reversal of the pitch motion (momentum conservation)",
           "first pitch-rate reversal [orbit], deploying", first_reversal_orbits("gg_pitch_impulse_deploying_flexible"),
           "before 0.1 orbit", lambda v: v < 0.1),
-    Claim("4", "Fig. 4", "A roll impulse psi'(0) = theta' makes the motion unstable within half an orbit",
-          "onset of |roll| or |yaw| > 60 deg [orbit], 100 m flexible", onset_orbits("gg_roll_impulse_fixed_flexible"),
+    Claim("4", "Fig. 4", "A roll impulse psi'(0) = theta' gives large roll/yaw displacements within half an orbit "
+          "(the paper: 'unstable', see 4t)", f"{EXCURSION} [orbit], 100 m flexible",
+          excursion_orbits("gg_roll_impulse_fixed_flexible"), "before 0.5 orbit", lambda v: v < 0.5),
+    Claim("4t", "Fig. 4", "A roll impulse psi'(0) = theta' makes the motion unstable within half an orbit",
+          f"{TUMBLE} [orbit], 100 m flexible", tumbling_orbits("gg_roll_impulse_fixed_flexible"),
+          "before 0.5 orbit", lambda v: v < 0.5,
+          "Roll peaks near 75 deg and swings back through zero: a bounded libration that is a large excursion (two "
+          "orbits of the rigid twin, tests/test_motion.py). Its Jacobi integral is 1.2 % above the roll "
+          "separatrix, so leaving the well is energetically possible, but the motion does not."),
+    Claim("4r", "Fig. 4", "... for rigid booms as well (large displacements)",
+          f"{EXCURSION} [orbit], 100 m rigid", excursion_orbits("gg_roll_impulse_fixed_rigid"),
           "before 0.5 orbit", lambda v: v < 0.5),
-    Claim("4r", "Fig. 4", "... for rigid booms as well",
-          "onset [orbit], 100 m rigid", onset_orbits("gg_roll_impulse_fixed_rigid"),
+    Claim("4rt", "Fig. 4", "... for rigid booms as well (unstable)",
+          f"{TUMBLE} [orbit], 100 m rigid", tumbling_orbits("gg_roll_impulse_fixed_rigid"),
           "before 0.5 orbit", lambda v: v < 0.5),
     Claim("5", "Fig. 5", "With deployment, large displacements also occur within less than 0.5 orbit",
-          "onset [orbit], deploying flexible", onset_orbits("gg_roll_impulse_deploying_flexible"),
+          f"{EXCURSION} [orbit], deploying flexible", excursion_orbits("gg_roll_impulse_deploying_flexible"),
           "before 0.5 orbit", lambda v: v < 0.5),
-    Claim("6", "Fig. 6", "The larger the roll rate, the earlier the instability",
-          "onsets decrease for psi'(0) = 0.25, 0.5, 1 theta' (1 = yes)",
-          onset_order(["gg_roll_rate_0p25", "gg_roll_rate_0p5", "gg_roll_rate_1p0"]),
-          "= 1", lambda v: v == 1.0,
+    Claim("6", "Fig. 6", "The larger the roll rate, the earlier the large displacements (the paper: 'the instability',"
+          " see 6t)", "large excursions come earlier for psi'(0) = 0.25, 0.5, 1 theta' (1 = yes)",
+          decreasing([excursion_orbits(n) for n in ROLL_RATE_CASES]), "= 1", lambda v: v == 1.0,
           "The paper does not give its three rates; with 0.25 and 0.5 theta' roll and yaw stay below 60 deg for an "
-          "orbit in both models, so only 1.0 theta' goes unstable: the trend needs larger rates to show."),
+          "orbit in both models, so only 1.0 theta' is a large excursion: the trend needs larger rates to show."),
+    Claim("6t", "Fig. 6", "The larger the roll rate, the earlier the instability",
+          "tumbling comes earlier for psi'(0) = 0.25, 0.5, 1 theta' (1 = yes; each must tumble)",
+          decreasing([tumbling_orbits(n) for n in ROLL_RATE_CASES]), "= 1", lambda v: v == 1.0,
+          "psi'(0) = theta' sits at the roll separatrix of the rigid configuration: its one-axis estimate "
+          "n sqrt((I_z - I_y)/I_x) is 0.994 theta'; none of the three rates tumbles within an orbit."),
     Claim("7s", "Fig. 7", "Symmetric 5 % tip displacements produce no pitching",
           "peak |pitch| [deg]", peak_deg("gg_tip_planar_symmetric", "pitch_rad"),
           "below 0.1 deg", lambda v: v < 0.1),
@@ -235,9 +291,10 @@ CLAIMS: list[Claim] = [
     Claim("8b", "Fig. 8b", "Antisymmetric 1 % displacement: roll and yaw unexcited, peak pitch about 1.5 deg",
           "peak |pitch| [deg]", peak_deg("gg_tip_3d_antisymmetric", "pitch_rad"),
           "within 1-2 deg", lambda v: 1.0 <= v <= 2.0),
-    Claim("8a", "Fig. 8a", "One boom displaced by 1 %: roll and yaw grow and drive the system unstable within half "
-          "an orbit", "onset [orbit]", onset_orbits("gg_tip_3d_one_boom"),
-          "before 0.5 orbit", lambda v: v < 0.5),
+    Claim("8a", "Fig. 8a", "One boom displaced by 1 %: roll and yaw grow to large displacements within half an orbit",
+          f"{EXCURSION} [orbit]", excursion_orbits("gg_tip_3d_one_boom"), "before 0.5 orbit", lambda v: v < 0.5),
+    Claim("8at", "Fig. 8a", "One boom displaced by 1 %: roll and yaw drive the system unstable within half an orbit",
+          f"{TUMBLE} [orbit]", tumbling_orbits("gg_tip_3d_one_boom"), "before 0.5 orbit", lambda v: v < 0.5),
     Claim("9r", "Fig. 9", "Spinning deployment: the pitch rate is constant after deployment",
           "spread of omega_z after the last stop [% of the initial spin]",
           rate_change_after_deployment("spin_deploy_flexible", 300.0), "below 2 %", lambda v: v < 2.0,
@@ -255,9 +312,14 @@ CLAIMS: list[Claim] = [
     Claim("10", "Fig. 10", "Displacing boom 1 at the start of deployment still fails to excite roll/yaw",
           "peak |roll| [deg]", peak_deg("spin_deploy_boom1_displaced", "roll_rad"),
           "below 0.1 deg", lambda v: v < 0.1),
-    Claim("11", "Fig. 11", "A roll/yaw impulse of 10 % of the spin rate leads to tumbling in less than 11 min",
-          "onset of |roll| or |yaw| > 60 deg [min]", tumble_minutes("spin_deploy_roll_yaw_impulse"),
+    Claim("11", "Fig. 11", "A roll/yaw impulse of 10 % of the spin rate gives large roll/yaw displacements in less "
+          "than 11 min", f"{EXCURSION} [min]", excursion_minutes("spin_deploy_roll_yaw_impulse"),
           "before 11 min", lambda v: v < 11.0),
+    Claim("11t", "Fig. 11", "A roll/yaw impulse of 10 % of the spin rate leads to tumbling in less than 11 min",
+          "tumbling: spin axis turned past 90 deg from the orbit normal [min] (never: bounded)",
+          tumbling_minutes("spin_deploy_roll_yaw_impulse"), "before 11 min", lambda v: v < 11.0,
+          "The spinning hub's test (docs/motion.md): its pitch circulates by design, its spin axis must stay in the "
+          "orbit-normal hemisphere."),
 ]  # fmt: skip
 
 

@@ -12,7 +12,8 @@ A sweep spec (TOML, ``docs/sweeps.md``)::
     seed = 1
     ranges = { "booms.*.deploy_rate_mps" = [0.02, 0.5] }
     [outcome]
-    unstable_if_angle_exceeds_deg = 45.0          # tumbling criterion; onset time recorded
+    large_excursion_deg = 60.0                    # large excursion: |roll| or |yaw| above it (time recorded)
+    boundary = "tumbling"                         # the flag refined and contoured: "tumbling" or "large_excursion"
     map = "max_angle_deg"                         # outcome drawn on stability maps
     [refine]                                      # optional: bisect the boundary along one parameter
     parameter = "initial.roll_rate_thetadot"
@@ -21,10 +22,16 @@ A sweep spec (TOML, ``docs/sweeps.md``)::
     models = ["exudyn"]                           # the refined boundary
 
 Every case is one task: load the base scenario with the case's overrides, run one model, extract the
-outcomes. A case is identified by a content hash of (scenario inputs, model, code), and its row is
-written as ``DIR/results/case-HASH.parquet`` the moment it finishes: a killed sweep resumes where it
-stopped and never repeats a finished case; ``pandas.read_parquet(DIR / "results")`` reads the table.
+outcomes: the motion class of ``comparisons.motion`` (bounded libration or tumbling, with the tumbling time and
+the deciding test) and the large-excursion time, plus peaks. A case is identified by a content hash of (scenario
+inputs, model, code, outcome definition), and its row is written as ``DIR/results/case-HASH.parquet`` the moment
+it finishes: a killed sweep resumes where it stopped and never repeats a finished case;
+``pandas.read_parquet(DIR / "results")`` reads the table.
 A failing case is a row with ``status = "failed"`` and its reason.
+
+Refinement (:func:`refine_boundary`): adjacent grid points whose boundary flag differs bracket the boundary; each
+iteration bisects all brackets at once. The maps are drawn by ``comparisons.stability_map`` (which imports this
+module, never the reverse).
 """
 
 from __future__ import annotations
@@ -45,6 +52,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from comparisons.motion import DEFAULT_EXCURSION_DEG, classify
 from scenarios import ScenarioError, load
 from scenarios.trajectory import atomic_write_bytes
 
@@ -53,12 +61,23 @@ OUTCOMES = (
     "max_yaw_deg",
     "max_pitch_deg",
     "max_angle_deg",
-    "onset_s",
-    "onset_orbits",
-    "unstable",
+    "motion",
+    "tumbling",
+    "tumbling_s",
+    "tumbling_orbits",
+    "tumbling_test",
+    "large_excursion",
+    "large_excursion_s",
+    "large_excursion_orbits",
     "max_tip_over_length",
     "final_spin_radps",
 )
+#: outcomes a map can draw (numbers)
+MAP_OUTCOMES = tuple(o for o in OUTCOMES if o not in ("motion", "tumbling", "tumbling_test", "large_excursion"))
+#: flags a boundary can be refined and contoured on
+BOUNDARY_FLAGS = ("tumbling", "large_excursion")
+#: bumped when the outcome columns change, so cached rows of an older definition are recomputed
+OUTCOME_VERSION = "motion-1"
 
 
 @dataclass(frozen=True)
@@ -68,8 +87,9 @@ class SweepSpec:
     base_overrides: tuple[str, ...]
     parameters: tuple[str, ...]
     points: tuple[tuple[Any, ...], ...]  # one tuple of parameter values per case
-    threshold_deg: float
+    threshold_deg: float  # large-excursion threshold
     map_outcome: str
+    boundary_flag: str = "tumbling"
     refine_parameter: str | None = None
     refine_tolerance: float | None = None
     refine_iterations: int = 8
@@ -119,12 +139,24 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
         params = tuple(ranges)
         points = tuple(latin_hypercube(n, [tuple(ranges[p]) for p in params], seed))
     outcome = data.get("outcome", {})
-    threshold = float(outcome.get("unstable_if_angle_exceeds_deg", 45.0))
+    if "unstable_if_angle_exceeds_deg" in outcome:
+        raise _err(
+            "outcome.unstable_if_angle_exceeds_deg",
+            "renamed to large_excursion_deg: an angle crossing is a large excursion, not instability "
+            "(tumbling is classified by comparisons.motion, docs/motion.md)",
+        )
+    for key in outcome:
+        if key not in ("large_excursion_deg", "map", "boundary"):
+            raise _err(f"outcome.{key}", "unknown key (known: large_excursion_deg, map, boundary)")
+    threshold = float(outcome.get("large_excursion_deg", DEFAULT_EXCURSION_DEG))
     if not 0 < threshold < 180:
-        raise _err("outcome.unstable_if_angle_exceeds_deg", "must be in (0, 180) deg")
+        raise _err("outcome.large_excursion_deg", "must be in (0, 180) deg")
     map_outcome = outcome.get("map", "max_angle_deg")
-    if map_outcome not in OUTCOMES:
-        raise _err("outcome.map", f"must be one of {list(OUTCOMES)}")
+    if map_outcome not in MAP_OUTCOMES:
+        raise _err("outcome.map", f"must be one of {list(MAP_OUTCOMES)}")
+    flag = outcome.get("boundary", "tumbling")
+    if flag not in BOUNDARY_FLAGS:
+        raise _err("outcome.boundary", f"must be one of {list(BOUNDARY_FLAGS)}")
     refine = data.get("refine")
     r_param = r_tol = None
     r_iter = 8
@@ -136,7 +168,7 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
         if not isinstance(r_tol, (int, float)) or r_tol <= 0:
             raise _err("refine.tolerance", "expected a positive number (in the parameter's unit)")
     check = tuple((data.get("check") or {}).get("models", []))
-    spec = SweepSpec(base, models, base_set, params, points, threshold, map_outcome, r_param, r_tol, r_iter,
+    spec = SweepSpec(base, models, base_set, params, points, threshold, map_outcome, flag, r_param, r_tol, r_iter,
                      check, source, data)  # fmt: skip
     for point in spec.points[:1] + spec.points[-1:]:  # every parameter must be a valid override
         load(base, base_set + case_overrides(spec.parameters, point))
@@ -199,17 +231,18 @@ def make_case(spec: SweepSpec, model: str, values: tuple[Any, ...]) -> Case:
 
     overrides = spec.base_overrides + case_overrides(spec.parameters, values)
     sc = load(spec.base, overrides)
-    key = hashlib.sha256(f"{cache_key(model, sc)}|{spec.threshold_deg}".encode()).hexdigest()[:20]
+    key = hashlib.sha256(f"{cache_key(model, sc)}|{spec.threshold_deg}|{OUTCOME_VERSION}".encode()).hexdigest()[:20]
     return Case(model, dict(zip(spec.parameters, values)), overrides, spec.base, spec.threshold_deg, key)
 
 
-def outcomes(df: pd.DataFrame, threshold_deg: float) -> dict[str, Any]:
-    """The sweep outcomes of one trajectory (degrees for angles; onset = first |roll| or |yaw| > threshold)."""
+def outcomes(df: pd.DataFrame, scenario: Any, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> dict[str, Any]:
+    """The sweep outcomes of one trajectory of ``scenario``: the motion class (``comparisons.motion.classify``:
+    bounded libration or tumbling, its time and deciding test), the large-excursion time (first |roll| or |yaw| >
+    threshold), peaks in degrees, the largest tip deflection over length and the final spin rate."""
     deg = 180.0 / math.pi
     roll, yaw = np.abs(df.roll_rad.to_numpy()) * deg, np.abs(df.yaw_rad.to_numpy()) * deg
     pitch = np.abs(df.pitch_rad.to_numpy()) * deg
-    over = (roll > threshold_deg) | (yaw > threshold_deg)
-    onset = float(df.t_s.iloc[int(np.argmax(over))]) if over.any() else math.inf
+    motion = classify(df, scenario, threshold_deg)
     period = float(df.t_s.iloc[-1] / df.orbit_fraction.iloc[-1]) if df.orbit_fraction.iloc[-1] > 0 else math.nan
     tip = 0.0
     i = 1
@@ -218,14 +251,20 @@ def outcomes(df: pd.DataFrame, threshold_deg: float) -> dict[str, Any]:
         for d in "vw":
             tip = max(tip, float(np.max(np.abs(df[f"boom{i}_tip_{d}_m"].to_numpy()) / L)))
         i += 1
+    t_tumble, t_exc = motion.tumbling_time_s, motion.large_excursion_time_s
     return {
         "max_roll_deg": float(roll.max()),
         "max_yaw_deg": float(yaw.max()),
         "max_pitch_deg": float(pitch.max()),
         "max_angle_deg": float(max(roll.max(), yaw.max())),
-        "onset_s": onset,
-        "onset_orbits": onset / period if math.isfinite(onset) else math.inf,
-        "unstable": bool(over.any()),
+        "motion": motion.kind,
+        "tumbling": motion.tumbling,
+        "tumbling_s": t_tumble,
+        "tumbling_orbits": t_tumble / period if math.isfinite(t_tumble) else math.inf,
+        "tumbling_test": motion.test,
+        "large_excursion": motion.large_excursion,
+        "large_excursion_s": t_exc,
+        "large_excursion_orbits": t_exc / period if math.isfinite(t_exc) else math.inf,
         "max_tip_over_length": tip,
         "final_spin_radps": float(df.omega_z_radps.iloc[-1]),
     }
@@ -240,11 +279,11 @@ def run_case(case: Case) -> dict[str, Any]:
     try:
         sc = load(case.base, case.overrides)
         df = simulator(case.model)(sc)
-        row.update(outcomes(df, case.threshold_deg))
+        row.update(outcomes(df, sc, case.threshold_deg))
         row.update(status="ok", reason="")
     except Exception as exc:  # a diverging solver or a bad combination is a result, not a crash
         row.update({k: math.nan for k in OUTCOMES})
-        row["unstable"] = None
+        row.update(motion=None, tumbling=None, tumbling_test=None, large_excursion=None)
         row.update(status="failed", reason=f"{type(exc).__name__}: {exc}"[:500])
     row["run_time_s"] = time.perf_counter() - t0
     row["worker_pid"] = os.getpid()
@@ -349,8 +388,6 @@ def run_sweep(
 
         submit([make_case(spec, m, p) for p in spec.points for m in spec.models])
         if spec.refine_parameter:
-            from comparisons.stability_map import refine_boundary
-
             refine_boundary(spec, out, submit, log)
     table = results_table(spec, out)
     atomic_write_bytes(out / "results.csv", table.to_csv(index=False).encode())
@@ -364,3 +401,82 @@ def results_table(spec: SweepSpec, out: Path) -> pd.DataFrame:
         return df
     cols = [f"p:{p}" for p in spec.parameters]
     return df.sort_values(cols + ["model"], kind="stable").reset_index(drop=True)
+
+
+# --------------------------------------------------------------------------- boundary refinement
+def brackets(values: list[float], flags: list[bool]) -> list[tuple[float, float]]:
+    """Adjacent (sorted) parameter values between which the boundary flag flips."""
+    order = np.argsort(values)
+    v = [values[i] for i in order]
+    u = [flags[i] for i in order]
+    return [(v[k], v[k + 1]) for k in range(len(v) - 1) if u[k] != u[k + 1]]
+
+
+def bisect_boundary(
+    oracle: Callable[[list[float]], list[bool]],
+    bracket_list: list[tuple[float, float]],
+    lower_flags: list[bool],
+    tolerance: float,
+    max_iterations: int,
+) -> list[tuple[float, float]]:
+    """Shrink each bracket to below ``tolerance`` by bisection; ``oracle`` evaluates a batch of midpoints at once
+    (one batch per iteration, so the cases of all brackets run in parallel). ``lower_flags``: the flag at each
+    bracket's lower end."""
+    current = list(bracket_list)
+    for _ in range(max_iterations):
+        open_ = [i for i, (lo, hi) in enumerate(current) if hi - lo > tolerance]
+        if not open_:
+            break
+        mids = [0.5 * (current[i][0] + current[i][1]) for i in open_]
+        flags = oracle(mids)
+        for i, mid, flag in zip(open_, mids, flags):
+            lo, hi = current[i]
+            current[i] = (mid, hi) if flag == lower_flags[i] else (lo, mid)
+    return current
+
+
+def refine_boundary(spec: SweepSpec, out: Path, submit: Callable[[list[Case]], None], log=print) -> pd.DataFrame:
+    """Locate the boundary of ``spec.boundary_flag`` (tumbling, or large excursion) along ``spec.refine_parameter``
+    for every value of the other parameters; ``DIR/boundary.csv`` gets one row per boundary point."""
+    model = spec.models[0]
+    p_ref = spec.refine_parameter
+    flag = spec.boundary_flag
+    others = [p for p in spec.parameters if p != p_ref]
+    table = read_results(out)
+    table = table[(table.model == model) & (table.status == "ok")]
+    rows = []
+    groups = table.groupby([f"p:{p}" for p in others]) if others else [((), table)]
+    for key, group in groups:
+        key = key if isinstance(key, tuple) else (key,)
+        fixed = dict(zip(others, key))
+        found = brackets(list(group[f"p:{p_ref}"]), list(group[flag].astype(bool)))
+        if not found:
+            continue
+
+        def point(value: float, fixed: dict[str, Any] = fixed) -> tuple[Any, ...]:
+            return tuple(value if p == p_ref else fixed[p] for p in spec.parameters)
+
+        def oracle(values: list[float]) -> list[bool]:
+            cases = [make_case(spec, model, point(v)) for v in values]
+            submit(cases)
+            res = read_results(out).set_index("case")
+            return [bool(res.loc[c.key, flag]) for c in cases]
+
+        lower_flags = [bool(group[group[f"p:{p_ref}"] == lo][flag].iloc[0]) for lo, _ in found]
+        refined = bisect_boundary(oracle, found, lower_flags, spec.refine_tolerance, spec.refine_iterations)
+        for (lo, hi), lower in zip(refined, lower_flags):
+            row = {**{f"p:{p}": v for p, v in fixed.items()}, "flag": flag, "lower": lo, "upper": hi,
+                   "boundary": 0.5 * (lo + hi), "resolution": hi - lo, f"{flag}_below": lower}  # fmt: skip
+            for m in spec.check_models:  # the other model on both sides of the boundary
+                cases = [make_case(spec, m, point(lo)), make_case(spec, m, point(hi))]
+                submit(cases)
+                res = read_results(out).set_index("case")
+                flags = [res.loc[c.key, flag] for c in cases]
+                row[f"{m}_{flag}_below"] = flags[0]
+                row[f"{m}_{flag}_above"] = flags[1]
+                row[f"{m}_agrees"] = bool(flags[0] == lower and flags[1] == (not lower))
+            rows.append(row)
+            log(f"{flag} boundary {fixed or ''} {p_ref} in [{lo:.4g}, {hi:.4g}]")
+    boundary = pd.DataFrame(rows)
+    atomic_write_bytes(Path(out) / "boundary.csv", boundary.to_csv(index=False).encode())
+    return boundary

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 import scenarios
@@ -32,8 +34,9 @@ def stored_run(tmp_path_factory):
 
 def test_claims_evaluated_from_stored_trajectories(stored_run):
     """Claims with data get numbers and a verdict; claims without a run are 'not decidable'. The numbers are the
-    physics: peak pitch of the 100 m boom near the rigid closed form 39.6 deg, onset of the roll impulse before
-    0.3 orbit."""
+    physics: peak pitch of the 100 m boom near the rigid closed form 39.6 deg; the roll impulse's large excursion
+    (|roll| > 60 deg) at 0.215 orbit, while the motion stays a bounded libration (roll peaks near 75 deg: no
+    tumbling, comparisons.motion), so the paper's "unstable within half an orbit" (4rt) is contradicted."""
     runs = load_runs(stored_run)
     assert list(runs) == ["reference"]
     rows = {r["id"]: r for r in evaluate_claims(runs)}
@@ -42,6 +45,8 @@ def test_claims_evaluated_from_stored_trajectories(stored_run):
     assert rows["3a"]["verdict"] == "confirmed"
     assert rows["3c"]["values"]["reference"] < 1.0
     assert rows["4r"]["values"]["reference"] == pytest.approx(0.215, abs=0.01)
+    assert rows["4rt"]["values"]["reference"] == math.inf and rows["4rt"]["verdict"] == "contradicted"
+    assert "instab" not in rows["4r"]["quantity"] + rows["4rt"]["quantity"]
     assert rows["11"]["verdict"].startswith("not decidable")
     table = claims_markdown(list(rows.values()), ["reference"])
     assert table.count("\n") == len(CLAIMS) + 1
@@ -68,6 +73,8 @@ def test_claim_rules_cover_the_paper_figures():
     assert {"3", "4", "5", "6", "7", "8", "9", "10", "11"} <= {f.rstrip(".") for f in figures}
     assert all(c.statement and c.rule for c in CLAIMS)
     assert len({c.id for c in CLAIMS}) == len(CLAIMS), "claim ids are unique"
+    # a 60 deg crossing is a large excursion, never reported as an instability onset (docs/motion.md)
+    assert not [c.id for c in CLAIMS if "onset" in c.quantity or "instab" in c.quantity]
 
 
 def test_choice_study_reports_moving_claims(stored_run, monkeypatch, tmp_path):

@@ -13,8 +13,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from comparisons.stability_map import bisect_boundary, brackets, write_maps
-from comparisons.sweep import latin_hypercube, load_spec, parse_spec, read_results, run_sweep
+from comparisons.stability_map import write_maps
+from comparisons.sweep import bisect_boundary, brackets, latin_hypercube, load_spec, parse_spec, read_results, run_sweep
 from scenarios import ScenarioError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +26,7 @@ set = ["output.duration_s=1200.0", "output.step_s=60.0"]
 "initial.pitch_deg" = {pitch}
 "initial.roll_deg" = [0.0, 1.0]
 [outcome]
-unstable_if_angle_exceeds_deg = 45.0
+large_excursion_deg = 45.0
 """
 
 
@@ -73,6 +73,12 @@ def test_latin_hypercube_is_stratified_and_reproducible():
         ('base = "analytic_pitch_libration"\nmodels = ["abaqus"]\n[grid]\n"initial.pitch_deg" = [1.0]', "models"),
         ('base = "analytic_pitch_libration"\n[grid]\n"initial.pitch_deg" = [1.0]\n[refine]\nparameter = "x"\n'
          'tolerance = 1', "refine.parameter"),
+        ('base = "analytic_pitch_libration"\n[grid]\n"initial.pitch_deg" = [1.0]\n[outcome]\n'
+         'unstable_if_angle_exceeds_deg = 60.0', "large_excursion_deg"),
+        ('base = "analytic_pitch_libration"\n[grid]\n"initial.pitch_deg" = [1.0]\n[outcome]\nboundary = "onset"',
+         "outcome.boundary"),
+        ('base = "analytic_pitch_libration"\n[grid]\n"initial.pitch_deg" = [1.0]\n[outcome]\nmap = "motion"',
+         "outcome.map"),
     ],
 )  # fmt: skip
 def test_bad_specs_name_the_key(tmp_path, text, key):
@@ -94,9 +100,10 @@ def test_local_cluster_of_two_workers_matches_serial(tmp_path):
     pd.testing.assert_frame_equal(_comparable(serial), _comparable(dist))
     assert set(dist.worker_pid) - {os.getpid()}, "cases must run in the workers"
     assert set(serial.worker_pid) == {os.getpid()}
-    # 50 deg initial pitch is no tumbling by the roll/yaw criterion; outcomes are the trajectory's numbers
+    # 50 deg initial pitch librates in its well and is no large excursion (roll/yaw); outcomes are the trajectory's
     row = serial[(serial["p:initial.pitch_deg"] == 50.0) & (serial["p:initial.roll_deg"] == 0.0)].iloc[0]
-    assert row.max_pitch_deg == pytest.approx(50.0, abs=0.5) and not row.unstable
+    assert row.max_pitch_deg == pytest.approx(50.0, abs=0.5) and not row.tumbling and not row.large_excursion
+    assert row.motion == "bounded libration" and row.tumbling_s == np.inf and row.large_excursion_s == np.inf
     paths = write_maps(spec, serial, tmp_path / "serial")
     assert paths["png"].stat().st_size > 5_000 and "stability map" in paths["html"].read_text()
 
@@ -175,3 +182,33 @@ def test_sweep_on_an_existing_scheduler(tmp_path):
         assert cluster.scheduler_address.startswith("tcp://")
     serial = run_sweep(spec, tmp_path / "serial", workers=0, progress=False, log=lambda m: None)
     pd.testing.assert_frame_equal(_comparable(remote), _comparable(serial))
+
+
+def test_refinement_follows_the_tumbling_boundary_not_the_60_deg_crossing(tmp_path):
+    """Rigid Fig. 4 configuration, one orbit, psi'(0) = 0.9 and 1.1 theta': both are large excursions (roll past
+    60 deg), only 1.1 tumbles (roll out of its well), so the tumbling flag brackets a boundary between them and
+    the large-excursion flag does not. Bisected to 0.05 theta', it lies where the rigid-body physics puts it:
+    above the one-axis separatrix estimate n sqrt((I_z - I_y)/I_x) = 0.994 theta' minus the bracket (the coupled
+    case of psi'(0) = theta' stays bounded for two orbits, tests/test_motion.py) and below 1.1."""
+    text = """
+base = "gg_roll_impulse_fixed_rigid"
+set = ["output.duration_orbits=1.0", "output.step_s=20.0"]
+[grid]
+"initial.roll_rate_thetadot" = [0.9, 1.1]
+[outcome]
+boundary = "tumbling"
+[refine]
+parameter = "initial.roll_rate_thetadot"
+tolerance = 0.05
+"""
+    spec = load_spec(write_spec(tmp_path / "r.toml", text))
+    table = run_sweep(spec, tmp_path / "out", workers=0, progress=False, log=lambda m: None)
+    grid = table[table["p:initial.roll_rate_thetadot"].isin([0.9, 1.1])].set_index("p:initial.roll_rate_thetadot")
+    assert list(grid.large_excursion) == [True, True] and list(grid.tumbling) == [False, True]
+    assert grid.loc[1.1, "tumbling_test"].startswith("angle: roll")
+    assert 0.0 < grid.loc[0.9, "large_excursion_orbits"] < 1.0 and grid.loc[0.9, "motion"] == "bounded libration"
+    boundary = pd.read_csv(tmp_path / "out" / "boundary.csv")
+    assert len(boundary) == 1 and boundary.flag.iloc[0] == "tumbling" and not boundary.tumbling_below.iloc[0]
+    assert 0.94 <= boundary.lower.iloc[0] < boundary.upper.iloc[0] <= 1.1 and boundary.resolution.iloc[0] <= 0.05
+    paths = write_maps(spec, table, tmp_path / "out")
+    assert paths["png"].stat().st_size > 5_000
