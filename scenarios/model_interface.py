@@ -1,0 +1,117 @@
+"""What a model of the problem must provide, and what a scenario asks of a model (``docs/models.md``).
+
+A model is any package that registers a :class:`ModelSpec` under the entry-point group ``xval.models``
+(``pyproject.toml``: ``[project.entry-points."xval.models"] NAME = "package.module:SPEC"``); the built-in
+models register the same way a third-party one does. The comparisons find models only through that
+registry (``comparisons/registry.py``); nothing in ``scenarios/`` names a model.
+
+The contract:
+
+* ``simulate(scenario, *, progress=False) -> pandas.DataFrame`` in the trajectory schema
+  (``docs/trajectory.md``), on the scenario's output grid;
+* a failure raises :class:`ModelFailure` (or a subclass) carrying the failure time ``t_s`` and the
+  ``partial`` trajectory computed before it; interrupts (KeyboardInterrupt and the like) pass through;
+* ``parse_options(table)`` validates the model's own options table of a scenario (``[NAME]``), raising
+  ``ValueError`` whose message names the key, and returns the options object the model uses;
+* ``capabilities``: the features of :data:`CAPABILITIES` the model represents, and ``max_booms``. A
+  scenario that needs more (:func:`required_capabilities`) is reported *not applicable* for that model,
+  naming what is missing: never run silently wrong, never skipped silently.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from scenarios.schema import Scenario
+
+#: every capability a scenario can require, and what it means
+CAPABILITIES: dict[str, str] = {
+    "flexible_booms": "booms that bend (finite bending stiffness, rigid = false)",
+    "rigid_booms": "booms that do not bend (rigid = true)",
+    "deployment": "booms whose deployed length changes in time (material flowing out of the hub)",
+    "eccentric_orbit": "an orbit with eccentricity > 0",
+    "gravity_off": "no gravitational forces (orbit.gravity = false)",
+    "gravity_gradient_on_booms": "tidal (gravity-gradient) forces on the boom material, bending the booms",
+    "attachment_offsets": "booms attached away from the hub centre of mass",
+    "skew_booms": "boom axes not along a hub axis",
+    "initial_deflection": "booms deflected at t = 0 (tip_v/w_initial_fraction)",
+    "anisotropic_bending": "different bending stiffness in the two bending planes of a boom",
+}
+
+
+def _along_axis(v: tuple[float, float, float]) -> bool:
+    a = np.abs(np.asarray(v, dtype=float))
+    return bool(np.sum(a > 1e-12 * a.max()) == 1)
+
+
+def required_capabilities(scenario: Scenario) -> frozenset[str]:
+    """The capabilities of :data:`CAPABILITIES` a model needs to represent ``scenario`` faithfully."""
+    need: set[str] = set()
+    booms = scenario.booms
+    if any(not b.rigid for b in booms):
+        need.add("flexible_booms")
+        if scenario.orbit.gravity:
+            need.add("gravity_gradient_on_booms")
+    if any(b.rigid for b in booms):
+        need.add("rigid_booms")
+    if any(not b.profile.is_fixed for b in booms):
+        need.add("deployment")
+    if scenario.orbit.eccentricity > 0.0:
+        need.add("eccentric_orbit")
+    if not scenario.orbit.gravity:
+        need.add("gravity_off")
+    if any(any(abs(x) > 0.0 for x in b.attach_m) for b in booms):
+        need.add("attachment_offsets")
+    if any(not (_along_axis(b.direction) and _along_axis(b.normal)) for b in booms):
+        need.add("skew_booms")
+    if any(b.tip_v_initial_fraction or b.tip_w_initial_fraction for b in booms):
+        need.add("initial_deflection")
+    if any(not b.rigid and b.bending_stiffness_v_Nm2 != b.bending_stiffness_w_Nm2 for b in booms):
+        need.add("anisotropic_bending")
+    return frozenset(need)
+
+
+class ModelFailure(RuntimeError):
+    """A model could not finish the scenario. ``t_s``: the failure time (None before the first output);
+    ``partial``: the trajectory up to it in the schema (None when no output row exists)."""
+
+    def __init__(self, message: str, t_s: float | None = None, partial: pd.DataFrame | None = None):
+        super().__init__(message)
+        self.t_s = t_s
+        self.partial = partial
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """One model, as its package registers it under the ``xval.models`` entry-point group."""
+
+    name: str  # the name users type (--models NAME) and the options table of a scenario ([NAME])
+    version: str
+    description: str
+    simulate: Callable[..., pd.DataFrame]  # simulate(scenario, *, progress=False) -> DataFrame
+    capabilities: frozenset[str]
+    max_booms: int | None = None  # None: any number
+    parse_options: Callable[[Mapping[str, Any]], Any] | None = None  # the model's [NAME] table -> options
+    column_prefix: str = ""  # prefix of the model's extra trajectory columns ("ref_", "exu_")
+    source_packages: tuple[str, ...] = field(default=())  # whose source a cached trajectory depends on
+
+    def __post_init__(self) -> None:
+        unknown = set(self.capabilities) - set(CAPABILITIES)
+        if unknown:
+            raise ValueError(
+                f"model {self.name!r}: unknown capabilities {sorted(unknown)} (known: {sorted(CAPABILITIES)})"
+            )
+
+    def missing(self, scenario: Scenario) -> list[str]:
+        """What this model lacks for ``scenario`` (empty: applicable), each as a readable reason."""
+        out = [f"{c}: {CAPABILITIES[c]}" for c in sorted(required_capabilities(scenario) - self.capabilities)]
+        if self.max_booms is not None and len(scenario.booms) > self.max_booms:
+            out.append(f"booms: {len(scenario.booms)} booms, the model takes at most {self.max_booms}")
+        return out
