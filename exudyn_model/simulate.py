@@ -6,7 +6,9 @@ See docs/exudyn-model.md for the model; the public entry point is :func:`simulat
 from __future__ import annotations
 
 import math
+import re
 import time
+from collections.abc import Callable
 from dataclasses import asdict
 from typing import Any
 
@@ -23,11 +25,23 @@ from exudyn_model.outputs import state_row
 from exudyn_model.system import ExudynSystem, HubState, ModelState, momentum, restore_momentum
 from scenarios import trajectory
 from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
+from scenarios.model_interface import ModelFailure
 from scenarios.schema import Scenario
 
+#: a tip deflection beyond this fraction of the boom's deployed length is taken as a diverged solution
+DEFLECTION_LIMIT_FRACTION = 0.5
+#: the hub's Newton absolute tolerance per unit of its gyroscopic generalised force J_max |omega|^2 (about 60 times the
+#: round-off floor of its Euler-parameter equations, measured 1.6e-16 J omega^2; docs/exudyn-model.md, Tolerances)
+NEWTON_HUB_TOLERANCE_PER_FORCE = 1.0e-14
 
-class ExudynModelError(RuntimeError):
-    """The Exudyn model cannot run this scenario or its solver failed; the message names the time."""
+
+class ExudynModelError(ModelFailure):
+    """The Exudyn model refused the scenario or failed while running it (docs/trajectory.md, "Model failures").
+
+    ``t_s``: model time of the failure [s] (named in the message as ``at t = ... s``), None for a refused input
+    (nothing was run). ``partial``: the trajectory of the output times computed before the failure (schema columns,
+    pitch unwrapped, ``attrs`` as a full run), None when no output row exists.
+    """
 
 
 def _stiffness(scenario: Scenario) -> tuple[dict[int, float], dict[int, float]]:
@@ -92,8 +106,55 @@ def initial_state(scenario: Scenario) -> ModelState:
     return state
 
 
+def newton_absolute_tolerance(scenario: Scenario) -> tuple[float, float]:
+    """Newton's absolute tolerance for this model [N] and the hub's gyroscopic generalised force it is scaled by [N].
+
+    Exudyn's Newton iteration stops when ``|r| <= relativeTolerance |r_0|`` or ``|r| <= absoluteTolerance``, ``r``
+    the whole residual vector (the ODE2 residual ``M a - f + C_q^T lambda`` in generalised forces and the constraint
+    equations, one L2 norm) and ``r_0`` its value at the predicted start of the step (Exudyn's
+    ``CSolverBase::Newton`` and ``CSolverImplicitSecondOrderTimeInt::ComputeNewtonResidual``). The norm cannot fall
+    below round-off, ~1e-16 times the largest terms in it. For a spinning hub those are the gyroscopic terms of its
+    Euler-parameter equations, ``F = J_max |omega_BN(0)|^2`` (J_max the largest principal inertia of the hub body
+    about O_0; the initial rate is the estimate, as for the spin rule): the residual stalled at 1.5e-7 to 2e-7 N,
+    1.6e-16 F, for J = 1e9 kg m^2 at 1.1 rad/s, above the default 1e-7 N, and Newton failed. The tolerance is
+    ``max(newton_absolute_tolerance, 1e-14 F)``: about 60 floors, the configured value for every library scenario
+    (F <= 7 N there), never tighter than configured.
+    """
+    J = float(np.linalg.eigvalsh(hub_mass_properties(scenario, 0.0).inertia_ref_B).max())
+    w = float(np.linalg.norm(initial_omega_B(scenario)))
+    F = J * w * w
+    return max(scenario.exudyn.newton_absolute_tolerance, NEWTON_HUB_TOLERANCE_PER_FORCE * F), F
+
+
+def divergence(scenario: Scenario, row: dict[str, float]) -> str | None:
+    """Why the output row is a diverged solution (a non-finite value, a tip deflection beyond
+    DEFLECTION_LIMIT_FRACTION of the deployed length), or None."""
+    bad = [k for k, v in row.items() if not math.isfinite(v) and not k.startswith("exu_boom")]
+    if bad:
+        return f"non-finite state ({', '.join(bad[:3])})"
+    for i, b in enumerate(scenario.booms):
+        if b.rigid:
+            continue
+        n = i + 1
+        d = math.hypot(row[f"boom{n}_tip_v_m"], row[f"boom{n}_tip_w_m"])
+        L = row[f"boom{n}_length_m"]
+        if d > DEFLECTION_LIMIT_FRACTION * L:
+            return (
+                f"boom {n} ({b.name}) tip deflection {d:.4g} m exceeds {DEFLECTION_LIMIT_FRACTION:.0%} of its"
+                f" length {L:.4g} m (the solution diverged)"
+            )
+    return None
+
+
 class _Segment:
-    """Per-step work of one solver segment: deployment parameters, loads, output sampling."""
+    """Per-step work of one solver segment: deployment parameters, loads, output sampling, divergence checks.
+
+    The pre-step function is called by Exudyn, which turns any Python exception raised in it into its own ModelError
+    (message text only, the original exception is lost). So it catches everything: a KeyboardInterrupt,
+    SystemExit or other non-Exception (``interrupt``), an Exudyn error (``exudyn_error``), any other exception
+    (``error``, a programming error) and a divergence (``failure``), and then returns False, which ends
+    SolveDynamic after the current step as a success; :func:`simulate` raises what was recorded.
+    """
 
     def __init__(
         self,
@@ -104,6 +165,7 @@ class _Segment:
         out_times: NDArray,
         rows: list,
         deploying: bool,
+        on_output: Callable[[float], None] | None = None,
     ):
         self.sc = scenario
         self.sys = system
@@ -117,14 +179,48 @@ class _Segment:
         self.gravity = scenario.orbit.gravity
         self.last_t = float("nan")
         self.rigid_deploying = deploying and any(b.rigid and not b.profile.is_fixed for b in scenario.booms)
+        self.on_output = on_output
+        self.interrupt: BaseException | None = None
+        self.exudyn_error: Exception | None = None
+        self.error: Exception | None = None
+        self.failure: tuple[float, str] | None = None  # (time, reason) of a diverged solution
 
-    def record_if_output(self, state: ModelState) -> None:
+    def record_if_output(self, state: ModelState) -> bool:
+        """Append the output row if ``state`` is at the next output time; False (and ``failure`` set, the row not
+        kept) if the row is a diverged solution."""
         k = len(self.rows)
         if k < len(self.out_times) and abs(state.t - self.out_times[k]) <= 1e-7 * max(1.0, self.h):
             state.t = float(self.out_times[k])
-            self.rows.append(state_row(self.sc, state))
+            row = state_row(self.sc, state)
+            reason = divergence(self.sc, row)
+            if reason is not None:
+                self.failure = (state.t, reason)
+                return False
+            self.rows.append(row)
+            if self.on_output is not None:
+                self.on_output(state.t)
+        return True
 
     def prestep(self, mbs: Any, t: float) -> bool:
+        """Exudyn's pre-step function: never raises (see the class); False stops the solver."""
+        try:
+            return self._prestep(mbs, t)
+        except Exception as exc:  # noqa: BLE001 - recorded, re-raised by simulate() after SolveDynamic returns
+            import exudyn as exu
+
+            interrupt = _interrupt_cause(exc)
+            if interrupt is not None:
+                self.interrupt = interrupt
+            elif isinstance(exc, exu.ExudynError):
+                self.exudyn_error = exc
+            else:
+                self.error = exc
+            return False
+        except BaseException as exc:  # KeyboardInterrupt, SystemExit, a signal handler's exception: not a failure
+            self.interrupt = exc
+            return False
+
+    def _prestep(self, mbs: Any, t: float) -> bool:
         # Exudyn passes the END time of the coming step; the system holds the state at its start
         self.last_t = t
         h = self.h
@@ -132,10 +228,13 @@ class _Segment:
         sd = mbs.systemData
         u = np.asarray(sd.GetODE2Coordinates())
         ud = np.asarray(sd.GetODE2Coordinates_t())
+        if not (np.isfinite(u).all() and np.isfinite(ud).all()):
+            self.failure = (t0, "non-finite state (the solution diverged)")
+            return False
         k = len(self.rows)
         at_output = k < len(self.out_times) and abs(t0 - self.out_times[k]) <= 1e-7 * max(1.0, h)
-        if at_output:
-            self.record_if_output(self.sys.read_state(t0, self.meshes, u, ud))
+        if at_output and not self.record_if_output(self.sys.read_state(t0, self.meshes, u, ud)):
+            return False
         if self.gravity or self.deploying:
             udd = np.asarray(sd.GetODE2Coordinates_tt())
             # loads at the predicted END-of-step state (a start-of-step evaluation lags by a step)
@@ -306,8 +405,52 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 
-def simulate(scenario: Scenario) -> pd.DataFrame:
-    """Run the Exudyn model of ``scenario`` and return its trajectory (schema of scenarios.trajectory)."""
+def _interrupt_cause(exc: BaseException) -> BaseException | None:
+    """The KeyboardInterrupt / SystemExit (any BaseException that is not an Exception) in ``exc``'s chain.
+
+    A signal handler that raises while pybind11 code runs makes CPython report ``SystemError: <built-in method ...>
+    returned a result with an exception set``, the interrupt as its cause (seen with SIGINT during an Exudyn solve)."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if not isinstance(exc, Exception):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+_USER_FUNCTION_EXCEPTION = re.compile(r"USER FUNCTION[^\n]*\n(\w+):")
+
+
+def _interrupt_in_message(exc: Exception) -> BaseException | None:
+    """A KeyboardInterrupt or SystemExit that Exudyn turned into its ModelError, from the message text.
+
+    Only for a signal that reached Python in the pre-step function before its ``try`` took over; Exudyn keeps the
+    exception's type name and message as text (``Error in Python USER FUNCTION '...':\nKeyboardInterrupt: ...``)."""
+    m = _USER_FUNCTION_EXCEPTION.search(str(exc))
+    if m is None:
+        return None
+    return {"KeyboardInterrupt": KeyboardInterrupt, "SystemExit": SystemExit}.get(m.group(1), lambda: None)()
+
+
+def _solver_failure(system: ExudynSystem) -> str:
+    """What went wrong in a SolveDynamic that raised: the linear solve or the Newton iteration."""
+    solver = system.mbs.sys.get("dynamicSolver") if hasattr(system.mbs, "sys") else None
+    try:
+        if solver is not None and solver.conv.linearSolverFailed:
+            return "linear solver failure (singular system Jacobian)"
+    except AttributeError:  # pragma: no cover - older Exudyn
+        pass
+    return "Newton failure"
+
+
+def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
+    """Run the Exudyn model of ``scenario`` and return its trajectory (schema of scenarios.trajectory).
+
+    ``progress``: show a progress bar over simulated time (tqdm, removed when done). A failure raises
+    :class:`ExudynModelError` with ``t_s`` and ``partial`` (docs/trajectory.md, "Model failures"); a
+    KeyboardInterrupt or SystemExit, also one raised while Exudyn is solving, propagates unchanged.
+    """
     import exudyn as exu
 
     wall0 = time.perf_counter()
@@ -317,6 +460,7 @@ def simulate(scenario: Scenario) -> pd.DataFrame:
     if len(out_times) < 2:
         raise ExudynModelError("output grid needs at least two times")
     h_plan = _plan(scenario, EI)
+    abs_tol, F_char = newton_absolute_tolerance(scenario)
     dt_out = scenario.output.step_s
     state = initial_state(scenario)
     meshes = state.meshes
@@ -328,81 +472,145 @@ def simulate(scenario: Scenario) -> pd.DataFrame:
     T_end = float(out_times[-1])
     breakpoints = sorted({tb for b in scenario.booms for tb in b.profile.breakpoints_s if 0.0 < tb < T_end})
     rates = deployment_at(scenario, 0.0).rates_mps  # the rates the model state moves with
-    while t < T_end - 1e-9 * T_end:
-        rates = _split_and_change_rates(scenario, state, t, rates)
-        k = min(int(math.floor(t / dt_out + 1e-9)), len(h_plan) - 1)
-        h = float(h_plan[k])
-        # segment: same step over the following output intervals, up to the next split or rate breakpoint; a
-        # segment that starts off the output grid (at a breakpoint) ends at the next output time
-        steps_from_output = (t - float(out_times[k])) / h
-        on_grid = abs(steps_from_output - round(steps_from_output)) < 1e-6
-        k_end = k + 1
-        while on_grid and k_end < len(h_plan) and h_plan[k_end] == h:
-            k_end += 1
-        t_seg = min(float(out_times[k_end]), T_end)
-        for m in meshes:
-            ts = split_time_s(m)
-            if ts < t_seg:
-                t_grid = t + math.ceil((ts - t) / h - 1e-9) * h
-                t_seg = min(t_seg, max(t_grid, t + h))
-        next_break = next((tb for tb in breakpoints if tb > t + 1e-9 * max(1.0, t)), math.inf)
-        if next_break < t_seg:
-            # up to the last output time before the breakpoint on the planned grid, then one short segment to it
-            before = out_times[(out_times > t + 1e-9 * max(1.0, t)) & (out_times <= next_break)]
-            t_seg = float(before[-1]) if before.size else next_break
-        n = max(int(math.ceil((t_seg - t) / h - 1e-6)), 1)
-        h = (t_seg - t) / n  # = the planned step unless the segment ends off its grid (a breakpoint)
-        deploying = deploying_any and any(
-            not b.profile.is_fixed and b.profile.t_s[0] < t_seg and t < b.profile.t_s[-1] for b in scenario.booms
+
+    def frame() -> pd.DataFrame:
+        """The rows so far as a schema frame with its metadata (the whole run, or the partial one of a failure)."""
+        df = pd.DataFrame(rows)
+        df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
+        settings: dict[str, Any] = asdict(opt)
+        settings.update(
+            {
+                "exudyn_version": exu.__version__,
+                "segments": n_segments,
+                "steps": n_steps,
+                "step_min_s": float(h_plan.min()),
+                "step_max_s": float(h_plan.max()),
+                "axial_stiffness_used_N": {f"boom{i + 1}": v for i, v in EA.items()},
+                "newton_absolute_tolerance_used": abs_tol,
+                "newton_hub_gyroscopic_force_N": F_char,
+            }
         )
-        system = ExudynSystem(scenario, ModelState(t, state.hub, meshes), EA, EI)
-        seg = _Segment(scenario, system, meshes, h, out_times, rows, deploying)
-        system.mbs.SetPreStepUserFunction(seg.prestep)
-        seg.apply_initial_loads(system.mbs, t)
-        sims = exu.SimulationSettings()
-        ti = sims.timeIntegration
-        ti.startTime = t
-        ti.endTime = t_seg
-        ti.numberOfSteps = n
-        ti.verboseMode = 0
-        ti.adaptiveStep = False  # a reduced step would leave the output grid; fail loudly instead
-        ti.generalizedAlpha.spectralRadius = opt.spectral_radius
-        ti.newton.useModifiedNewton = False  # modified Newton needs ~7 iterations per step here, full Newton 2
-        ti.newton.relativeTolerance = opt.newton_relative_tolerance
-        ti.newton.absoluteTolerance = opt.newton_absolute_tolerance
-        ti.reuseConstantMassMatrix = not deploying  # else a changed element length is silently ignored
-        sims.solution.file.write = False
-        sims.linearSolver.solverType = getattr(exu.LinearSolverType, opt.linear_solver)
-        sims.linearSolver.reuseAnalyzedPattern = True  # same sparsity pattern every step of a segment
-        try:
-            ok = system.mbs.SolveDynamic(sims, showHints=False)
-        except Exception as exc:  # noqa: BLE001 - Exudyn raises its own SolverError / RuntimeError
-            raise ExudynModelError(
-                f"Exudyn Newton failure at t = {seg.last_t:.6g} s (segment {t:.6g}-{t_seg:.6g} s, h = {h:.4g} s)"
-            ) from exc
-        if ok is False:
-            raise ExudynModelError(f"Exudyn Newton failure at t = {seg.last_t:.6g} s")
-        state = system.read_state(t_seg, meshes)
-        n_segments += 1
-        n_steps += n
-        t = t_seg
-    seg_final = _Segment(scenario, system, meshes, h, out_times, rows, False)
-    seg_final.record_if_output(state)
+        df.attrs.update(trajectory.metadata(scenario, "exudyn", settings, time.perf_counter() - wall0))
+        return df
+
+    def failure(reason: str, t_fail: float, cause: BaseException | None = None, detail: str = "") -> ExudynModelError:
+        err = ExudynModelError(
+            f"Exudyn model, scenario {scenario.name!r}: {reason} at t = {t_fail:.6g} s{detail}",
+            float(t_fail),
+            frame() if rows else None,
+        )
+        err.__cause__ = cause
+        return err
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=T_end, unit="s", desc=f"exudyn {scenario.name}", leave=False)
+
+    def on_output(t_out: float) -> None:
+        if bar is not None:
+            bar.update(t_out - bar.n)
+
+    system = None
+    h = float(h_plan[0])
+    try:
+        while t < T_end - 1e-9 * T_end:
+            rates = _split_and_change_rates(scenario, state, t, rates)
+            k = min(int(math.floor(t / dt_out + 1e-9)), len(h_plan) - 1)
+            h = float(h_plan[k])
+            # segment: same step over the following output intervals, up to the next split or rate breakpoint; a
+            # segment that starts off the output grid (at a breakpoint) ends at the next output time
+            steps_from_output = (t - float(out_times[k])) / h
+            on_grid = abs(steps_from_output - round(steps_from_output)) < 1e-6
+            k_end = k + 1
+            while on_grid and k_end < len(h_plan) and h_plan[k_end] == h:
+                k_end += 1
+            t_seg = min(float(out_times[k_end]), T_end)
+            for m in meshes:
+                ts = split_time_s(m)
+                if ts < t_seg:
+                    t_grid = t + math.ceil((ts - t) / h - 1e-9) * h
+                    t_seg = min(t_seg, max(t_grid, t + h))
+            next_break = next((tb for tb in breakpoints if tb > t + 1e-9 * max(1.0, t)), math.inf)
+            if next_break < t_seg:
+                # up to the last output time before the breakpoint on the planned grid, then one short segment to it
+                before = out_times[(out_times > t + 1e-9 * max(1.0, t)) & (out_times <= next_break)]
+                t_seg = float(before[-1]) if before.size else next_break
+            n = max(int(math.ceil((t_seg - t) / h - 1e-6)), 1)
+            h = (t_seg - t) / n  # = the planned step unless the segment ends off its grid (a breakpoint)
+            deploying = deploying_any and any(
+                not b.profile.is_fixed and b.profile.t_s[0] < t_seg and t < b.profile.t_s[-1] for b in scenario.booms
+            )
+            try:
+                system = ExudynSystem(scenario, ModelState(t, state.hub, meshes), EA, EI)
+                seg = _Segment(scenario, system, meshes, h, out_times, rows, deploying, on_output)
+                system.mbs.SetPreStepUserFunction(seg.prestep)
+                seg.apply_initial_loads(system.mbs, t)
+            except exu.ExudynError as exc:
+                raise failure("Exudyn refused the system", t, exc, f": {type(exc).__name__}: {exc}") from exc
+            sims = exu.SimulationSettings()
+            ti = sims.timeIntegration
+            ti.startTime = t
+            ti.endTime = t_seg
+            ti.numberOfSteps = n
+            ti.verboseMode = 0
+            ti.adaptiveStep = False  # a reduced step would leave the output grid; fail loudly instead
+            ti.generalizedAlpha.spectralRadius = opt.spectral_radius
+            ti.newton.useModifiedNewton = False  # modified Newton needs ~7 iterations per step here, full Newton 2
+            ti.newton.relativeTolerance = opt.newton_relative_tolerance
+            ti.newton.absoluteTolerance = abs_tol
+            ti.reuseConstantMassMatrix = not deploying  # else a changed element length is silently ignored
+            sims.solution.file.write = False
+            sims.linearSolver.solverType = getattr(exu.LinearSolverType, opt.linear_solver)
+            sims.linearSolver.reuseAnalyzedPattern = True  # same sparsity pattern every step of a segment
+            solver_exc: Exception | None = None
+            try:
+                system.mbs.SolveDynamic(sims, showHints=False)
+            except Exception as exc:  # noqa: BLE001 - Exudyn raises its own SolverError / ModelError / RuntimeError
+                solver_exc = exc
+            # what the pre-step function recorded comes first: it is why the solver stopped
+            if seg.interrupt is not None:
+                raise seg.interrupt
+            if solver_exc is not None:
+                interrupt = _interrupt_in_message(solver_exc)
+                if interrupt is not None:
+                    raise interrupt from solver_exc
+            if seg.error is not None:
+                raise seg.error  # a programming error in the model's per-step code, not a model failure
+            t_fail = seg.last_t if math.isfinite(seg.last_t) else t
+            if seg.failure is not None:
+                raise failure(seg.failure[1], seg.failure[0])
+            if seg.exudyn_error is not None:
+                exc = seg.exudyn_error
+                raise failure("Exudyn error in the pre-step function", t_fail, exc, f": {type(exc).__name__}: {exc}")
+            if solver_exc is not None:
+                raise failure(
+                    f"Exudyn {_solver_failure(system)}",
+                    t_fail,
+                    solver_exc,
+                    f" (segment {t:.6g}-{t_seg:.6g} s, h = {h:.4g} s)",
+                )
+            t_reached = float(system.mbs.systemData.GetTime())
+            if abs(t_reached - t_seg) > 1e-9 * max(1.0, t_seg):
+                raise failure("Exudyn stopped early", t_reached, None, f" (segment end {t_seg:.6g} s)")
+            state = system.read_state(t_seg, meshes)
+            n_segments += 1
+            n_steps += n
+            t = t_seg
+        seg_final = _Segment(scenario, system, meshes, h, out_times, rows, False, on_output)
+        if not seg_final.record_if_output(state) and seg_final.failure is not None:
+            raise failure(seg_final.failure[1], seg_final.failure[0])
+    except Exception as exc:
+        interrupt = _interrupt_cause(exc)
+        if interrupt is not None:  # an interrupt that some C++ call turned into another exception
+            raise interrupt from None
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
     if len(rows) != len(out_times):
-        raise ExudynModelError(f"internal: {len(rows)} output rows for {len(out_times)} output times")
-    df = pd.DataFrame(rows)
-    df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
-    settings: dict[str, Any] = asdict(opt)
-    settings.update(
-        {
-            "exudyn_version": exu.__version__,
-            "segments": n_segments,
-            "steps": n_steps,
-            "step_min_s": float(h_plan.min()),
-            "step_max_s": float(h_plan.max()),
-            "axial_stiffness_used_N": {f"boom{i + 1}": v for i, v in EA.items()},
-        }
-    )
-    df.attrs.update(trajectory.metadata(scenario, "exudyn", settings, time.perf_counter() - wall0))
+        raise failure(f"internal: {len(rows)} output rows for {len(out_times)} output times", t)
+    df = frame()
     trajectory.validate(df, scenario)
     return df

@@ -26,6 +26,7 @@ from scenarios.frames import (
     euler_rate_matrix,
     quaternion_from_dcm,
 )
+from scenarios.model_interface import ModelFailure
 from scenarios.schema import Scenario
 from scenarios.shapes import first_mode_shape
 
@@ -35,14 +36,17 @@ DEFLECTION_LIMIT_FRACTION = 0.5
 SHAPE_POINTS = 9
 
 
-class ReferenceModelError(RuntimeError):
-    """Integration failed; ``partial`` holds the trajectory up to ``t_s``."""
+class ReferenceModelError(ModelFailure):
+    """The integration failed or diverged (docs/trajectory.md, "Model failures").
+
+    ``t_s``: model time of the failure [s] (named in the message as ``at t = ... s``). ``partial``: the trajectory
+    of the output times computed before the failure (schema columns and extras, pitch unwrapped, ``attrs`` as a full
+    run), None when no output row exists. ``state``: the model's state vector at ``t_s`` (for diagnosis).
+    """
 
     def __init__(self, message: str, t_s: float, state: NDArray[np.float64], partial: pd.DataFrame | None):
-        super().__init__(message)
-        self.t_s = t_s
+        super().__init__(message, t_s, partial)
         self.state = state
-        self.partial = partial
 
 
 def initial_state(model: ReferenceModel) -> NDArray[np.float64]:
@@ -150,8 +154,7 @@ def _apply_rate_jump(model: ReferenceModel, t: float, y: NDArray[np.float64]) ->
     return y
 
 
-def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
-    """Run the reference model on the scenario's output grid and return a schema trajectory."""
+def _simulate(scenario: Scenario, progress: bool) -> pd.DataFrame:
     t_wall = time.perf_counter()
     model = ReferenceModel(scenario)
     opts = scenario.reference
@@ -184,60 +187,109 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     def frame(k_rows: int) -> pd.DataFrame:
         return _to_frame(model, scenario, rows[:k_rows], extras[:k_rows], time.perf_counter() - t_wall)
 
-    t_done = 0.0
-    for seg_start, seg_end in zip(cuts[:-1], cuts[1:]):
-        if seg_start > 0.0:
-            y = _apply_rate_jump(model, seg_start, y)
-        t0 = seg_start
-        while t0 < seg_end - 1e-12 * max(1.0, seg_end):
-            t1 = min(seg_end, t0 + chunk)
-            last = t1 >= t_end
-            mask = (times >= t0 - 1e-9) & ((times < t1 - 1e-9) | (last & (times <= t1 + 1e-9)))
-            mask &= times >= (rows[-1][0] + 1e-9 if rows else -1.0)
-            t_eval = times[mask]
-            sol = solve_ivp(model.rhs, (t0, t1), y, method=opts.method, t_eval=t_eval, rtol=opts.rtol, atol=atol)
-            # with no output time in a chunk scipy returns plain lists: normalise the shapes
-            sol.t = np.asarray(sol.t, dtype=float)
-            sol.y = np.asarray(sol.y, dtype=float).reshape(model.n_y, sol.t.size)
-            n_ok = sol.t.size
-            reason = ""
-            if sol.status != 0:
-                reason = f"the integrator failed ({sol.message})"
-                t_fail = float(sol.t[-1]) if n_ok else t0
-            bad = ~np.all(np.isfinite(sol.y), axis=0)
-            if model.n_q:
-                bad |= np.any(np.abs(sol.y[7 : 7 + model.n_q]) > defl_limit[:, None], axis=0)
-            if np.any(bad):
-                n_ok = int(np.argmax(bad))
-                t_fail = float(sol.t[n_ok])
-                reason = (
-                    f"a boom deflection exceeded {DEFLECTION_LIMIT_FRACTION:.0%} of its length (the solution diverged)"
-                )
-            for k in range(n_ok):
-                r, e = _outputs(model, float(sol.t[k]), sol.y[:, k])
-                rows.append(r)
-                extras.append(e)
-            if reason:
-                raise ReferenceModelError(
-                    f"reference model, scenario {scenario.name!r}: {reason} at t = {t_fail:.3f} s",
-                    t_fail,
-                    sol.y[:, n_ok] if sol.t.size > n_ok else y,
-                    frame(len(rows)) if rows else None,
-                )
-            y = _final_state(model, sol, t0, t1, y, opts, atol)
-            if bar is not None:
-                bar.update(t1 - t_done)
-            t_done = t1
-            t0 = t1
-    if bar is not None:
-        bar.close()
+    try:
+        t_done = 0.0
+        for seg_start, seg_end in zip(cuts[:-1], cuts[1:]):
+            if seg_start > 0.0:
+                y = _apply_rate_jump(model, seg_start, y)
+            t0 = seg_start
+            while t0 < seg_end - 1e-12 * max(1.0, seg_end):
+                t1 = min(seg_end, t0 + chunk)
+                last = t1 >= t_end
+                mask = (times >= t0 - 1e-9) & ((times < t1 - 1e-9) | (last & (times <= t1 + 1e-9)))
+                mask &= times >= (rows[-1][0] + 1e-9 if rows else -1.0)
+                t_eval = times[mask]
+                sol = solve_ivp(model.rhs, (t0, t1), y, method=opts.method, t_eval=t_eval, rtol=opts.rtol, atol=atol)
+                # with no output time in a chunk scipy returns plain lists: normalise the shapes
+                sol.t = np.asarray(sol.t, dtype=float)
+                sol.y = np.asarray(sol.y, dtype=float).reshape(model.n_y, sol.t.size)
+                n_ok = sol.t.size
+                reason = ""
+                if sol.status != 0:
+                    reason = f"the integrator failed ({sol.message})"
+                    t_fail = float(sol.t[-1]) if n_ok else t0
+                bad = ~np.all(np.isfinite(sol.y), axis=0)
+                if model.n_q:
+                    bad |= np.any(np.abs(sol.y[7 : 7 + model.n_q]) > defl_limit[:, None], axis=0)
+                if np.any(bad):
+                    n_ok = int(np.argmax(bad))
+                    t_fail = float(sol.t[n_ok])
+                    reason = _divergence_reason(model, sol.y[:, n_ok], defl_limit)
+                for k in range(n_ok):
+                    r, e = _outputs(model, float(sol.t[k]), sol.y[:, k])
+                    rows.append(r)
+                    extras.append(e)
+                if reason:
+                    raise ReferenceModelError(
+                        f"reference model, scenario {scenario.name!r}: {reason} at t = {t_fail:.3f} s",
+                        t_fail,
+                        sol.y[:, n_ok] if sol.t.size > n_ok else y,
+                        frame(len(rows)) if rows else None,
+                    )
+                try:
+                    y = _final_state(model, sol, t0, t1, y, opts, atol, scenario.name)
+                except ReferenceModelError as exc:
+                    exc.partial = frame(len(rows)) if rows else None
+                    raise
+                if bar is not None:
+                    bar.update(t1 - t_done)
+                t_done = t1
+                t0 = t1
+    finally:
+        if bar is not None:
+            bar.close()
     df = frame(len(rows))
     traj_schema.validate(df, scenario)
     return df
 
 
-def _final_state(model, sol, t0, t1, y0, opts, atol) -> NDArray[np.float64]:
-    """State at the chunk end; t_eval may not include it, so integrate from the last output if needed."""
+def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
+    """Run the reference model on the scenario's output grid and return a schema trajectory.
+
+    ``progress``: show a progress bar over simulated time (tqdm, removed when done). A failure raises
+    :class:`ReferenceModelError` with ``t_s`` and ``partial`` (docs/trajectory.md, "Model failures"); a
+    KeyboardInterrupt or SystemExit propagates unchanged.
+    """
+    try:
+        return _simulate(scenario, progress)
+    except Exception as exc:
+        interrupt = _interrupt_cause(exc)
+        if interrupt is not None:  # an interrupt that a compiled callee reported as another exception
+            raise interrupt from None
+        raise
+
+
+def _interrupt_cause(exc: BaseException | None) -> BaseException | None:
+    """The KeyboardInterrupt / SystemExit (any BaseException that is not an Exception) in ``exc``'s chain: a signal
+    handler that raises inside C code can surface as ``SystemError: ... returned a result with an exception set``."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if not isinstance(exc, Exception):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _divergence_reason(model: ReferenceModel, y: NDArray[np.float64], defl_limit: NDArray[np.float64]) -> str:
+    """Why the state ``y`` counts as diverged, naming the boom."""
+    if not np.all(np.isfinite(y)):
+        return "non-finite state (the solution diverged)"
+    a = np.abs(y[7 : 7 + model.n_q])
+    for b in model.booms:
+        sl = b.q_slice
+        if sl.stop > sl.start and np.any(a[sl] > defl_limit[sl]):
+            return (
+                f"boom {b.index + 1} ({b.spec.name}) modal deflection {a[sl].max():.4g} m exceeds"
+                f" {DEFLECTION_LIMIT_FRACTION:.0%} of its length {b.spec.total_length_m:.4g} m (the solution diverged)"
+            )
+    return f"a boom deflection exceeded {DEFLECTION_LIMIT_FRACTION:.0%} of its length (the solution diverged)"
+
+
+def _final_state(model, sol, t0, t1, y0, opts, atol, name: str) -> NDArray[np.float64]:
+    """State at the chunk end; t_eval may not include it, so integrate from the last output if needed.
+
+    A failure raises ReferenceModelError without ``partial``; the caller adds it."""
     if sol.t.size and abs(sol.t[-1] - t1) < 1e-12 * max(1.0, t1):
         return sol.y[:, -1].copy()
     start_t = float(sol.t[-1]) if sol.t.size else t0
@@ -247,7 +299,10 @@ def _final_state(model, sol, t0, t1, y0, opts, atol) -> NDArray[np.float64]:
     tail = solve_ivp(model.rhs, (start_t, t1), start_y, method=opts.method, rtol=opts.rtol, atol=atol)
     if tail.status != 0:
         raise ReferenceModelError(
-            f"integrator failed at t = {tail.t[-1]:.3f} s: {tail.message}", tail.t[-1], tail.y[:, -1], None
+            f"reference model, scenario {name!r}: the integrator failed ({tail.message}) at t = {tail.t[-1]:.3f} s",
+            float(tail.t[-1]),
+            tail.y[:, -1],
+            None,
         )
     return tail.y[:, -1].copy()
 

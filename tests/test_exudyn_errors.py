@@ -14,7 +14,8 @@ pytestmark = pytest.mark.exudyn
 
 
 def test_newton_failure_names_the_time():
-    """An unreachable Newton tolerance (below the residual floor ~3e-15 EA) must fail loudly, naming the time."""
+    """An unreachable Newton tolerance (below the residual floor ~3e-15 EA) must fail loudly, naming the time, with
+    ``t_s`` and the rows computed before it (docs/trajectory.md, "Model failures")."""
     sc = scenarios.load(
         "gg_pitch_impulse_fixed_flexible",
         overrides=[
@@ -23,8 +24,14 @@ def test_newton_failure_names_the_time():
             "exudyn.newton_relative_tolerance=1e-16",
         ],
     )
-    with pytest.raises(ExudynModelError, match=r"Newton failure at t = \d"):
+    with pytest.raises(ExudynModelError, match=r"Newton failure at t = \d") as info:
         simulate(sc)
+    err = info.value
+    assert isinstance(err.t_s, float) and 0.0 < err.t_s <= 100.0
+    assert f"at t = {err.t_s:.6g} s" in str(err)
+    # the pre-step function records t = 0 before the first step, so some row exists
+    assert err.partial is not None and err.partial.t_s.iloc[-1] < err.t_s
+    assert err.partial.attrs["model"] == "exudyn"
 
 
 def test_anisotropic_bending_is_rejected():
@@ -37,8 +44,9 @@ def test_anisotropic_bending_is_rejected():
             "booms.1.bending_stiffness_w_Nm2=9.0",
         ],
     )
-    with pytest.raises(ExudynModelError, match=r"booms\[1\]\.bending_stiffness_v_Nm2"):
+    with pytest.raises(ExudynModelError, match=r"booms\[1\]\.bending_stiffness_v_Nm2") as info:
         simulate(sc)
+    assert info.value.t_s is None and info.value.partial is None  # refused before t = 0
 
 
 def test_exudyn_options_validated():
