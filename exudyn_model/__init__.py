@@ -2,8 +2,33 @@
 
 Independent of ``reference_model``: it reads only the problem statement in ``scenarios``. Exudyn itself is
 imported inside :func:`simulate` (heavy optional dependency).
+
+``SPEC`` is the model's registration (``scenarios.model_interface.ModelSpec``, entry-point group ``xval.models``
+under the name ``exudyn``); its options table ``[exudyn]`` is parsed by ``scenarios.schema.ExudynOptions``.
 """
 
 from exudyn_model.simulate import ExudynModelError, simulate
+from scenarios.model_interface import CAPABILITIES, ModelSpec
 
-__all__ = ["ExudynModelError", "simulate"]
+__all__ = ["SPEC", "ExudynModelError", "simulate"]
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("deploying-boom-xval")
+    except PackageNotFoundError:  # running from a source tree
+        return "0+unknown"
+
+
+SPEC = ModelSpec(
+    name="exudyn",
+    version=_version(),
+    description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha",
+    simulate=simulate,
+    # Exudyn's ObjectANCFCable has one isotropic bending stiffness: EI_v != EI_w is refused (ExudynModelError)
+    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending"},
+    column_prefix="exu_",
+    source_packages=("exudyn_model", "scenarios"),
+)

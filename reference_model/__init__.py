@@ -1,8 +1,32 @@
 """Hand-derived assumed-mode model of a spacecraft with deploying flexible booms.
 
 Derivation: ``docs/reference-model.md``. Conventions: ``docs/conventions.md``.
+
+``SPEC`` is the model's registration (``scenarios.model_interface.ModelSpec``, entry-point group ``xval.models``
+under the name ``reference``); its options table ``[reference]`` is parsed by ``scenarios.schema.ReferenceOptions``.
 """
 
 from reference_model.simulate import ReferenceModelError, simulate
+from scenarios.model_interface import CAPABILITIES, ModelSpec
 
-__all__ = ["ReferenceModelError", "simulate"]
+__all__ = ["SPEC", "ReferenceModelError", "simulate"]
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("deploying-boom-xval")
+    except PackageNotFoundError:  # running from a source tree
+        return "0+unknown"
+
+
+SPEC = ModelSpec(
+    name="reference",
+    version=_version(),
+    description="assumed modes (cantilever eigenfunctions of s/L(t)), Kane's equations, numba + scipy LSODA",
+    simulate=simulate,
+    capabilities=frozenset(CAPABILITIES),
+    column_prefix="ref_",
+    source_packages=("reference_model", "scenarios"),
+)
