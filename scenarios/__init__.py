@@ -3,17 +3,31 @@
 Nothing in here computes dynamics; see ``docs/conventions.md``.
 """
 
-from scenarios.library import apply_overrides, library_paths, list_library, load, parse_override
-from scenarios.schema import BoomSpec, DeploymentProfile, Scenario, ScenarioError
+from scenarios.library import apply_overrides, library_paths, list_library, load, parse_override, read_toml
+from scenarios.schema import (
+    RANGES,
+    SAFE_NAME_PATTERN,
+    BoomSpec,
+    DeploymentProfile,
+    Scenario,
+    ScenarioError,
+    check_safe_name,
+    is_safe_name,
+)
 
 __all__ = [
+    "RANGES",
+    "SAFE_NAME_PATTERN",
     "BoomSpec",
     "DeploymentProfile",
     "Scenario",
     "ScenarioError",
     "apply_overrides",
+    "check_safe_name",
+    "is_safe_name",
     "library_paths",
     "list_library",
     "load",
     "parse_override",
+    "read_toml",
 ]
