@@ -164,6 +164,13 @@ def _first_sign_change(t: NDArray, c: NDArray) -> float:
     return float(t[out[0]]) if out.size else math.inf
 
 
+def _crossings(c: NDArray) -> int:
+    """Number of sign changes of c between output samples."""
+    sign = np.sign(c)
+    sign = sign[sign != 0]
+    return int(np.count_nonzero(sign[1:] != sign[:-1]))
+
+
 def excursion_time(
     t_s: ArrayLike, angles_rad: dict[str, ArrayLike], threshold_deg: float = DEFAULT_EXCURSION_DEG
 ) -> float:
@@ -217,6 +224,9 @@ def classify_angles(
         "max_vertical_tilt_deg": None if spinning else float(np.degrees(np.arccos(np.clip(vertical, -1, 1))).max()),
         "roll_escape_s": t_roll,
         "pitch_escape_s": t_pitch,
+        # ridge crossings on the output grid: 1 = out and not back within the run, > 1 = back and forth
+        "roll_ridge_crossings": _crossings(normal),
+        "pitch_ridge_crossings": 0 if spinning else _crossings(vertical),
         "duration_s": float(t[-1]),
     }
     t_escape = min(t_roll, t_pitch)
@@ -304,6 +314,16 @@ def classify(
             "orbital_rate_radps": scenario.orbit.kepler.mean_motion_radps,
         }
     period = scenario.orbit.kepler.period_s
-    return classify_angles(df.t_s.to_numpy(), df.roll_rad.to_numpy(), df.yaw_rad.to_numpy(), df.pitch_rad.to_numpy(),
+    m = classify_angles(df.t_s.to_numpy(), df.roll_rad.to_numpy(), df.yaw_rad.to_numpy(), df.pitch_rad.to_numpy(),
                            spinning=spin, large_excursion_deg=large_excursion_deg, jacobi_reason=reason,
                            period_s=period, **kw)  # fmt: skip
+    # whether the zero attitude is a well at all, with the lengths at the end of the run (a hub whose long axis
+    # is not along the local vertical leaves it by falling into another well: reported as tumbling)
+    end = float(df.t_s.iloc[-1])
+    nominal = bool(separatrix(system_inertia(scenario, end), scenario.orbit.kepler.mean_motion_radps)["minimum"])
+    m.evidence["nominal_minimum"] = nominal
+    if not nominal and not spin:
+        m.evidence["note"] = ("the zero attitude is not a minimum of the effective potential at the final lengths "
+                              "(hub x is not the axis of least inertia or hub z not that of the largest): it is "
+                              "no well, leaving it is a fall to another equilibrium")  # fmt: skip
+    return m

@@ -198,3 +198,21 @@ def test_fig4_two_orbits_is_a_bounded_large_excursion():
     I, n = _rates(sc)
     estimate = ellipkinc(math.pi / 3, (I[2, 2] - I[1, 1]) / I[0, 0]) / n
     assert m.large_excursion_time_s == pytest.approx(estimate, rel=0.05)
+
+
+def test_booms_below_the_critical_length_leave_no_well():
+    """Lips & Modi's hub with rigid booms deployed to 25 m: the booms' 2 rho L^3/3 stays below the hub's
+    I_x - I_y = 1517 kg m^2 (critical length (3 (I_x - I_y) / (2 rho))^(1/3) = 46.2 m), so I_y < I_x and the zero
+    attitude is a pitch maximum, not a well: the hub falls over in pitch within the orbit (reported as tumbling,
+    with evidence['nominal_minimum'] False). The same deployment to 50 m keeps its well and its libration."""
+    hub = scenarios.load("gg_roll_impulse_deploying_rigid").hub.inertia
+    rho = scenarios.load("gg_roll_impulse_deploying_rigid").booms[0].density_kgpm
+    critical = (3 * (hub[0, 0] - hub[1, 1]) / (2 * rho)) ** (1 / 3)
+    assert critical == pytest.approx(46.2, abs=0.1)
+    common = ["initial.roll_rate_thetadot=0.5", "output.duration_orbits=1.0", "output.step_s=20.0"]
+    short = scenarios.load("gg_roll_impulse_deploying_rigid", [*common, "booms.*.length_final_m=25.0"])
+    m = classify(simulate(short), short)
+    assert m.kind == TUMBLING and m.test == TEST_PITCH and not m.evidence["nominal_minimum"]
+    long = scenarios.load("gg_roll_impulse_deploying_rigid", [*common, "booms.*.length_final_m=50.0"])
+    m = classify(simulate(long), long)
+    assert m.kind == BOUNDED and m.evidence["nominal_minimum"]
