@@ -1,6 +1,7 @@
 """The ``xval`` command line.
 
     xval list [--tag TAG]                       the built-in scenario library
+    xval models                                 the registered models and their capabilities
     xval suites                                 the named suites
     xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
     xval run SCENARIO --model reference --out DIR [--set k=v ...]
@@ -19,7 +20,6 @@ an unusable or busy --out folder), 130 interrupted (Ctrl-C), 143 terminated (SIG
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import signal
 import sys
@@ -28,11 +28,11 @@ from pathlib import Path
 
 from comparisons.errors import InputError, interrupt_exit_code, raise_terminated
 from comparisons.outdir import output_folder
+from comparisons.registry import DEFAULT_MODELS
+from comparisons.registry import get as get_model
 from scenarios import ScenarioError, list_library, load
 
 RESUME_HINT = "finished work is kept; run the same command again to resume"
-
-MODELS = ("reference", "exudyn")
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
@@ -58,12 +58,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     sc = load(args.scenario, args.set)
     with output_folder(Path(args.out), log=_stderr) as out:
-        simulate = simulator(args.model)
+        spec = get_model(args.model)
+        missing = spec.missing(sc)
+        if missing:
+            print(f"error: {args.model} cannot represent {sc.name}: it lacks {'; '.join(missing)}", file=sys.stderr)
+            return 1
         try:
-            if "progress" in inspect.signature(simulate).parameters:
-                df = simulate(sc, progress=not args.quiet)
-            else:
-                df = simulate(sc)
+            df = simulator(args.model)(sc, progress=not args.quiet)
         except Exception as exc:  # noqa: BLE001 - a model failure: report it, keep what was computed
             partial = getattr(exc, "partial", None)
             print(f"error: {args.model} failed: {exc}", file=sys.stderr)
@@ -93,14 +94,13 @@ def _entries(args: argparse.Namespace):
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
+    from comparisons.registry import parse_model_list
     from comparisons.report import write_reports
     from comparisons.runner import validate_scenarios
     from comparisons.verdict import PASS
 
     scenarios = _entries(args)  # validate every input before running anything
-    models = tuple(args.models.split(","))
-    if len(models) != 2 or not set(models) <= set(MODELS):
-        raise ScenarioError(f"--models: two of {list(MODELS)} separated by a comma, got {args.models!r}")
+    models = parse_model_list(args.models)
     title = args.title or f"Cross-validation: {args.suite or ', '.join(args.scenarios)}"
     with output_folder(Path(args.out), log=_stderr) as out:  # writable and ours before any model runs
         results = validate_scenarios(
@@ -114,9 +114,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         )
         paths = write_reports(results, out, title)
     n_pass = sum(r.verdict == PASS for r in results)
-    print(f"{n_pass}/{len(results)} scenarios pass; report: {paths['html']}")
+    what = "scenarios" if len(models) == 2 else f"scenario-model pairs (each model vs {models[0]})"
+    print(f"{n_pass}/{len(results)} {what} pass; report: {paths['html']}")
     for r in results:
-        print(f"  {r.verdict.upper():10s} {r.name}  worst {r.worst_channel} {r.worst_normalized}")
+        vs = "" if len(models) == 2 else f" vs {r.compared}"
+        print(f"  {r.verdict.upper():14s} {r.name}{vs}  worst {r.worst_channel} {r.worst_normalized}")
     return 0 if n_pass == len(results) else 1
 
 
@@ -218,6 +220,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_models(args: argparse.Namespace) -> int:
+    from comparisons.registry import get, model_names
+
+    for name in model_names():
+        spec = get(name)
+        print(f"{name:12s} {spec.version:10s} {spec.description}")
+        print(f"{'':12s} capabilities: {', '.join(sorted(spec.capabilities))}"
+              + (f"; at most {spec.max_booms} booms" if spec.max_booms else ""))  # fmt: skip
+    return 0
+
+
 def _cmd_suites(args: argparse.Namespace) -> int:
     from scenarios.suites import describe, suite, suite_names
 
@@ -250,11 +263,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run one model on one scenario and write its trajectory")
     p.add_argument("scenario", help="library name or path to a .toml file")
-    p.add_argument("--model", choices=MODELS, default="reference")
+    p.add_argument("--model", default="reference", help="a registered model (xval models)")
     p.add_argument("--out", required=True, help="output folder (trajectory.parquet, meta.json)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_set(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("models", help="list the registered models and their capabilities")
+    p.set_defaults(func=_cmd_models)
 
     p = sub.add_parser("suites", help="list the named suites")
     p.set_defaults(func=_cmd_suites)
@@ -263,7 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenarios", nargs="*", help="library names or .toml paths")
     p.add_argument("--suite", help="a named suite (xval suites)")
     p.add_argument("--out", required=True)
-    p.add_argument("--models", default="reference,exudyn", help="the two models, A,B (errors are B - A)")
+    p.add_argument("--models", default=",".join(DEFAULT_MODELS),
+                   help="registered models, the first the reference: A,B[,C...] (errors are B - A)")  # fmt: skip
     p.add_argument("--title")
     p.add_argument("--no-cache", action="store_true", help="rerun models even if a cached trajectory matches")
     p.add_argument("--no-resume", action="store_true", help="redo scenarios finished in an earlier run")

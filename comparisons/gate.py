@@ -1,9 +1,11 @@
 """Regression gate: a run's metrics against committed baselines (``baselines/``). It fails closed.
 
-A baseline folder holds one ``NAME.json`` per scenario: its verdict and, per channel, the
+A baseline folder holds one ``NAME.json`` per scenario (``NAME.vs-MODEL.json`` per compared model when a run
+compares several models with the reference): the compared pair of models, its verdict and, per channel, the
 ``normalized`` and ``max_abs`` errors of the run it was made from. The gate fails when
 
 * a scenario of the baseline is missing from the run, or a channel of the baseline is missing from it;
+* the run compares other models than the baseline (the baselines are keyed by model pair);
 * a verdict flips from pass, or the run's verdict is ``error`` (a model failed);
 * a gated metric of the run is null or not finite (it could not be measured), or a baseline's is;
 * a metric worsens beyond ``old * (1 + rel_drift) + floor`` (floor: 1e-4 for normalized errors, 1e-4 of
@@ -29,7 +31,7 @@ from scenarios.atomic import atomic_write_bytes
 DEFAULT_REL_DRIFT = 0.10
 GATED_METRICS = ("normalized", "max_abs")
 #: findings that fail the gate
-FAILING = ("worse", "flip", "missing", "unmeasured", "error")
+FAILING = ("worse", "flip", "missing", "unmeasured", "error", "mismatch")
 
 
 class GateInputError(InputError):
@@ -86,9 +88,10 @@ def read_baseline(path: Path) -> dict:
     return base
 
 
-def baseline_entry(result: dict) -> dict:
+def baseline_entry(case: str, result: dict) -> dict:
     return {
-        "scenario": result["name"],
+        "scenario": case,
+        "models": list(result.get("models", [])),
         "scenario_hash": result.get("scenario_hash", ""),
         "verdict": result["verdict"],
         "metrics": {
@@ -108,10 +111,9 @@ def update_baselines(metrics_json: Path, baseline_dir: Path) -> list[Path]:
                 if not _finite(m.get(metric)):
                     raise GateInputError(f"{metrics_json}: {name}.{channel}.{metric} is not a finite number")
     written = []
-    for name, result in run.items():
-        result = dict(result, name=result.get("name", name))
-        path = Path(baseline_dir) / f"{name}.json"
-        atomic_write_bytes(path, (dumps(baseline_entry(result), indent=2, sort_keys=True) + "\n").encode())
+    for case, result in run.items():
+        path = Path(baseline_dir) / f"{case.replace(' vs ', '.vs-')}.json"
+        atomic_write_bytes(path, (dumps(baseline_entry(case, result), indent=2, sort_keys=True) + "\n").encode())
         written.append(path)
     return written
 
@@ -142,6 +144,9 @@ def gate(metrics_json: Path, baseline_dir: Path, rel_drift: float = DEFAULT_REL_
 
 def _gate_scenario(name: str, base: dict, cur: dict, rel_drift: float) -> list[GateFinding]:
     out: list[GateFinding] = []
+    if base.get("models") and list(cur.get("models", [])) != list(base["models"]):
+        msg = f"the baseline compares {' vs '.join(base['models'])}, this run {' vs '.join(cur.get('models', []))}"
+        return [GateFinding(name, "", "models", None, None, "mismatch", msg)]
     if cur["verdict"] == ERROR:
         out.append(GateFinding(name, "", "verdict", None, None, "error", f"a model failed: {cur.get('error', '')}"))
     elif base["verdict"] == PASS and cur["verdict"] != PASS:

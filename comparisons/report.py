@@ -7,9 +7,10 @@ page, HTML and table syntax in Markdown, and characters XML 1.0 forbids replaced
 
 metrics.json schema (``docs/comparisons.md``)::
 
-    {"schema_version": 2, "title": str, "created_utc": str, "models": [a, b],
-     "summary": {"scenarios": int, "passed": int, "incomplete": int, "failed": int, "errors": int},
-     "scenarios": {NAME: ScenarioResult.as_dict()}}
+    {"schema_version": 3, "title": str, "created_utc": str, "models": [reference, compared, ...],
+     "summary": {"scenarios": int, "passed": int, "incomplete": int, "failed": int, "errors": int,
+                 "not_applicable": int},
+     "scenarios": {CASE: ScenarioResult.as_dict()}}      CASE = NAME (two models) or "NAME vs MODEL" (more)
 """
 
 from __future__ import annotations
@@ -28,10 +29,10 @@ from xml.etree import ElementTree as ET
 
 from comparisons.jsonio import dumps, json_ready
 from comparisons.runner import ScenarioResult
-from comparisons.verdict import ERROR, FAIL, FAILED, INCOMPLETE, NOT_EVALUATED, PASS, PASSED
+from comparisons.verdict import ERROR, FAIL, FAILED, INCOMPLETE, NOT_APPLICABLE, NOT_EVALUATED, PASS, PASSED
 from scenarios.atomic import atomic_write_bytes
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 
 # --------------------------------------------------------------------------- escaping
@@ -136,16 +137,19 @@ def _worst_check(r: ScenarioResult) -> str:
 
 
 def summary_columns(models: Sequence[str]) -> list[Column]:
-    cols = [
-        Column("scenario", lambda r: r.name, text=True),
+    cols = [Column("scenario", lambda r: r.name, text=True)]
+    if len(models) > 2:
+        cols.append(Column("compared model", lambda r: r.compared, text=True))
+    cols += [
         Column("verdict", lambda r: r.verdict.upper(), css=lambda r: _verdict_css(r.verdict)),
         Column("checks", _check_counts),
         Column("worst margin (measured / limit)", _worst_check, text=True),
         Column("worst channel", lambda r: r.worst_channel or "-", text=True),
         Column("worst normalized error", lambda r: _fmt(r.worst_normalized)),
     ]
-    for k, model in enumerate(models):
-        cols.append(Column(f"time {model} [s]", lambda r, k=k: _fmt(_wall_time(r, k)), text=True))
+    cols.append(Column(f"time {models[0]} [s]" if models else "time A [s]", lambda r: _fmt(_wall_time(r, 0))))
+    label_b = f"time {models[1]} [s]" if len(models) == 2 else "time of the compared model [s]"
+    cols.append(Column(label_b, lambda r: _fmt(_wall_time(r, 1))))
     cols.append(Column("source", lambda r: r.source, text=True))
     return cols
 
@@ -200,18 +204,30 @@ def summary_counts(results: list[ScenarioResult]) -> dict[str, int]:
         "incomplete": sum(r.verdict == INCOMPLETE for r in results),
         "failed": sum(r.verdict == FAIL for r in results),
         "errors": sum(r.verdict == ERROR for r in results),
+        "not_applicable": sum(r.verdict == NOT_APPLICABLE for r in results),
     }
 
 
+def run_models(results: list[ScenarioResult]) -> list[str]:
+    """The run's models: the reference first, then each compared model once."""
+    return list(dict.fromkeys(m for r in results for m in r.models))
+
+
+def case_id(r: ScenarioResult, n_models: int) -> str:
+    """Key of a result in metrics.json, junit and the baselines: the scenario name in a two-model run,
+    ``NAME vs MODEL`` when several models are each compared with the reference."""
+    return r.name if n_models <= 2 else f"{r.name} vs {r.compared}"
+
+
 def metrics_document(results: list[ScenarioResult], title: str) -> dict:
-    models = list(results[0].models) if results else []
+    models = run_models(results)
     return {
         "schema_version": SCHEMA_VERSION,
         "title": title,
         "created_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "models": models,
         "summary": summary_counts(results),
-        "scenarios": {r.name: json_ready(r.as_dict()) for r in results},
+        "scenarios": {case_id(r, len(models)): json_ready(r.as_dict()) for r in results},
     }
 
 
@@ -229,18 +245,24 @@ def junit_xml(results: list[ScenarioResult], title: str) -> bytes:
     <skipped> when the limit is optional; a model failure -> one <error> testcase per failed model.
     """
     root = ET.Element("testsuites", name=xml_text(title))
+    n_models = len(run_models(results))
     for r in results:
         checks = r.checks or []
         n_fail = sum(c["status"] == FAILED or (c["status"] == NOT_EVALUATED and not c.get("optional")) for c in checks)
         suite = ET.SubElement(
             root,
             "testsuite",
-            name=xml_text(r.name),
+            name=xml_text(case_id(r, n_models)),
             tests=str(max(1, len(checks), len(r.failures))),
             failures=str(n_fail),
             errors=str((len(r.failures) or 1) if r.verdict == ERROR else 0),
             skipped=str(sum(c["status"] == NOT_EVALUATED and bool(c.get("optional")) for c in checks)),
         )
+        if r.verdict == NOT_APPLICABLE:
+            suite.set("skipped", "1")
+            case = ET.SubElement(suite, "testcase", classname=xml_text(r.name), name="applicability")
+            ET.SubElement(case, "skipped", message=xml_text(f"not applicable: {r.error}")[:1000])
+            continue
         if r.verdict == ERROR:
             failures = r.failures or {"comparison": {"message": r.error, "t_s": None}}
             for model, f in failures.items():
@@ -272,20 +294,25 @@ def junit_xml(results: list[ScenarioResult], title: str) -> bytes:
 def _summary_sentence(s: dict[str, int]) -> str:
     return (
         f"{s['scenarios']} scenarios: {s['passed']} passed, {s['incomplete']} incomplete, {s['failed']} failed, "
-        f"{s['errors']} errors"
+        f"{s['errors']} errors, {s['not_applicable']} not applicable"
     )
 
 
 VERDICT_MEANING = (
     "PASS: every check holds. INCOMPLETE: a required check could not be evaluated (not a pass). "
-    "FAIL: a check does not hold (a non-finite value always fails). ERROR: a model or the comparison failed."
+    "FAIL: a check does not hold (a non-finite value always fails). ERROR: a model or the comparison failed. "
+    "NOT APPLICABLE: a model lacks a capability the scenario needs (named), so the pair was not compared."
 )
 
 
 def report_markdown(results: list[ScenarioResult], title: str) -> str:
     doc = metrics_document(results, title)
     models = doc["models"]
-    names = ", ".join(f"{k} = {md_text(m)}" for k, m in zip("AB", models))
+    names = (
+        f"reference A = {md_text(models[0])}, compared B = {', '.join(md_text(m) for m in models[1:])}"
+        if models
+        else "none"
+    )
     out = [
         f"# {md_text(title)}",
         "",
@@ -298,12 +325,12 @@ def report_markdown(results: list[ScenarioResult], title: str) -> str:
         "",
     ]
     for r in results:
-        out += [
-            f"## {md_text(r.name)}: {r.verdict.upper()}",
-            "",
-            f"{md_text(r.title)}. Source: {md_text(r.source)}.",
-            "",
-        ]
+        out += [f"## {md_text(case_id(r, len(models)))}: {r.verdict.upper()}", ""]
+        out += [f"{md_text(r.title)}. Models: A = {md_text(r.models[0])}, B = {md_text(r.models[1])}. "
+                f"Source: {md_text(r.source)}.", ""]  # fmt: skip
+        if r.verdict == NOT_APPLICABLE:
+            out += [f"Not applicable: {md_text(r.error)}", ""]
+            continue
         if r.verdict == ERROR:
             out += [f"Error: {md_text(r.error)}", ""]
             if r.failures:
@@ -348,7 +375,12 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
     doc = metrics_document(results, title)
     s = doc["summary"]
     models = doc["models"]
-    names = ", ".join(f"{k} = <code>{html.escape(m)}</code>" for k, m in zip("AB", models))
+    names = (
+        f"reference A = <code>{html.escape(models[0])}</code>, compared B = "
+        + ", ".join(f"<code>{html.escape(m)}</code>" for m in models[1:])
+        if models
+        else "none"
+    )
     badges = "".join(
         f"<span class='{cls if n else 'none'}'>{n} {label}</span>"
         for cls, label, n in (
@@ -356,6 +388,7 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
             (INCOMPLETE, "incomplete", s["incomplete"]),
             (FAIL, "failed", s["failed"]),
             (ERROR, "errors", s["errors"]),
+            ("not-applicable", "not applicable", s["not_applicable"]),
         )
     )
     parts = [
@@ -368,9 +401,14 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
         f"Errors are B - A inside the comparison window. {html.escape(VERDICT_MEANING)}</p>",
     ]
     for r in results:
-        parts.append(f"<h2 id='{html.escape(r.name)}'>{html.escape(r.name)}: "
+        cid = case_id(r, len(models))
+        parts.append(f"<h2 id='{html.escape(cid)}'>{html.escape(cid)}: "
                      f"<span class='{_verdict_css(r.verdict)}'>{r.verdict.upper()}</span></h2>")  # fmt: skip
-        parts.append(f"<p>{html.escape(r.title)}. Source: {html.escape(r.source)}.</p>")
+        parts.append(f"<p>{html.escape(r.title)}. Models: A = <code>{html.escape(r.models[0])}</code>, B = "
+                     f"<code>{html.escape(r.models[1])}</code>. Source: {html.escape(r.source)}.</p>")  # fmt: skip
+        if r.verdict == NOT_APPLICABLE:
+            parts.append(f"<p class='not-applicable'>Not applicable: {html.escape(r.error)}</p>")
+            continue
         if r.verdict == ERROR:
             parts.append(f"<pre>{html.escape(r.error)}</pre>")
             if r.failures:

@@ -1,21 +1,21 @@
-"""Run both models on scenarios (with a trajectory cache), compare, and keep finished cases on disk.
+"""Run models on scenarios (with a trajectory cache), compare each with the reference, keep finished cases on disk.
 
-Layout of an output folder (``docs/comparisons.md``)::
+The first model of a run is the reference; every other model is compared with it (one *pair* per
+compared model). Layout of an output folder (``docs/comparisons.md``)::
 
-    DIR/report.html, report.md, metrics.json, junit.xml       (written by comparisons.report)
-    DIR/SCENARIO.rrd                                          (rerun recording)
-    DIR/scenarios/SCENARIO/result.json                        (metrics, checks, verdict: the resume point)
-    DIR/scenarios/SCENARIO/{a,b}.parquet, errors.parquet, overlay.png, errors.png
-    DIR/scenarios/SCENARIO/partial-MODEL.parquet, failure.png   (a model failed: what it computed, and when)
-    DIR/cache/MODEL/SCENARIO-KEY.parquet                      (trajectory cache)
+    DIR/report.html, report.md, metrics.json, junit.xml          (written by comparisons.report)
+    DIR/SCENARIO.rrd (one compared model) or SCENARIO.vs-B.rrd   (rerun recording: every model, the pair's errors)
+    DIR/scenarios/SCENARIO/MODEL.parquet                         (each model's trajectory)
+    DIR/scenarios/SCENARIO/partial-MODEL.parquet                 (a failed model: what it computed, up to when)
+    DIR/scenarios/SCENARIO/vs-B/result.json                      (metrics, checks, verdict: the resume point)
+    DIR/scenarios/SCENARIO/vs-B/errors.parquet, overlay.png, errors.png, failure.png
+    DIR/cache/MODEL/SCENARIO-KEY.parquet                         (trajectory cache)
 """
 
 from __future__ import annotations
 
 import hashlib
-import inspect
 import io
-import json
 import math
 import time
 import traceback
@@ -26,44 +26,59 @@ from typing import Any
 
 import pandas as pd
 
-from comparisons.align import AlignmentError, align
-from comparisons.jsonio import dumps
+from comparisons import registry
+from comparisons.align import Aligned, AlignmentError, align
+from comparisons.jsonio import dumps, read_json
 from comparisons.metrics import all_metrics
 from comparisons.outdir import inside
-from comparisons.verdict import ERROR, evaluate, verdict, worst, worst_margin
+from comparisons.verdict import ERROR, NOT_APPLICABLE, evaluate, verdict, worst, worst_margin
 from scenarios import Scenario
 from scenarios import trajectory as schema
 from scenarios.atomic import atomic_write_bytes
 
-MODEL_PACKAGES = {"reference": "reference_model", "exudyn": "exudyn_model"}
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def simulator(model: str) -> Callable[..., pd.DataFrame]:
-    """The model's ``simulate``, imported only when needed (exudyn is heavy and optional)."""
-    if model == "reference":
-        from reference_model import simulate
-    elif model == "exudyn":
-        from exudyn_model import simulate  # type: ignore[attr-defined]
-    else:
-        raise ValueError(f"unknown model {model!r} (known: {sorted(MODEL_PACKAGES)})")
-    return simulate
+    """The registered model's ``simulate(scenario, *, progress=False)`` (its heavy imports stay inside it)."""
+    return registry.get(model).simulate
 
 
 def code_fingerprint(model: str) -> str:
     """Hash of the model's and the problem statement's Python source: a cached trajectory is stale when either
     changes (scenario data enters the key through the scenario's own hash)."""
-    return source_fingerprint((MODEL_PACKAGES[model], "scenarios"))
+    spec = registry.get(model)
+    return source_fingerprint((*spec.source_packages, "scenarios")) + f"|{spec.version}"
+
+
+def _package_dir(pkg: str) -> Path | None:
+    if (ROOT / pkg).is_dir():
+        return ROOT / pkg
+    import importlib.util
+
+    found = importlib.util.find_spec(pkg)
+    if found is None or not found.submodule_search_locations:
+        return None
+    return Path(next(iter(found.submodule_search_locations)))
 
 
 def source_fingerprint(packages: tuple[str, ...]) -> str:
     h = hashlib.sha256()
     for pkg in packages:
-        for path in sorted((ROOT / pkg).rglob("*.py")):
+        folder = _package_dir(pkg)
+        if folder is None:
+            h.update(f"{pkg}:absent".encode())
+            continue
+        for path in sorted(folder.rglob("*.py")):
             if "__pycache__" not in path.parts:
-                h.update(path.relative_to(ROOT).as_posix().encode())
+                h.update(f"{pkg}/{path.relative_to(folder).as_posix()}".encode())
                 h.update(path.read_bytes())
     return h.hexdigest()
+
+
+def comparisons_fingerprint() -> str:
+    """Hash of the comparison and problem-statement source: a stored judgement is reused only with the same."""
+    return source_fingerprint(("comparisons", "scenarios"))
 
 
 def cache_key(model: str, scenario: Scenario) -> str:
@@ -75,6 +90,11 @@ def cache_key(model: str, scenario: Scenario) -> str:
         pkg = "source"
     inputs = scenario.model_input_hash(model)  # problem + this model's options; not criteria or texts
     return hashlib.sha256(f"{inputs}|{model}|{pkg}|{code_fingerprint(model)}".encode()).hexdigest()
+
+
+def file_label(label: str) -> str:
+    """A model label as a file-name part ("reference:A", a model compared with itself, -> "reference-A")."""
+    return label.replace(":", "-")
 
 
 def _parquet_bytes(df: pd.DataFrame) -> bytes:
@@ -92,9 +112,7 @@ def run_model(
         path = Path(cache_dir) / model / f"{scenario.name}-{cache_key(model, scenario)[:16]}.parquet"
         if path.exists():
             return schema.read(path), True
-    simulate = simulator(model)
-    accepts_progress = "progress" in inspect.signature(simulate).parameters
-    df = simulate(scenario, progress=progress) if accepts_progress else simulate(scenario)
+    df = simulator(model)(scenario, progress=progress)
     if path is not None:
         atomic_write_bytes(path, _parquet_bytes(df))
     return df, False
@@ -102,12 +120,12 @@ def run_model(
 
 @dataclass
 class ScenarioResult:
-    """Outcome of one scenario; ``as_dict`` is the per-scenario entry of metrics.json."""
+    """Outcome of one scenario for one pair (reference A, compared model B); an entry of metrics.json."""
 
     name: str
     title: str
     source: str
-    verdict: str  # comparisons.verdict.VERDICTS: "pass" | "incomplete" | "fail" | "error"
+    verdict: str  # comparisons.verdict.VERDICTS: "pass" | "incomplete" | "fail" | "error" | "not applicable"
     models: tuple[str, str]
     checks: list[dict] = field(default_factory=list)
     metrics: dict[str, dict] = field(default_factory=dict)
@@ -122,6 +140,7 @@ class ScenarioResult:
     scenario_hash: str = ""
     error: str = ""
     failures: dict[str, dict] = field(default_factory=dict)  # model -> {t_s, message, partial}: a model failed
+    missing: dict[str, list[str]] = field(default_factory=dict)  # model -> capabilities it lacks (not applicable)
     artifacts: dict[str, str] = field(default_factory=dict)
     comparisons_code: str = ""  # fingerprint of comparisons/ + scenarios/: a result is reused only with the same
 
@@ -134,6 +153,11 @@ class ScenarioResult:
         d["models"] = tuple(d["models"])
         return cls(**d)
 
+    @property
+    def compared(self) -> str:
+        """The compared model B's label: names the pair's folder (``vs-B``)."""
+        return self.models[1]
+
 
 def compare_frames(
     scenario: Scenario,
@@ -143,36 +167,34 @@ def compare_frames(
     *,
     recording: bool = True,
     plots: bool = True,
+    others: dict[str, pd.DataFrame] | None = None,
+    recording_name: str | None = None,
 ) -> ScenarioResult:
-    """Align, measure, judge, and write the scenario's artifacts under ``out_dir``."""
+    """Align, measure and judge the pair (a = reference, b), and write its artifacts under ``out_dir``.
+
+    ``others``: further models' trajectories shown in the recording beside the pair; ``recording_name``: the
+    .rrd file (default ``SCENARIO.rrd``).
+    """
     crit = scenario.criteria
     aligned = align(a, b, math.radians(crit.instability_angle_deg), crit.instability_channels)
     metrics = all_metrics(aligned)
     checks = evaluate(crit, aligned, metrics)
     w_channel, w_value = worst(metrics)
     name = scenario.name
-    case_dir = inside(out_dir, "scenarios", name)
-    artifacts: dict[str, str] = {}
-    for key, df in (("a", a), ("b", b), ("errors", aligned.errors)):
-        atomic_write_bytes(case_dir / f"{key}.parquet", _parquet_bytes(df))
-        artifacts[key] = f"scenarios/{name}/{key}.parquet"
+    artifacts = write_trajectories(out_dir, name, {aligned.model_a: a, aligned.model_b: b})
+    pair_dir = inside(out_dir, "scenarios", name, f"vs-{file_label(aligned.model_b)}")
+    rel = f"scenarios/{name}/vs-{file_label(aligned.model_b)}"
+    atomic_write_bytes(pair_dir / "errors.parquet", _parquet_bytes(aligned.errors))
+    artifacts["errors"] = f"{rel}/errors.parquet"
     if plots:
         from comparisons.plots import error_png, overlay_png
 
-        atomic_write_bytes(case_dir / "overlay.png", overlay_png(aligned, name))
-        atomic_write_bytes(case_dir / "errors.png", error_png(aligned, name))
-        artifacts["overlay"] = f"scenarios/{name}/overlay.png"
-        artifacts["errors_plot"] = f"scenarios/{name}/errors.png"
+        atomic_write_bytes(pair_dir / "overlay.png", overlay_png(aligned, name))
+        atomic_write_bytes(pair_dir / "errors.png", error_png(aligned, name))
+        artifacts["overlay"] = f"{rel}/overlay.png"
+        artifacts["errors_plot"] = f"{rel}/errors.png"
     if recording:
-        from comparisons.recording import write_recording
-
-        write_recording(
-            inside(out_dir, f"{name}.rrd"),
-            scenario,
-            {aligned.model_a: a, aligned.model_b: b},
-            aligned.errors,
-        )
-        artifacts["recording"] = f"{name}.rrd"
+        artifacts["recording"] = _record(out_dir, scenario, aligned, others or {}, recording_name or f"{name}.rrd")
     check_dicts = [c.as_dict() for c in checks]
     return ScenarioResult(
         name=name,
@@ -197,32 +219,52 @@ def compare_frames(
         },
         scenario_hash=scenario.content_hash,
         artifacts=artifacts,
-        comparisons_code=source_fingerprint(("comparisons", "scenarios")),
+        comparisons_code=comparisons_fingerprint(),
     )
 
 
-def _result_path(out_dir: Path, name: str) -> Path:
-    return inside(out_dir, "scenarios", name, "result.json")
+def write_trajectories(out_dir: Path, name: str, frames: dict[str, pd.DataFrame]) -> dict[str, str]:
+    """Each model's trajectory as ``scenarios/NAME/MODEL.parquet``; returns artifact name -> relative path."""
+    artifacts = {}
+    for label, df in frames.items():
+        fname = f"{file_label(label)}.parquet"
+        atomic_write_bytes(inside(out_dir, "scenarios", name, fname), _parquet_bytes(df))
+        artifacts[f"trajectory {label}"] = f"scenarios/{name}/{fname}"
+    return artifacts
+
+
+def _record(out_dir: Path, sc: Scenario, aligned: Aligned, others: dict[str, pd.DataFrame], fname: str) -> str:
+    from comparisons.recording import write_recording
+
+    trajectories = {aligned.model_a: aligned.a, aligned.model_b: aligned.b}
+    trajectories.update({m: df for m, df in others.items() if m not in trajectories})
+    write_recording(inside(out_dir, fname), sc, trajectories, aligned.errors)
+    return fname
+
+
+def _result_path(out_dir: Path, name: str, compared: str) -> Path:
+    return inside(out_dir, "scenarios", name, f"vs-{file_label(compared)}", "result.json")
 
 
 def save_result(out_dir: Path, result: ScenarioResult) -> None:
     payload = dumps(result.as_dict(), indent=2, sort_keys=True) + "\n"
-    atomic_write_bytes(_result_path(out_dir, result.name), payload.encode())
+    atomic_write_bytes(_result_path(out_dir, result.name, result.compared), payload.encode())
 
 
 def load_result(out_dir: Path, scenario: Scenario, models: tuple[str, str]) -> ScenarioResult | None:
-    """A finished result of the same scenario (hash) and models, or None: the resume point."""
-    path = _result_path(out_dir, scenario.name)
+    """A finished result of the same scenario (hash) and pair, or None: the resume point."""
+    label_b = f"{models[1]}:B" if models[0] == models[1] else models[1]
+    path = _result_path(out_dir, scenario.name, label_b)
     if not path.exists():
         return None
     try:
-        result = ScenarioResult.from_dict(json.loads(path.read_text()))
+        result = ScenarioResult.from_dict(read_json(path, "result.json"))
     except (ValueError, TypeError, KeyError):
         return None
     stored = tuple(m.split(":")[0] for m in result.models)  # "reference:A" when a model is compared with itself
     if result.scenario_hash != scenario.content_hash or stored != tuple(models):
         return None
-    if result.comparisons_code != source_fingerprint(("comparisons", "scenarios")):
+    if result.comparisons_code != comparisons_fingerprint():
         return None  # metrics or criteria code changed: the stored judgement is stale
     if result.verdict == ERROR:  # failures are retried
         return None
@@ -233,14 +275,15 @@ def validate_scenarios(
     scenarios: Iterable[Scenario],
     out_dir: Path,
     *,
-    models: tuple[str, str] = ("reference", "exudyn"),
+    models: tuple[str, ...] = registry.DEFAULT_MODELS,
     use_cache: bool = True,
     resume: bool = True,
     recording: bool = True,
     progress: bool = True,
     log: Callable[[str], None] = print,
 ) -> list[ScenarioResult]:
-    """Run, compare and judge each scenario; each finished scenario is on disk before the next starts."""
+    """Run, compare (each model with the first) and judge each scenario; each finished scenario is on disk
+    before the next starts. Returns one result per scenario and compared model."""
     out_dir = Path(out_dir)
     cache = out_dir / "cache" if use_cache else None
     items = list(scenarios)
@@ -249,26 +292,34 @@ def validate_scenarios(
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(items), unit="scenario", desc="validate")
+        bar = tqdm(total=len(items) * (len(models) - 1), unit="pair", desc="validate")
     for sc in items:
-        done = load_result(out_dir, sc, models) if resume else None
-        if done is not None:
-            log(f"{sc.name}: {done.verdict} (finished earlier, reused)")
-            results.append(done)
-        else:
-            results.append(_validate_one(sc, out_dir, models, cache, recording, progress, log))
+        pairs = [(models[0], m) for m in models[1:]]
+        done = {p: load_result(out_dir, sc, p) if resume else None for p in pairs}
+        for p, r in done.items():
+            if r is not None:
+                log(f"{sc.name} vs {p[1]}: {r.verdict} (finished earlier, reused)")
+        todo = [p for p in pairs if done[p] is None]
+        fresh = iter(_validate_one(sc, out_dir, models[0], [p[1] for p in todo], cache, recording, progress, log))
+        results += [done[p] if done[p] is not None else next(fresh) for p in pairs]
         if bar is not None:
-            bar.update(1)
+            bar.update(len(pairs))
     if bar is not None:
         bar.close()
     return results
 
 
-def _validate_one(sc, out_dir, models, cache, recording, progress, log) -> ScenarioResult:
+def _validate_one(sc, out_dir, reference, compared, cache, recording, progress, log) -> list[ScenarioResult]:
+    """Run the reference and the compared models once each, then judge every pair."""
+    if not compared:
+        return []
+    missing = {m: registry.get(m).missing(sc) for m in dict.fromkeys([reference, *compared])}
     frames: dict[str, pd.DataFrame] = {}
     cached: dict[str, bool] = {}
     failures: dict[str, Exception] = {}
-    for model in models:
+    for model in dict.fromkeys([reference, *compared]):
+        if missing[model] or (model != reference and missing[reference]):
+            continue
         t0 = time.perf_counter()
         try:
             frames[model], cached[model] = run_model(model, sc, cache, progress=progress)
@@ -277,17 +328,38 @@ def _validate_one(sc, out_dir, models, cache, recording, progress, log) -> Scena
             log(f"{sc.name}: {model} FAILED: {exc}")
             continue
         log(f"{sc.name}: {model} {'from cache' if cached[model] else f'ran in {time.perf_counter() - t0:.1f} s'}")
-    if failures:
-        result = _failure_result(sc, out_dir, models, frames, failures, plots=True)
-    else:
-        try:
-            result = compare_frames(sc, frames[models[0]], frames[models[1]], out_dir, recording=recording)
-            result.cached = cached
-        except (AlignmentError, schema.TrajectoryError) as exc:
-            log(f"{sc.name}: ERROR {exc}")
-            result = _error_result(sc, models, f"{type(exc).__name__}: {exc}", traceback.format_exc(limit=4))
-    save_result(out_dir, result)
-    log(f"{sc.name}: {result.verdict} (worst {result.worst_channel} {result.worst_normalized})")
+    results = []
+    many = len(compared) > 1
+    for model in compared:
+        lacking = {m: missing[m] for m in (reference, model) if missing[m]}
+        if lacking:
+            result = _not_applicable_result(sc, (reference, model), lacking)
+        elif reference in failures or model in failures:
+            pair_failures = {m: failures[m] for m in (reference, model) if m in failures}
+            result = _failure_result(sc, out_dir, (reference, model), frames, pair_failures, plots=True)
+        else:
+            try:
+                others = {m: df for m, df in frames.items() if m not in (reference, model)}
+                rrd = f"{sc.name}.vs-{file_label(model)}.rrd" if many else None
+                result = compare_frames(sc, frames[reference], frames[model], out_dir, recording=recording,
+                                        others=others, recording_name=rrd)  # fmt: skip
+                result.cached = {m: cached[m] for m in (reference, model)}
+            except (AlignmentError, schema.TrajectoryError) as exc:
+                log(f"{sc.name}: ERROR {exc}")
+                result = _error_result(sc, (reference, model), f"{type(exc).__name__}: {exc}", traceback.format_exc(4))
+        save_result(out_dir, result)
+        log(f"{sc.name} vs {model}: {result.verdict} (worst {result.worst_channel} {result.worst_normalized})")
+        results.append(result)
+    return results
+
+
+def _not_applicable_result(sc: Scenario, models: tuple[str, str], lacking: dict[str, list[str]]) -> ScenarioResult:
+    """A pair that cannot be compared because a model lacks what the scenario needs: said, never run wrong."""
+    result = _error_result(sc, models, "")
+    result.verdict = NOT_APPLICABLE
+    result.missing = lacking
+    result.error = "; ".join(f"{m} lacks {', '.join(reasons)}" for m, reasons in lacking.items())
+    result.comparisons_code = comparisons_fingerprint()
     return result
 
 
@@ -310,27 +382,24 @@ def _failure_result(sc, out_dir, models, frames, failures, plots: bool) -> Scena
         sc, models, "; ".join(f"{m}: {type(e).__name__}: {e}" for m, e in failures.items()),
         "".join("".join(traceback.format_exception(e, limit=6)) for e in failures.values()),
     )  # fmt: skip
-    case_dir = inside(out_dir, "scenarios", sc.name)
-    shown: dict[str, pd.DataFrame] = {}
-    for key, model in zip("ab", models):
-        if model in frames:
-            atomic_write_bytes(case_dir / f"{key}.parquet", _parquet_bytes(frames[model]))
-            result.artifacts[key] = f"scenarios/{sc.name}/{key}.parquet"
-            shown[model] = frames[model]
+    shown = {m: frames[m] for m in models if m in frames}
+    result.artifacts.update(write_trajectories(out_dir, sc.name, shown))
     for model, exc in failures.items():
         partial = getattr(exc, "partial", None)
         t_s = getattr(exc, "t_s", None)
         entry = {"t_s": float(t_s) if t_s is not None else None, "message": str(exc), "partial": ""}
         if isinstance(partial, pd.DataFrame) and len(partial):
-            atomic_write_bytes(case_dir / f"partial-{model}.parquet", _parquet_bytes(partial))
-            entry["partial"] = f"scenarios/{sc.name}/partial-{model}.parquet"
+            fname = f"partial-{file_label(model)}.parquet"
+            atomic_write_bytes(inside(out_dir, "scenarios", sc.name, fname), _parquet_bytes(partial))
+            entry["partial"] = f"scenarios/{sc.name}/{fname}"
             shown[model] = partial
         result.failures[model] = entry
     if plots and shown:
         from comparisons.plots import failure_png
 
+        pair_dir = inside(out_dir, "scenarios", sc.name, f"vs-{file_label(models[1])}")
         failed = {m: (e["t_s"], e["message"]) for m, e in result.failures.items()}
-        atomic_write_bytes(case_dir / "failure.png", failure_png(sc.name, shown, failed))
-        result.artifacts["failure_plot"] = f"scenarios/{sc.name}/failure.png"
-    result.comparisons_code = source_fingerprint(("comparisons", "scenarios"))
+        atomic_write_bytes(pair_dir / "failure.png", failure_png(sc.name, shown, failed))
+        result.artifacts["failure_plot"] = f"scenarios/{sc.name}/vs-{file_label(models[1])}/failure.png"
+    result.comparisons_code = comparisons_fingerprint()
     return result

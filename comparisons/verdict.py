@@ -25,7 +25,9 @@ from scenarios.criteria import CriteriaSpec, Limit
 PASSED, FAILED, NOT_EVALUATED = "passed", "failed", "not evaluated"
 #: verdicts of a scenario, from the worst: a model failed, a check failed, a check could not be made, all passed
 ERROR, FAIL, INCOMPLETE, PASS = "error", "fail", "incomplete", "pass"
-VERDICTS = (ERROR, FAIL, INCOMPLETE, PASS)
+#: a model lacks a capability the scenario needs: the pair is not compared (and not a pass)
+NOT_APPLICABLE = "not applicable"
+VERDICTS = (ERROR, FAIL, INCOMPLETE, PASS, NOT_APPLICABLE)
 #: metrics that exist only for oscillatory channels (NaN otherwise: not a failure, "not evaluated")
 OSCILLATION_METRICS = ("frequency_rel", "phase_rad")
 #: the check that every compared channel of both models is finite inside the window

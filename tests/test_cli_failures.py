@@ -47,7 +47,7 @@ def test_signals_stop_validate_with_the_resume_hint(tmp_path, sig, code, word):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err
     assert word in err and "resume" in err
-    result = tmp_path / "scenarios" / NAME / "result.json"
+    result = tmp_path / "scenarios" / NAME / "vs-reference-B" / "result.json"
     assert not result.exists() or json.loads(result.read_text())["verdict"] != "error"
     assert not [p for p in tmp_path.rglob("*.tmp")]
 

@@ -147,7 +147,8 @@ def test_compare_round_trip_report_metrics_junit_agree(two_runs):
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()
     assert res["verdict"].upper() in md and "data:image/png;base64," in html
-    assert (out / "scenarios" / "gg_pitch_impulse_fixed_flexible" / "overlay.png").stat().st_size > 10_000
+    pair = out / "scenarios" / "gg_pitch_impulse_fixed_flexible" / "vs-reference-B"
+    assert (pair / "overlay.png").stat().st_size > 10_000
 
 
 def test_compare_refuses_different_problems(two_runs, tmp_path):
@@ -219,13 +220,20 @@ def test_validate_resumes_finished_scenarios(tmp_path, capsys):
             "--set", "output.duration_s=2000"]  # fmt: skip
     assert main(args) == 0
     capsys.readouterr()
-    (tmp_path / "scenarios" / "analytic_pitch_libration" / "result.json").unlink()
+    (tmp_path / "scenarios" / "analytic_pitch_libration" / "vs-reference-B" / "result.json").unlink()
     assert main(args) == 0
     out = capsys.readouterr().out
-    assert "gg_pitch_impulse_fixed_rigid: pass (finished earlier, reused)" in out
+    assert "gg_pitch_impulse_fixed_rigid vs reference: pass (finished earlier, reused)" in out
     assert "analytic_pitch_libration: reference from cache" in out
     doc = json.loads((tmp_path / "metrics.json").read_text())
-    assert doc["summary"] == {"scenarios": 2, "passed": 2, "incomplete": 0, "failed": 0, "errors": 0}
+    assert doc["summary"] == {
+        "scenarios": 2,
+        "passed": 2,
+        "incomplete": 0,
+        "failed": 0,
+        "errors": 0,
+        "not_applicable": 0,
+    }
 
 
 def test_validate_bad_input_exits_2_before_running(tmp_path, capsys):
@@ -267,7 +275,7 @@ def test_resume_redoes_results_of_other_comparison_code(tmp_path, capsys, monkey
             "--no-recording", "--quiet", "--set", "output.duration_s=1000"]  # fmt: skip
     assert main(args) == 0
     capsys.readouterr()
-    monkeypatch.setattr(runner, "source_fingerprint", lambda packages: "other comparison code")
+    monkeypatch.setattr(runner, "comparisons_fingerprint", lambda: "other comparison code")
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "finished earlier" not in out and "reference from cache" in out

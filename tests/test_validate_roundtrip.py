@@ -36,7 +36,7 @@ def test_validate_outputs_agree(validated):
     assert int(junit.find("testsuite").get("failures")) == sum(c["status"] == "failed" for c in res["checks"])
     assert res["verdict"].upper() in (out / "report.md").read_text()
     case = out / "scenarios" / "gg_pitch_impulse_fixed_flexible"
-    a, b, e = (trajectory.read(case / f"{k}.parquet") for k in ("a", "b", "errors"))
+    a, b, e = (trajectory.read(case / k) for k in ("reference.parquet", "exudyn.parquet", "vs-exudyn/errors.parquet"))
     assert a.attrs["model"] == "reference" and b.attrs["model"] == "exudyn"
     np.testing.assert_array_equal(a.t_s, b.t_s)
     np.testing.assert_allclose(e.pitch_rad, b.pitch_rad - a.pitch_rad, atol=1e-15)
@@ -52,8 +52,13 @@ def test_recording_matches_trajectories(validated):
     rrd = out / "gg_pitch_impulse_fixed_flexible.rrd"
     cols = read_recording_columns(rrd)
     case = out / "scenarios" / "gg_pitch_impulse_fixed_flexible"
-    for key, entity in (("a", "/reference/pitch_rad"), ("b", "/exudyn/pitch_rad"), ("errors", "/error/pitch_rad")):
-        df = trajectory.read(case / f"{key}.parquet")
+    files = {"reference": "reference.parquet", "exudyn": "exudyn.parquet", "error": "vs-exudyn/errors.parquet"}
+    for key, entity in (
+        ("reference", "/reference/pitch_rad"),
+        ("exudyn", "/exudyn/pitch_rad"),
+        ("error", "/error/pitch_rad"),
+    ):
+        df = trajectory.read(case / files[key])
         got = cols[entity]
         np.testing.assert_allclose(got.t_s, df.t_s, atol=1e-9)
         value = [c for c in got.columns if c != "t_s"][0]

@@ -284,12 +284,13 @@ def test_model_failure_keeps_partial_trajectories_in_validate(tmp_path, monkeypa
     rc = main(["validate", NAME, "--out", str(tmp_path), "--no-recording", "--quiet",
                *sum((["--set", s] for s in SHORT), [])])  # fmt: skip
     assert rc == 1
-    res = json.loads((tmp_path / "scenarios" / NAME / "result.json").read_text())
+    case = tmp_path / "scenarios" / NAME
+    res = json.loads((case / "vs-exudyn" / "result.json").read_text())
     assert res["verdict"] == "error" and res["failures"]["exudyn"]["t_s"] == 100.0
     partial = trajectory.read(tmp_path / res["failures"]["exudyn"]["partial"])
     assert partial.t_s.max() == pytest.approx(100.0) and len(partial) == 6
-    assert (tmp_path / "scenarios" / NAME / "a.parquet").exists()
-    assert (tmp_path / "scenarios" / NAME / "failure.png").stat().st_size > 5_000
+    assert (case / "reference.parquet").exists()
+    assert (case / "vs-exudyn" / "failure.png").stat().st_size > 5_000
     assert "diverged at t = 100 s" in (tmp_path / "report.md").read_text()
     root = ET.parse(tmp_path / "junit.xml").getroot()
     assert [e.get("message") for e in root.iter("error")][0].startswith("exudyn failed at t = 100 s")

@@ -1,0 +1,75 @@
+"""The model registry: every model the suite can run, found through the ``xval.models`` entry-point group.
+
+The built-in models register exactly as a third-party package does (``pyproject.toml``,
+``[project.entry-points."xval.models"]``); :data:`BUILTIN_MODELS` is the one place comparison code names
+them, for defaults (the reference of a comparison, the pair of ``xval validate``). Model contract:
+``scenarios/model_interface.py`` and ``docs/models.md``.
+"""
+
+from __future__ import annotations
+
+import functools
+from importlib.metadata import EntryPoint, entry_points
+
+from comparisons.errors import InputError
+from scenarios.model_interface import ModelSpec
+
+ENTRY_POINT_GROUP = "xval.models"
+#: the suite's own models: the first is the reference every other model is compared against by default
+BUILTIN_MODELS = ("reference", "exudyn")
+DEFAULT_MODELS = BUILTIN_MODELS
+
+
+class UnknownModelError(InputError):
+    """A model name that no installed package registers (exit 2)."""
+
+
+class BadModelError(InputError):
+    """An entry point that does not load, or does not give a valid ModelSpec of its own name."""
+
+
+def _entry_points() -> dict[str, EntryPoint]:
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def model_names() -> list[str]:
+    """Registered model names, built-in ones first."""
+    names = set(_entry_points())
+    return [n for n in BUILTIN_MODELS if n in names] + sorted(names - set(BUILTIN_MODELS))
+
+
+@functools.cache
+def get(name: str) -> ModelSpec:
+    """The registered model ``name``, loaded (its heavy imports stay inside its functions)."""
+    eps = _entry_points()
+    if name not in eps:
+        raise UnknownModelError(
+            f"model {name!r} is not registered (installed: {', '.join(model_names()) or 'none'}); a model package "
+            f"registers itself under the entry-point group {ENTRY_POINT_GROUP!r} (docs/models.md)"
+        )
+    try:
+        spec = eps[name].load()
+    except Exception as exc:  # noqa: BLE001 - a broken third-party package must not crash the suite
+        raise BadModelError(f"model {name!r}: its entry point {eps[name].value!r} does not load: {exc}") from exc
+    if callable(spec) and not isinstance(spec, ModelSpec):
+        spec = spec()  # a factory function is allowed
+    if not isinstance(spec, ModelSpec):
+        raise BadModelError(f"model {name!r}: {eps[name].value!r} is a {type(spec).__name__}, not a ModelSpec")
+    if spec.name != name:
+        raise BadModelError(f"model {name!r}: its ModelSpec calls itself {spec.name!r}")
+    return spec
+
+
+def parse_model_list(text: str, option: str = "--models") -> tuple[str, ...]:
+    """``"reference,exudyn,basilisk"`` -> the names, each registered, no repeats, at least two."""
+    names = tuple(s.strip() for s in text.split(",") if s.strip())
+    if len(names) < 2:
+        raise InputError(
+            f"{option}: at least two models separated by commas (the first is the reference), got {text!r}"
+        )
+    seen = [n for n in names if n != names[0]]
+    if len(set(seen)) != len(seen):
+        raise InputError(f"{option}: a model is named twice in {text!r}")
+    for n in names:
+        get(n)
+    return names
