@@ -72,6 +72,13 @@ class MotionClass:
     def large_excursion(self) -> bool:
         return math.isfinite(self.large_excursion_time_s)
 
+    def as_dict(self) -> dict[str, Any]:
+        """Plain fields (for metrics.json and reports); infinite times stay float('inf')."""
+        return {"kind": self.kind, "tumbling": self.tumbling, "tumbling_time_s": self.tumbling_time_s,
+                "large_excursion": self.large_excursion, "large_excursion_time_s": self.large_excursion_time_s,
+                "large_excursion_deg": self.large_excursion_deg, "test": self.test, "spinning": self.spinning,
+                "evidence": dict(self.evidence)}  # fmt: skip
+
     def summary(self) -> str:
         """One line: kind, tumbling time, large excursion, deciding test."""
         parts = [self.kind + (f" at t = {self.tumbling_time_s:.0f} s" if self.tumbling else "")]

@@ -13,6 +13,7 @@ Closed forms used (circular orbit, rate n, total inertias I_x, I_y, I_z in hub a
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -69,6 +70,7 @@ def test_analytic_histories_are_classified_by_the_angle_tests():
     assert gg.kind == TUMBLING and gg.test == TEST_PITCH and gg.tumbling_time_s == t[np.argmax(pitch > np.pi / 2)]
     assert excursion_time(t, {"pitch_rad": pitch}, 170.0) == t[np.argmax(pitch > 170 * DEG)]
     assert excursion_time(t, {"roll_rad": zero}) == math.inf
+    assert json.loads(json.dumps(tum.as_dict()))["tumbling_time_s"] == tum.tumbling_time_s  # evidence is plain
 
 
 def test_separatrix_of_the_paper_configuration():
