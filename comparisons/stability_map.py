@@ -91,8 +91,8 @@ def map_png(spec: SweepSpec, table: pd.DataFrame, boundary: pd.DataFrame | None)
                 pos_ref = float(np.interp(b["boundary"], axis_ref, np.arange(len(axis_ref))))
                 pos_other = axis_other.index(b[f"p:{other}"])
                 ax.plot(*((pos_ref, pos_other) if refined_is_x else (pos_other, pos_ref)), "r*", ms=12)
-    ax.set_title(f"{Path(spec.source).stem or spec.base}: {outcome} ({model}); x / red: tumbling (out of the well), "
-                 f"o / white dashed: large excursion (|roll| or |yaw| > {spec.threshold_deg:g} deg)",
+    ax.set_title(f"{Path(spec.source).stem or spec.base}: {outcome} ({model})\nred: tumbling (out of the well); "
+                 f"orange / white dashed: large excursion (|roll| or |yaw| > {spec.threshold_deg:g} deg)",
                  fontsize=8)  # fmt: skip
     buf = io.BytesIO()
     fig.tight_layout()
