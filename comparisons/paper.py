@@ -252,7 +252,9 @@ CLAIMS: list[Claim] = [
           "before 0.5 orbit", lambda v: v < 0.5,
           "Roll peaks near 75 deg and swings back through zero: a bounded libration that is a large excursion (two "
           "orbits of the rigid twin, tests/test_motion.py). Its Jacobi integral is 1.2 % above the roll "
-          "separatrix, so leaving the well is energetically possible, but the motion does not."),
+          "separatrix, so leaving the well is energetically possible, but the motion does not: the rigid "
+          "configuration tumbles from psi'(0) = 1.029 theta', the flexible one between 1.016 and 1.031 theta' "
+          "(sweeps roll_rate_tumbling_rigid, roll_rate_onset; Exudyn agrees on both sides)."),
     Claim("4r", "Fig. 4", "... for rigid booms as well (large displacements)",
           f"{EXCURSION} [orbit], 100 m rigid", excursion_orbits("gg_roll_impulse_fixed_rigid"),
           "before 0.5 orbit", lambda v: v < 0.5),
@@ -271,7 +273,9 @@ CLAIMS: list[Claim] = [
           "tumbling comes earlier for psi'(0) = 0.25, 0.5, 1 theta' (1 = yes; each must tumble)",
           decreasing([tumbling_orbits(n) for n in ROLL_RATE_CASES]), "= 1", lambda v: v == 1.0,
           "psi'(0) = theta' sits at the roll separatrix of the rigid configuration: its one-axis estimate "
-          "n sqrt((I_z - I_y)/I_x) is 0.994 theta'; none of the three rates tumbles within an orbit."),
+          "n sqrt((I_z - I_y)/I_x) is 0.994 theta', the coupled body tumbles from 1.029 theta' (4t); none of the "
+          "three rates tumbles within an orbit. Above the boundary the trend holds (roll_rate_onset: tumbling at "
+          "0.66 orbit for 1.03 theta', 0.14 for 2 theta')."),
     Claim("7s", "Fig. 7", "Symmetric 5 % tip displacements produce no pitching",
           "peak |pitch| [deg]", peak_deg("gg_tip_planar_symmetric", "pitch_rad"),
           "below 0.1 deg", lambda v: v < 0.1),
