@@ -2,6 +2,7 @@
 
     xval list [--tag TAG]                       the built-in scenario library
     xval models                                 the registered models and their capabilities
+    xval certify MODEL --out DIR [--suites analytic,paper]   conformance report of a model vs the reference
     xval suites                                 the named suites
     xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
     xval run SCENARIO --model reference --out DIR [--set k=v ...]
@@ -27,7 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from comparisons.errors import InputError, interrupt_exit_code, raise_terminated
-from comparisons.outdir import output_folder
+from comparisons.outdir import check_writable, output_folder
 from comparisons.registry import DEFAULT_MODELS
 from comparisons.registry import get as get_model
 from scenarios import ScenarioError, list_library, load
@@ -97,7 +98,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     from comparisons.registry import parse_model_list
     from comparisons.report import write_reports
     from comparisons.runner import validate_scenarios
-    from comparisons.verdict import PASS
+    from comparisons.verdict import NOT_APPLICABLE, PASS
 
     scenarios = _entries(args)  # validate every input before running anything
     models = parse_model_list(args.models)
@@ -114,12 +115,15 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         )
         paths = write_reports(results, out, title)
     n_pass = sum(r.verdict == PASS for r in results)
+    n_na = sum(r.verdict == NOT_APPLICABLE for r in results)
     what = "scenarios" if len(models) == 2 else f"scenario-model pairs (each model vs {models[0]})"
-    print(f"{n_pass}/{len(results)} {what} pass; report: {paths['html']}")
+    print(f"{n_pass}/{len(results)} {what} pass" + (f", {n_na} not applicable" if n_na else "")
+          + f"; report: {paths['html']}")  # fmt: skip
     for r in results:
         vs = "" if len(models) == 2 else f" vs {r.compared}"
         print(f"  {r.verdict.upper():14s} {r.name}{vs}  worst {r.worst_channel} {r.worst_normalized}")
-    return 0 if n_pass == len(results) else 1
+    # success: every pair passes, or is declared not applicable (named above), and at least one was compared
+    return 0 if n_pass and n_pass + n_na == len(results) else 1
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -165,9 +169,9 @@ def _cmd_gate(args: argparse.Namespace) -> int:
     if not metrics.is_file():
         raise InputError(f"{metrics}: no metrics.json (run xval validate first)")
     if args.update:
-        with output_folder(Path(args.baseline), option="--baseline"):
-            for p in update_baselines(metrics, Path(args.baseline)):
-                print(f"wrote {p}")
+        check_writable(Path(args.baseline), option="--baseline")  # no lock file: the folder is committed
+        for p in update_baselines(metrics, Path(args.baseline)):
+            print(f"wrote {p}")
         return 0
     findings = gate(metrics, Path(args.baseline), args.drift)
     for f in findings:
@@ -220,6 +224,27 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_certify(args: argparse.Namespace) -> int:
+    from comparisons.certify import certify
+
+    get_model(args.model)
+    get_model(args.reference)
+    suites = tuple(s.strip() for s in args.suites.split(",") if s.strip())
+    from scenarios.suites import suite
+
+    for name in suites:  # every input checked before anything runs
+        for entry in suite(name):
+            entry.load(tuple(args.set))
+    with output_folder(Path(args.out), log=_stderr) as out:
+        doc = certify(args.model, out, suites=suites, reference=args.reference, overrides=tuple(args.set),
+                      progress=not args.quiet)  # fmt: skip
+    s = doc["summary"]
+    print(f"{args.model}: {'CONFORMS' if doc['conforms'] else 'DOES NOT CONFORM'} ({s['passed']} passed, "
+          f"{s['failed']} failed, {s['incomplete']} incomplete, {s['errors']} errors, "
+          f"{s['not_applicable']} not applicable); {Path(args.out) / 'conformance.md'}")  # fmt: skip
+    return 0 if doc["conforms"] else 1
+
+
 def _cmd_models(args: argparse.Namespace) -> int:
     from comparisons.registry import get, model_names
 
@@ -268,6 +293,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_set(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("certify", help="conformance of one model against the reference on the standard suites")
+    p.add_argument("model", help="a registered model (xval models)")
+    p.add_argument("--out", required=True)
+    p.add_argument("--suites", default="analytic,paper", help="comma-separated suites (default analytic,paper)")
+    p.add_argument("--reference", default=DEFAULT_MODELS[0], help="the model to compare with (default reference)")
+    p.add_argument("--quiet", action="store_true")
+    add_set(p)
+    p.set_defaults(func=_cmd_certify)
 
     p = sub.add_parser("models", help="list the registered models and their capabilities")
     p.set_defaults(func=_cmd_models)

@@ -317,9 +317,8 @@ def _validate_one(sc, out_dir, reference, compared, cache, recording, progress, 
     frames: dict[str, pd.DataFrame] = {}
     cached: dict[str, bool] = {}
     failures: dict[str, Exception] = {}
-    for model in dict.fromkeys([reference, *compared]):
-        if missing[model] or (model != reference and missing[reference]):
-            continue
+    runnable = [m for m in compared if not missing[m]] if not missing[reference] else []
+    for model in dict.fromkeys([reference, *runnable] if runnable else []):
         t0 = time.perf_counter()
         try:
             frames[model], cached[model] = run_model(model, sc, cache, progress=progress)
