@@ -31,15 +31,17 @@ Runs = dict[str, pd.DataFrame]  # scenario name -> trajectory of one model
 
 
 def load_runs(run_dir: Path) -> dict[str, Runs]:
-    """model -> scenario -> trajectory, from a validate output folder."""
+    """model -> scenario -> trajectory, from a validate output folder (``scenarios/NAME/MODEL.parquet``; the
+    model is read from each file's metadata, so partial trajectories of failed runs are left out)."""
     out: dict[str, Runs] = {}
     for case in sorted((Path(run_dir) / "scenarios").glob("*")):
-        for key in ("a", "b"):
-            path = case / f"{key}.parquet"
-            if path.exists():
-                df = trajectory.read(path)
-                model = str(df.attrs.get("model", key))
-                out.setdefault(model, {})[case.name] = df
+        for path in sorted(case.glob("*.parquet")):
+            if path.stem.startswith("partial-"):
+                continue
+            df = trajectory.read(path)
+            model = df.attrs.get("model")
+            if model:
+                out.setdefault(str(model), {})[case.name] = df
     return out
 
 
