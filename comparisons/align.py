@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from comparisons.motion import excursion_time
 from scenarios import trajectory as schema
 
 ANGLE_CHANNELS = ("roll_rad", "yaw_rad", "pitch_rad")
@@ -29,17 +30,11 @@ def wrap_angle(x: np.ndarray) -> np.ndarray:
     return np.pi - np.mod(np.pi - x, 2.0 * np.pi)
 
 
-def instability_onset(df: pd.DataFrame, threshold_rad: float, channels: tuple[str, ...]) -> float | None:
-    """First output time at which any of the given angles exceeds the threshold in magnitude, else None."""
-    over = np.zeros(len(df), dtype=bool)
-    for c in channels:
-        values = df[c].to_numpy()
-        if c == "pitch_rad":
-            values = wrap_angle(values)
-        over |= np.abs(values) > threshold_rad
-    if not over.any():
-        return None
-    return float(df.t_s.to_numpy()[int(np.argmax(over))])
+def large_excursion_time(df: pd.DataFrame, threshold_rad: float, channels: tuple[str, ...]) -> float | None:
+    """First output time at which any of the given angles exceeds the threshold in magnitude (a *large
+    excursion*, not an instability: ``comparisons.motion`` tells libration from tumbling), else None."""
+    t = excursion_time(df.t_s.to_numpy(), {c: df[c].to_numpy() for c in channels}, float(np.degrees(threshold_rad)))
+    return None if not np.isfinite(t) else float(t)
 
 
 @dataclass
@@ -51,9 +46,9 @@ class Aligned:
     b: pd.DataFrame
     errors: pd.DataFrame  # t_s plus b - a per compared channel (angles wrapped)
     channels: list[str]
-    onset_a_s: float | None
-    onset_b_s: float | None
-    window_end_s: float  # last time compared (the earlier onset, or the end)
+    excursion_a_s: float | None  # first large excursion of each model (None: none)
+    excursion_b_s: float | None
+    window_end_s: float  # last time compared (the earlier large excursion, or the end)
 
     @property
     def window(self) -> np.ndarray:
@@ -104,10 +99,12 @@ def align(a: pd.DataFrame, b: pd.DataFrame, threshold_rad: float, channels: tupl
     for c in cols:
         d = b[c].to_numpy() - a[c].to_numpy()
         err[c] = wrap_angle(d) if c in ANGLE_CHANNELS else d
-    onset_a = instability_onset(a, threshold_rad, channels)
-    onset_b = instability_onset(b, threshold_rad, channels)
-    onsets = [x for x in (onset_a, onset_b) if x is not None]
-    end = min(onsets) if onsets else float(ta[-1])
+    # the window ends at the earlier large excursion: past it the motion is sensitive to every detail (near a
+    # separatrix small differences grow without bound), so a history distance there says little
+    exc_a = large_excursion_time(a, threshold_rad, channels)
+    exc_b = large_excursion_time(b, threshold_rad, channels)
+    times = [x for x in (exc_a, exc_b) if x is not None]
+    end = min(times) if times else float(ta[-1])
     errors = pd.DataFrame(err)
     errors.attrs.update({"scenario": sa, "model_a": a.attrs.get("model"), "model_b": b.attrs.get("model")})
-    return Aligned(ta, a, b, errors, cols, onset_a, onset_b, end)
+    return Aligned(ta, a, b, errors, cols, exc_a, exc_b, end)

@@ -231,6 +231,24 @@ def metrics_document(results: list[ScenarioResult], title: str) -> dict:
     }
 
 
+def _finite(x: Any) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def _motion_text(r: ScenarioResult) -> str:
+    """Each model's motion class (comparisons.motion), e.g. 'bounded libration; large excursion at t = 2950 s'."""
+    parts = []
+    for model, m in r.motion.items():
+        text = m.get("kind", "?")
+        if _finite(m.get("tumbling_time_s")):
+            text += f" from t = {_fmt(m['tumbling_time_s'], 6)} s"
+        if _finite(m.get("large_excursion_time_s")):
+            text += f"; large excursion (> {_fmt(m.get('large_excursion_deg'))} deg) at t = "
+            text += f"{_fmt(m['large_excursion_time_s'], 6)} s"
+        parts.append(f"{model}: {text} [{m.get('test', '')}]")
+    return " | ".join(parts) or "-"
+
+
 def _check_evidence(c: dict) -> str:
     return (
         f"{c['status']}: {c['channel']} {c['metric']}: measured {_fmt(c['value'], 6)}, limit {_fmt(c['limit'], 6)}, "
@@ -317,7 +335,7 @@ def report_markdown(results: list[ScenarioResult], title: str) -> str:
         f"# {md_text(title)}",
         "",
         f"Models: {names}. {_summary_sentence(doc['summary'])}. Generated {doc['created_utc']}. Metrics are B - A "
-        "inside the comparison window (up to the earlier onset); definitions in docs/comparisons.md.",
+        "inside the comparison window (up to the earlier large excursion); definitions in docs/comparisons.md.",
         "",
         md_text(VERDICT_MEANING),
         "",
@@ -338,8 +356,7 @@ def report_markdown(results: list[ScenarioResult], title: str) -> str:
             if "failure_plot" in r.artifacts:
                 out += [f"![failure]({r.artifacts['failure_plot']})", ""]
             continue
-        onset = ", ".join(f"{md_text(m)}: {_fmt(v, 5) if v is not None else 'none'}" for m, v in r.onset_s.items())
-        out += [f"Onset [s]: {onset}; compared up to t = {_fmt(r.window_end_s, 6)} s.", ""]
+        out += [f"Motion: {md_text(_motion_text(r))}; compared up to t = {_fmt(r.window_end_s, 6)} s.", ""]
         out += ["Checks:", "", md_table(CHECK_COLUMNS, r.checks), ""]
         out += ["Metrics per channel:", "", md_table(CHANNEL_COLUMNS, list(r.metrics.items())), ""]
         for key in ("overlay", "errors_plot"):

@@ -132,7 +132,8 @@ class ScenarioResult:
     worst_channel: str = ""
     worst_normalized: float | None = None
     worst_check: dict | None = None  # the check with the largest margin (measured / limit), or a failed one
-    onset_s: dict[str, float | None] = field(default_factory=dict)
+    large_excursion_s: dict[str, float | None] = field(default_factory=dict)  # model -> first large excursion
+    motion: dict[str, dict] = field(default_factory=dict)  # model -> comparisons.motion.MotionClass.as_dict()
     window_end_s: float | None = None
     wall_time_s: dict[str, float] = field(default_factory=dict)
     cached: dict[str, bool] = field(default_factory=dict)
@@ -175,10 +176,13 @@ def compare_frames(
     ``others``: further models' trajectories shown in the recording beside the pair; ``recording_name``: the
     .rrd file (default ``SCENARIO.rrd``).
     """
+    from comparisons.motion import classify
+
     crit = scenario.criteria
     aligned = align(a, b, math.radians(crit.instability_angle_deg), crit.instability_channels)
     metrics = all_metrics(aligned)
-    checks = evaluate(crit, aligned, metrics)
+    motions = (classify(a, scenario, crit.instability_angle_deg), classify(b, scenario, crit.instability_angle_deg))
+    checks = evaluate(crit, aligned, metrics, motions)
     w_channel, w_value = worst(metrics)
     name = scenario.name
     artifacts = write_trajectories(out_dir, name, {aligned.model_a: a, aligned.model_b: b})
@@ -207,7 +211,8 @@ def compare_frames(
         worst_channel=w_channel,
         worst_normalized=w_value if w_value >= 0 else None,
         worst_check=worst_margin(check_dicts),
-        onset_s={aligned.model_a: aligned.onset_a_s, aligned.model_b: aligned.onset_b_s},
+        large_excursion_s={aligned.model_a: aligned.excursion_a_s, aligned.model_b: aligned.excursion_b_s},
+        motion={aligned.model_a: motions[0].as_dict(), aligned.model_b: motions[1].as_dict()},
         window_end_s=aligned.window_end_s,
         wall_time_s={
             aligned.model_a: float(a.attrs.get("wall_time_s", math.nan)),

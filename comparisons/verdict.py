@@ -20,6 +20,7 @@ import numpy as np
 
 from comparisons.align import Aligned
 from comparisons.metrics import ChannelMetrics
+from comparisons.motion import MotionClass
 from scenarios.criteria import CriteriaSpec, Limit
 
 PASSED, FAILED, NOT_EVALUATED = "passed", "failed", "not evaluated"
@@ -32,6 +33,8 @@ VERDICTS = (ERROR, FAIL, INCOMPLETE, PASS, NOT_APPLICABLE)
 OSCILLATION_METRICS = ("frequency_rel", "phase_rad")
 #: the check that every compared channel of both models is finite inside the window
 FINITE_CHECK = ("all channels", "non_finite_samples")
+#: checks on the motion as a whole (comparisons.motion), not on a channel's history
+MOTION_CHECKS = ("large_excursion_time_s", "tumbling_time_s")
 
 
 @dataclass
@@ -79,7 +82,13 @@ def non_finite_samples(aligned: Aligned) -> dict[str, tuple[int, float]]:
     return out
 
 
-def evaluate(criteria: CriteriaSpec, aligned: Aligned, metrics: dict[str, ChannelMetrics]) -> list[Check]:
+def evaluate(
+    criteria: CriteriaSpec,
+    aligned: Aligned,
+    metrics: dict[str, ChannelMetrics],
+    motions: tuple[MotionClass, MotionClass] | None = None,
+) -> list[Check]:
+    """Every check of the scenario's criteria on the pair; ``motions``: each model's motion class (A, B)."""
     checks: list[Check] = []
     bad = non_finite_samples(aligned)
     n_bad = sum(n for n, _ in bad.values())
@@ -115,30 +124,41 @@ def evaluate(criteria: CriteriaSpec, aligned: Aligned, metrics: dict[str, Channe
             else:
                 checks.append(_judge(channel, metric, abs(value) if metric == "phase_rad" else value, bound, lim))
     for pattern, lim in criteria.limits.items():
-        if pattern == "onset_time_s" or any(fnmatch.fnmatchcase(c, pattern) for c in metrics):
+        if pattern in MOTION_CHECKS or any(fnmatch.fnmatchcase(c, pattern) for c in metrics):
             continue
         msg = "no compared channel matches this limit"
         if lim.optional:
             msg += f"; optional: {lim.optional_reason}"
         for metric, bound in lim.bounds().items():
             checks.append(Check(pattern, metric, None, bound, NOT_EVALUATED, lim.reason, msg, lim.optional))
-    checks += _onset_checks(criteria, aligned)
+    checks += _event_check(criteria, "large_excursion_time_s", aligned, aligned.excursion_a_s, aligned.excursion_b_s,
+                           f"a large excursion (|angle| > {criteria.instability_angle_deg:g} deg)")  # fmt: skip
+    if motions is not None:
+        ta, tb = (m.tumbling_time_s if m.tumbling else None for m in motions)
+        checks += _event_check(criteria, "tumbling_time_s", aligned, ta, tb, "tumbling",
+                               " / ".join(f"{n}: {m.summary()}" for n, m in zip((aligned.model_a, aligned.model_b),
+                                                                                motions)))  # fmt: skip
     return checks
 
 
-def _onset_checks(criteria: CriteriaSpec, aligned: Aligned) -> list[Check]:
-    lim = criteria.limit_for("onset_time_s")
+def _event_check(
+    criteria: CriteriaSpec, key: str, aligned: Aligned, ta: float | None, tb: float | None, what: str, detail: str = ""
+) -> list[Check]:
+    """Both models agree whether an event happens (a large excursion, tumbling) and, if it does, when."""
+    lim = criteria.limit_for(key)
     if lim is None:
         return []
-    oa, ob = aligned.onset_a_s, aligned.onset_b_s
     bound = lim.max_abs if lim.max_abs is not None else math.inf
-    if oa is None and ob is None:
-        return [Check("onset_time_s", "max_abs", 0.0, bound, PASSED, lim.reason, "no onset in either model")]
-    if oa is None or ob is None:
-        who, when = (aligned.model_b, ob) if oa is None else (aligned.model_a, oa)
-        msg = f"only {who} has an onset (at t = {when:.0f} s)"
-        return [Check("onset_time_s", "max_abs", None, bound, FAILED, lim.reason, msg)]
-    return [_judge("onset_time_s", "max_abs", abs(ob - oa), bound, lim)]
+    tail = f" ({detail})" if detail else ""
+    if ta is None and tb is None:
+        return [Check(key, "max_abs", 0.0, bound, PASSED, lim.reason, f"neither model shows {what}{tail}")]
+    if ta is None or tb is None:
+        who, when = (aligned.model_b, tb) if ta is None else (aligned.model_a, ta)
+        msg = f"only {who} shows {what} (at t = {when:.0f} s){tail}"
+        return [Check(key, "max_abs", None, bound, FAILED, lim.reason, msg)]
+    check = _judge(key, "max_abs", abs(tb - ta), bound, lim)
+    check.message = f"{what} at t = {ta:.0f} s and {tb:.0f} s: {check.message}{tail}"
+    return [check]
 
 
 def verdict(checks: list[Check]) -> str:
@@ -166,6 +186,6 @@ def worst_margin(checks: list[dict]) -> dict | None:
     """The evaluated check closest to (or furthest beyond) its limit: the scenario's margin at a glance."""
     rated = [c for c in checks if c.get("margin") is not None]
     failed = [c for c in checks if c["status"] == FAILED and c.get("margin") is None]
-    if failed:  # a failure without a number (non-finite, one-sided onset) is worse than any ratio
+    if failed:  # a failure without a number (non-finite, a one-sided event) is worse than any ratio
         return failed[0]
     return max(rated, key=lambda c: c["margin"]) if rated else None

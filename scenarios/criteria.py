@@ -5,7 +5,7 @@ Part of the problem statement, so it lives with the scenario; the comparisons
 
 ```toml
 [criteria]
-instability_angle_deg = 60.0     # onset = first time |roll| or |yaw| exceeds this, in either model
+instability_angle_deg = 60.0     # large excursion: first time |roll| or |yaw| exceeds this (ends the window)
 instability_channels = ["roll_rad", "yaw_rad"]
 [criteria.limits.pitch_rad]      # per channel (glob patterns allowed: "boom*_tip_v_m")
 normalized = 0.02                # max |error| / channel peak
@@ -13,7 +13,7 @@ max_abs = 0.01                   # in the channel's unit
 reason = "..."                   # required: why this number
 optional = true                  # optional: the check may be "not evaluated" without making the scenario
 optional_reason = "..."          #   incomplete (e.g. a frequency of a channel that may not oscillate); needs a reason
-[criteria.limits.onset_time_s]
+[criteria.limits.large_excursion_time_s]   # also tumbling_time_s (comparisons.motion)
 max_abs = 300.0
 reason = "..."
 ```
@@ -57,7 +57,16 @@ DEFAULT_LIMITS: dict[str, Limit] = {
     ),
     "boom*_length_m": Limit("the deployment is prescribed: both models must follow it to 1 mm", max_abs=1e-3),
     "H_*_Nms": Limit("angular momentum is an invariant of neither model's choosing: 1 % of |H|", normalized=0.01),
-    "onset_time_s": Limit("instability onset within 5 % of an orbit (685 s at 6000 km)", max_abs=685.0),
+    "large_excursion_time_s": Limit(
+        "both models agree whether |roll| or |yaw| passes the large-excursion angle, and when, within 5 % of an "
+        "orbit (685 s at 6000 km)",
+        max_abs=685.0,
+    ),
+    "tumbling_time_s": Limit(
+        "both models agree whether the hub tumbles (leaves its potential well, comparisons.motion), and when, "
+        "within 5 % of an orbit (685 s at 6000 km)",
+        max_abs=685.0,
+    ),
 }
 
 DEFAULT_INSTABILITY_DEG = 60.0

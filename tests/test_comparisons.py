@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 import scenarios
-from comparisons.align import AlignmentError, align, instability_onset, wrap_angle
+from comparisons.align import AlignmentError, align, large_excursion_time, wrap_angle
 from comparisons.cli import main
 from comparisons.gate import failed, gate, update_baselines
 from comparisons.metrics import all_metrics, channel_metrics, dominant_frequency
@@ -65,20 +65,21 @@ def test_metrics_of_known_phase_shift_and_frequency_offset():
     assert not channel_metrics(al, "roll_rad").oscillatory
 
 
-def test_instability_onset_and_window():
-    """Roll crossing 60 deg at t = 1234 s (model b) ends the comparison window there; onset difference is judged."""
+def test_large_excursion_and_window():
+    """Roll crossing 60 deg at t = 1234 s (model b) ends the comparison window there; whether both models have
+    the large excursion, and when, is judged."""
     ramp = np.where(T > 1233.5, 2.0, 0.0)
     a = synthetic(T, "x")
     b = synthetic(T, "y", roll_rad=ramp)
-    assert instability_onset(b, math.radians(60), ("roll_rad",)) == 1234.0
+    assert large_excursion_time(b, math.radians(60), ("roll_rad",)) == 1234.0
     al = align(a, b, math.radians(60), ("roll_rad", "yaw_rad"))
-    assert al.onset_a_s is None and al.onset_b_s == 1234.0 and al.window_end_s == 1234.0
+    assert al.excursion_a_s is None and al.excursion_b_s == 1234.0 and al.window_end_s == 1234.0
     checks = evaluate(CriteriaSpec(), al, all_metrics(al))
-    onset = [c for c in checks if c.channel == "onset_time_s"][0]
+    onset = [c for c in checks if c.channel == "large_excursion_time_s"][0]
     assert onset.status == "failed" and "only y" in onset.message
     c = synthetic(T, "z", roll_rad=np.where(T > 1500.5, 2.0, 0.0))
     al2 = align(c, b, math.radians(60), ("roll_rad",))
-    onset2 = [k for k in evaluate(CriteriaSpec(), al2, all_metrics(al2)) if k.channel == "onset_time_s"][0]
+    onset2 = [k for k in evaluate(CriteriaSpec(), al2, all_metrics(al2)) if k.channel == "large_excursion_time_s"][0]
     assert onset2.value == pytest.approx(267.0) and onset2.status == "passed"
 
 

@@ -294,3 +294,21 @@ def test_model_failure_keeps_partial_trajectories_in_validate(tmp_path, monkeypa
     assert "diverged at t = 100 s" in (tmp_path / "report.md").read_text()
     root = ET.parse(tmp_path / "junit.xml").getroot()
     assert [e.get("message") for e in root.iter("error")][0].startswith("exudyn failed at t = 100 s")
+
+
+def test_models_that_disagree_on_tumbling_fail(pair, tmp_path):
+    """A copy of the rigid pitch libration whose pitch is tripled (peak ~119 deg, past the 90 deg ridge of the
+    gravity-gradient potential) tumbles by comparisons.motion's angle test; the original librates. The
+    tumbling check fails naming the model that tumbles; both motion classes are stored with the result."""
+    sc, a, _, _ = pair
+    b = a.copy()
+    b.attrs = dict(a.attrs)
+    b["pitch_rad"] = 3.0 * a["pitch_rad"]
+    result = compare_frames(sc, a, b, tmp_path, recording=False, plots=False)
+    tumbling = next(c for c in result.checks if c["channel"] == "tumbling_time_s")
+    assert tumbling["status"] == V.FAILED and "only reference:B shows tumbling" in tumbling["message"]
+    assert result.motion["reference:A"]["kind"] == "bounded libration"
+    assert result.motion["reference:B"]["kind"] == "tumbling"
+    same = compare_frames(sc, a, a, tmp_path / "same", recording=False, plots=False)
+    check = next(c for c in same.checks if c["channel"] == "tumbling_time_s")
+    assert check["status"] == V.PASSED and "neither model shows tumbling" in check["message"]
