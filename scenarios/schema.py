@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from scenarios.criteria import CriteriaSpec, parse_criteria
 from scenarios.orbit import KeplerOrbit
-from scenarios.shapes import BETA1
+from scenarios.shapes import BETA1, CANTILEVER_BETAS
 
 
 class ScenarioError(ValueError):
@@ -185,6 +185,7 @@ MAX_DURATION_ORBITS = 100.0
 MAX_RATE_RADPS = 10.0
 MAX_REVOLUTIONS = 1.0e4
 MAX_EXUDYN_STEPS = 2.0e7
+MAX_BENDING_CYCLES = 2.0e5
 MIN_ORBIT_RADIUS_PER_BOOM_REACH = 1.0e3
 MAX_DEPLOY_RATE_MPS = RANGES["booms[*].deploy_rate_mps"].hi
 
@@ -200,6 +201,10 @@ IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
      "each revolution costs both integrators tens to 250 steps (Exudyn's spin rule); 1e4 is ~2.5e6 steps"),
     ("Exudyn steps", MAX_EXUDYN_STEPS, "duration / the smallest step exudyn.* allows (worst case)",
      "Exudyn takes ~1e3 steps/s (README); the estimate is a worst case (deploying paper case: 1.4e6, 9754 taken)"),
+    ("bending cycles", MAX_BENDING_CYCLES,
+     "integral of omega_n(L(t)) dt / 2 pi, n = reference.modes_per_direction, per flexible boom",
+     "the reference model resolves its highest mode, ~2 ms per cycle (analytic_spin_deploy_stiff: 3.3e4 cycles in "
+     "69 s), so 2e5 is ~7 min; EI = 1e9 on 5 m booms (3e6 cycles in 20 s) hung it"),
     ("perigee radius / boom reach", MIN_ORBIT_RADIUS_PER_BOOM_REACH, "(R + perigee altitude) / largest boom reach",
      "both models neglect orbit-attitude coupling and expand gravity in size / radius"),
     ("deployment rate", MAX_DEPLOY_RATE_MPS, "every segment of a deployment profile (m/s)",
@@ -787,6 +792,26 @@ def exudyn_smallest_step_s(
     return h
 
 
+def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
+    """Oscillation cycles of the boom's highest modelled bending mode over the run: the integral of
+    omega_n(L(t)) = beta_n^2 sqrt(EI / rho) / L(t)^2 (stiffer plane), exact for the piecewise-linear L(t)
+    (the integral of dt / L^2 over a linear segment is dt / (L_a L_b)); 0 for a rigid boom."""
+    if boom.rigid:
+        return 0.0
+    EI = max(boom.bending_stiffness_v_Nm2, boom.bending_stiffness_w_Nm2)
+    c = CANTILEVER_BETAS[min(modes, len(CANTILEVER_BETAS)) - 1] ** 2 * math.sqrt(EI / boom.density_kgpm)
+    t, L = boom.profile.t_s, boom.profile.length_m
+    T = duration_s
+    integral = min(T, t[0]) / L[0] ** 2 + max(0.0, T - t[-1]) / L[-1] ** 2
+    for k in range(len(t) - 1):
+        a, b = t[k], min(T, t[k + 1])
+        if b <= a:
+            break
+        La, Lb = L[k], L[k] + (L[k + 1] - L[k]) * (b - a) / (t[k + 1] - a)
+        integral += (b - a) / (La * Lb)
+    return c * integral / (2.0 * math.pi)
+
+
 def _check_orbit_size(orbit: OrbitSpec, booms: tuple[BoomSpec, ...]) -> None:
     """The perigee radius is at least MIN_ORBIT_RADIUS_PER_BOOM_REACH x the largest boom reach."""
     reach = max((b.length_final_m + math.sqrt(sum(a * a for a in b.attach_m)) for b in booms), default=0.0)
@@ -803,11 +828,14 @@ def _check_implied_bounds(
     booms: tuple[BoomSpec, ...],
     initial: InitialSpec,
     output: OutputSpec,
+    reference: ReferenceOptions,
     exudyn: ExudynOptions,
     thetadot0_radps: float,
     raw_output: Any,
+    raw_booms: list[Any],
 ) -> None:
-    """Bounds on what the scenario as a whole implies (``IMPLIED_BOUNDS``): revolutions simulated and Exudyn steps.
+    """Bounds on what the scenario as a whole implies (``IMPLIED_BOUNDS``): revolutions simulated, bending cycles
+    of the reference model's highest mode and Exudyn steps.
     The output-grid and duration bounds are checked in OutputSpec, the orbit size in _check_orbit_size."""
     given = "duration_s" if isinstance(raw_output, Mapping) and "duration_s" in raw_output else "duration_orbits"
     duration_key = f"output.{given}"
@@ -818,6 +846,20 @@ def _check_implied_bounds(
             f"{duration_key}: {output.duration_s:g} s at |initial rate| {spin:g} rad/s + theta'(0) "
             f"{thetadot0_radps:g} rad/s is {revolutions:.3g} revolutions, more than {MAX_REVOLUTIONS:g}"
         )
+    for i, b in enumerate(booms):
+        cycles = bending_cycles(b, reference.modes_per_direction, output.duration_s)
+        if cycles > MAX_BENDING_CYCLES:
+            given_ei = raw_booms[i] if isinstance(raw_booms[i], Mapping) else {}
+            plane = "v" if b.bending_stiffness_v_Nm2 >= b.bending_stiffness_w_Nm2 else "w"
+            # name the key the stiffer plane's value came from (a per-plane key overrides the common one)
+            which = f"bending_stiffness_{plane}_Nm2" if f"bending_stiffness_{plane}_Nm2" in given_ei else (
+                "bending_stiffness_Nm2")  # fmt: skip
+            raise ScenarioError(
+                f"booms[{i + 1}].{which}: mode {reference.modes_per_direction} of this boom oscillates "
+                f"{cycles:.3g} times over {output.duration_s:g} s, more than {MAX_BENDING_CYCLES:g} (a stiffer, "
+                f"shorter or lighter boom, more modes or a longer {duration_key} than the reference model can "
+                "resolve; rigid = true treats it as rigid)"
+            )
     h = exudyn_smallest_step_s(booms, initial, exudyn, thetadot0_radps)
     steps = output.duration_s / h
     if steps > MAX_EXUDYN_STEPS:
@@ -909,7 +951,9 @@ class Scenario:
         except TypeError as exc:  # e.g. an unhashable entry in instability_channels
             raise ScenarioError(f"criteria: malformed table ({exc})") from exc
         top.finish()
-        _check_implied_bounds(orbit, booms, initial, output, exudyn, thetadot0, data.get("output"))
+        _check_implied_bounds(
+            orbit, booms, initial, output, reference, exudyn, thetadot0, data.get("output"), raw_booms
+        )
         return cls(
             name=name,
             title=title,

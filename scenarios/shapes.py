@@ -13,6 +13,17 @@ from numpy.typing import ArrayLike, NDArray
 
 #: first root of cos(b) cosh(b) = -1
 BETA1 = 1.8751040687119611
+#: the first 8 roots beta_n of cos(b) cosh(b) = -1 (clamped-free modes: omega_n = beta_n^2 sqrt(EI / rho) / L^2)
+CANTILEVER_BETAS = (
+    BETA1,
+    4.694091132974175,
+    7.854757438237613,
+    10.995540734875467,
+    14.13716839104647,
+    17.278759532088237,
+    20.42035225104125,
+    23.561944901806445,
+)
 
 
 def _sigma(beta: float) -> float:

@@ -153,9 +153,9 @@ def test_deployment_profile_table():
 def test_overrides_select_booms_by_star_index_and_name():
     """`--set` reaches every boom, one by 1-based index, or one by name, and is validated like the file."""
     sc = load(
-        "spin_deploy_flexible", ["booms.*.bending_stiffness_Nm2=1e9", "booms.2.rigid=true", "booms.boom3.rigid=true"]
+        "spin_deploy_flexible", ["booms.*.bending_stiffness_Nm2=1e3", "booms.2.rigid=true", "booms.boom3.rigid=true"]
     )
-    assert all(b.bending_stiffness_v_Nm2 == 1e9 for b in sc.booms)
+    assert all(b.bending_stiffness_v_Nm2 == 1e3 for b in sc.booms)
     assert [b.rigid for b in sc.booms] == [False, True, True, False]
     sc = load("spin_deploy_flexible", ["orbit.gravity=false"])
     assert sc.orbit.gravity is False
@@ -373,6 +373,29 @@ def test_values_that_break_the_models_are_refused(overrides, key):
     in orbits, angular rate, revolutions, Exudyn steps, orbit radius against boom reach, deployment rate) that
     stop them: each is a ScenarioError naming the key to change. Bounds: scenarios.schema.RANGES / IMPLIED_BOUNDS."""
     _refused(key, overrides)
+
+
+def test_bending_cycles_bounded():
+    """Stiff short booms: EI = 1e9 on the 5 m spinning booms is 1e7 cycles of mode 4 in 0.1 orbit (the reference
+    model hung on 20 s of it), refused naming the stiffness; the same booms made rigid, or EI = 1e3, are accepted.
+    The cycle count is exact for a constant-rate deployment: checked against a fine trapezoidal integration."""
+    from scenarios.schema import bending_cycles
+    from scenarios.shapes import CANTILEVER_BETAS
+
+    with pytest.raises(ScenarioError, match=r"booms\[1\]\.bending_stiffness_Nm2: mode 4 .* oscillates"):
+        load("spin_deploy_flexible", ["booms.*.bending_stiffness_Nm2=1e9"])
+    load("spin_deploy_flexible", ["booms.*.bending_stiffness_Nm2=1e9", "booms.*.rigid=true"])
+    load("spin_deploy_flexible", ["booms.*.bending_stiffness_Nm2=1e3"])
+    _refused(
+        "booms[1].bending_stiffness_v_Nm2",
+        ["booms.1.bending_stiffness_v_Nm2=1e12", "booms.1.bending_stiffness_w_Nm2=1.0"],
+    )
+    sc = build(["booms.1.deploy_start_s=2.0", "output.duration_s=5.0", "reference.modes_per_direction=3"])
+    b = sc.booms[0]
+    t = np.linspace(0.0, 5.0, 200001)
+    omega = CANTILEVER_BETAS[2] ** 2 * np.sqrt(5.0 / 0.1) / b.length_m_at(t) ** 2
+    expected = np.sum((omega[1:] + omega[:-1]) / 2 * np.diff(t)) / (2 * np.pi)
+    assert bending_cycles(b, 3, 5.0) == pytest.approx(expected, rel=1e-8)
 
 
 def test_deployment_profile_slope_bounded():
