@@ -3,7 +3,11 @@
 Every key carries its unit in its name (``_m``, ``_kg``, ``_s``, ``_deg``,
 ``_radps``, ...); angles given in degrees in the file are stored in radians.
 Validation errors name the offending key as a dotted path (``booms[2].direction``).
-The key reference is ``docs/scenarios.md``.
+Every numeric key has a documented finite range (``RANGES``) and the scenario as a whole obeys the bounds in
+``IMPLIED_BOUNDS`` (output samples, duration, rates, revolutions, bending cycles, Exudyn steps, orbit size), so
+no accepted scenario can divide by zero, overflow or run without end in either model. Names that become paths
+obey ``SAFE_NAME_PATTERN`` (``check_safe_name``). The key reference is ``docs/scenarios.md``, whose range
+tables are generated from this module (``range_table_markdown``).
 """
 
 from __future__ import annotations
