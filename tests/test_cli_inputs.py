@@ -67,6 +67,7 @@ def test_other_suffix_missing_file_and_fifo_are_refused(capsys, tmp_path, scenar
     refused(capsys, "scenario.txt: a scenario file must end in .toml", "show", str(txt))
     refused(capsys, "absent.toml: cannot read", "show", str(tmp_path / "absent.toml"))
     refused(capsys, "unknown scenario 'no_such_case'", "show", "no_such_case")
+    refused(capsys, "nul.toml: cannot read", "show", str(tmp_path / "x\x00nul.toml"))
     if hasattr(os, "mkfifo"):
         fifo = tmp_path / "pipe.toml"
         os.mkfifo(fifo)
@@ -103,6 +104,7 @@ def test_an_oversized_file_and_invalid_toml_are_refused(capsys, tmp_path):
         ("name=../../../x", "name"),
         ("name=/etc/passwd", "name"),
         ("name=" + "a" * 300, "name"),
+        ('name="a\\u0000b"', "name"),  # a NUL byte through a TOML escape
         ("booms.1.name=a/b", "booms[1].name"),
         ("hub.mass_kg=" + "9" * 400, "hub.mass_kg"),
         ("hub.mass_kg=" + "9" * 5000, "--set hub.mass_kg"),
