@@ -26,7 +26,7 @@ SPEC = {
 
 
 def main() -> None:
-    from comparisons.sweep import Executor, make_case, parse_spec, run_case
+    from comparisons.studies.sweep import Executor, make_case, parse_spec, run_case
 
     spec = parse_spec(SPEC)
     cases = [make_case(spec, "reference", p) for p in spec.points]

@@ -27,10 +27,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from comparisons.errors import InputError, interrupt_exit_code, raise_terminated
-from comparisons.outdir import check_writable, output_folder
-from comparisons.registry import DEFAULT_MODELS
-from comparisons.registry import get as get_model
+from comparisons.core.errors import InputError, interrupt_exit_code, raise_terminated
+from comparisons.core.outdir import check_writable, output_folder
+from comparisons.core.registry import DEFAULT_MODELS
+from comparisons.core.registry import get as get_model
 from scenarios import ScenarioError, list_library, load
 
 RESUME_HINT = "finished work is kept; run the same command again to resume"
@@ -95,10 +95,10 @@ def _entries(args: argparse.Namespace):
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from comparisons.registry import parse_model_list
-    from comparisons.report import write_reports
+    from comparisons.core.registry import parse_model_list
+    from comparisons.core.verdict import NOT_APPLICABLE, PASS
+    from comparisons.outputs.report import write_reports
     from comparisons.runner import validate_scenarios
-    from comparisons.verdict import NOT_APPLICABLE, PASS
 
     scenarios = _entries(args)  # validate every input before running anything
     models = parse_model_list(args.models)
@@ -127,10 +127,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from comparisons.align import AlignmentError
-    from comparisons.report import write_reports
+    from comparisons.core.align import AlignmentError
+    from comparisons.core.verdict import PASS
+    from comparisons.outputs.report import write_reports
     from comparisons.runner import compare_frames, save_result
-    from comparisons.verdict import PASS
 
     a, b = _read_trajectory(Path(args.a)), _read_trajectory(Path(args.b))
     name = a.attrs.get("scenario")
@@ -162,7 +162,7 @@ def _read_trajectory(path: Path):
 
 
 def _cmd_gate(args: argparse.Namespace) -> int:
-    from comparisons.gate import check_drift, failed, gate, update_baselines
+    from comparisons.core.gate import check_drift, failed, gate, update_baselines
 
     check_drift(args.drift)
     metrics = Path(args.run) / "metrics.json"
@@ -184,7 +184,7 @@ def _cmd_gate(args: argparse.Namespace) -> int:
 
 
 def _cmd_converge(args: argparse.Namespace) -> int:
-    from comparisons.converge import converge
+    from comparisons.studies.converge import converge
 
     load(args.scenario, args.set)
     with output_folder(Path(args.out), log=_stderr) as out:
@@ -194,7 +194,7 @@ def _cmd_converge(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from comparisons.paper import write_paper_pages
+    from comparisons.studies.paper import write_paper_pages
 
     if not Path(args.run).is_dir():
         raise InputError(f"{args.run}: not a folder (give the --out folder of xval validate)")
@@ -211,8 +211,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from comparisons.stability_map import write_maps
-    from comparisons.sweep import load_spec, run_sweep
+    from comparisons.studies.stability_map import write_maps
+    from comparisons.studies.sweep import load_spec, run_sweep
 
     spec = load_spec(args.spec)
     with output_folder(Path(args.out), log=_stderr) as out:
@@ -225,7 +225,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    from comparisons.certify import certify
+    from comparisons.studies.certify import certify
 
     get_model(args.model)
     get_model(args.reference)
@@ -246,7 +246,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
 
 def _cmd_models(args: argparse.Namespace) -> int:
-    from comparisons.registry import get, model_names
+    from comparisons.core.registry import get, model_names
 
     for name in model_names():
         spec = get(name)
@@ -373,7 +373,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except BrokenPipeError:  # output piped into head and closed
         return 0
-    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (comparisons.errors.Terminated)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (comparisons.core.errors.Terminated)
         code = interrupt_exit_code(exc)
         print(f"{'terminated' if code == 143 else 'interrupted'}: {RESUME_HINT}", file=sys.stderr)
         return code

@@ -3,7 +3,7 @@
 The first model of a run is the reference; every other model is compared with it (one *pair* per
 compared model). Layout of an output folder (``docs/comparisons.md``)::
 
-    DIR/report.html, report.md, metrics.json, junit.xml          (written by comparisons.report)
+    DIR/report.html, report.md, metrics.json, junit.xml          (written by comparisons.outputs.report)
     DIR/SCENARIO.rrd (one compared model) or SCENARIO.vs-B.rrd   (rerun recording: every model, the pair's errors)
     DIR/scenarios/SCENARIO/MODEL.parquet                         (each model's trajectory)
     DIR/scenarios/SCENARIO/partial-MODEL.parquet                 (a failed model: what it computed, up to when)
@@ -20,18 +20,17 @@ import math
 import time
 import traceback
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 
-from comparisons import registry
-from comparisons.align import Aligned, AlignmentError, align
-from comparisons.jsonio import dumps, read_json
-from comparisons.metrics import all_metrics
-from comparisons.outdir import inside
-from comparisons.verdict import ERROR, NOT_APPLICABLE, evaluate, verdict, worst, worst_margin
+from comparisons.core import registry
+from comparisons.core.align import Aligned, AlignmentError, align
+from comparisons.core.jsonio import dumps, read_json
+from comparisons.core.metrics import all_metrics
+from comparisons.core.outdir import inside
+from comparisons.core.result import ScenarioResult
+from comparisons.core.verdict import ERROR, NOT_APPLICABLE, evaluate, verdict, worst, worst_margin
 from scenarios import Scenario
 from scenarios import trajectory as schema
 from scenarios.atomic import atomic_write_bytes
@@ -118,48 +117,6 @@ def run_model(
     return df, False
 
 
-@dataclass
-class ScenarioResult:
-    """Outcome of one scenario for one pair (reference A, compared model B); an entry of metrics.json."""
-
-    name: str
-    title: str
-    source: str
-    verdict: str  # comparisons.verdict.VERDICTS: "pass" | "incomplete" | "fail" | "error" | "not applicable"
-    models: tuple[str, str]
-    checks: list[dict] = field(default_factory=list)
-    metrics: dict[str, dict] = field(default_factory=dict)
-    worst_channel: str = ""
-    worst_normalized: float | None = None
-    worst_check: dict | None = None  # the check with the largest margin (measured / limit), or a failed one
-    large_excursion_s: dict[str, float | None] = field(default_factory=dict)  # model -> first large excursion
-    motion: dict[str, dict] = field(default_factory=dict)  # model -> comparisons.motion.MotionClass.as_dict()
-    window_end_s: float | None = None
-    wall_time_s: dict[str, float] = field(default_factory=dict)
-    cached: dict[str, bool] = field(default_factory=dict)
-    settings: dict[str, Any] = field(default_factory=dict)
-    scenario_hash: str = ""
-    error: str = ""
-    failures: dict[str, dict] = field(default_factory=dict)  # model -> {t_s, message, partial}: a model failed
-    missing: dict[str, list[str]] = field(default_factory=dict)  # model -> capabilities it lacks (not applicable)
-    artifacts: dict[str, str] = field(default_factory=dict)
-    comparisons_code: str = ""  # fingerprint of comparisons/ + scenarios/: a result is reused only with the same
-
-    def as_dict(self) -> dict:
-        return dict(self.__dict__, models=list(self.models))
-
-    @classmethod
-    def from_dict(cls, d: dict) -> ScenarioResult:
-        d = dict(d)
-        d["models"] = tuple(d["models"])
-        return cls(**d)
-
-    @property
-    def compared(self) -> str:
-        """The compared model B's label: names the pair's folder (``vs-B``)."""
-        return self.models[1]
-
-
 def compare_frames(
     scenario: Scenario,
     a: pd.DataFrame,
@@ -176,7 +133,7 @@ def compare_frames(
     ``others``: further models' trajectories shown in the recording beside the pair; ``recording_name``: the
     .rrd file (default ``SCENARIO.rrd``).
     """
-    from comparisons.motion import classify
+    from comparisons.core.motion import classify
 
     crit = scenario.criteria
     aligned = align(a, b, math.radians(crit.instability_angle_deg), crit.instability_channels)
@@ -191,7 +148,7 @@ def compare_frames(
     atomic_write_bytes(pair_dir / "errors.parquet", _parquet_bytes(aligned.errors))
     artifacts["errors"] = f"{rel}/errors.parquet"
     if plots:
-        from comparisons.plots import error_png, overlay_png
+        from comparisons.outputs.plots import error_png, overlay_png
 
         atomic_write_bytes(pair_dir / "overlay.png", overlay_png(aligned, name))
         atomic_write_bytes(pair_dir / "errors.png", error_png(aligned, name))
@@ -239,7 +196,7 @@ def write_trajectories(out_dir: Path, name: str, frames: dict[str, pd.DataFrame]
 
 
 def _record(out_dir: Path, sc: Scenario, aligned: Aligned, others: dict[str, pd.DataFrame], fname: str) -> str:
-    from comparisons.recording import write_recording
+    from comparisons.outputs.recording import write_recording
 
     trajectories = {aligned.model_a: aligned.a, aligned.model_b: aligned.b}
     trajectories.update({m: df for m, df in others.items() if m not in trajectories})
@@ -399,7 +356,7 @@ def _failure_result(sc, out_dir, models, frames, failures, plots: bool) -> Scena
             shown[model] = partial
         result.failures[model] = entry
     if plots and shown:
-        from comparisons.plots import failure_png
+        from comparisons.outputs.plots import failure_png
 
         pair_dir = inside(out_dir, "scenarios", sc.name, f"vs-{file_label(models[1])}")
         failed = {m: (e["t_s"], e["message"]) for m, e in result.failures.items()}

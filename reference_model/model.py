@@ -108,7 +108,7 @@ class ReferenceModel:
                     kep.semi_latus_rectum_m,
                     kep.eccentricity,
                     kep.mean_motion_radps,
-                    kep._mean_anomaly0_rad,
+                    kep.mean_anomaly0_rad,
                     1.0 if sc.orbit.gravity else 0.0,
                 ]
             ),

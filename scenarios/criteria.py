@@ -13,7 +13,7 @@ max_abs = 0.01                   # in the channel's unit
 reason = "..."                   # required: why this number
 optional = true                  # optional: the check may be "not evaluated" without making the scenario
 optional_reason = "..."          #   incomplete (e.g. a frequency of a channel that may not oscillate); needs a reason
-[criteria.limits.large_excursion_time_s]   # also tumbling_time_s (comparisons.motion)
+[criteria.limits.large_excursion_time_s]   # also tumbling_time_s (comparisons.core.motion)
 max_abs = 300.0
 reason = "..."
 ```
@@ -63,7 +63,7 @@ DEFAULT_LIMITS: dict[str, Limit] = {
         max_abs=685.0,
     ),
     "tumbling_time_s": Limit(
-        "both models agree whether the hub tumbles (leaves its potential well, comparisons.motion), and when, "
+        "both models agree whether the hub tumbles (leaves its potential well, comparisons.core.motion), and when, "
         "within 5 % of an orbit (685 s at 6000 km)",
         max_abs=685.0,
     ),

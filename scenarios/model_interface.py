@@ -3,7 +3,7 @@
 A model is any package that registers a :class:`ModelSpec` under the entry-point group ``xval.models``
 (``pyproject.toml``: ``[project.entry-points."xval.models"] NAME = "package.module:SPEC"``); the built-in
 models register the same way a third-party one does. The comparisons find models only through that
-registry (``comparisons/registry.py``); nothing in ``scenarios/`` names a model.
+registry (``comparisons/core/registry.py``); nothing in ``scenarios/`` names a model.
 
 The contract:
 

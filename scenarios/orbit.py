@@ -47,7 +47,7 @@ class KeplerOrbit:
         return 2.0 * np.pi / self.mean_motion_radps
 
     @cached_property
-    def _mean_anomaly0_rad(self) -> float:
+    def mean_anomaly0_rad(self) -> float:
         e, nu = self.eccentricity, self.true_anomaly0_rad
         E = 2.0 * np.arctan2(np.sqrt(1 - e) * np.sin(nu / 2), np.sqrt(1 + e) * np.cos(nu / 2))
         return float(E - e * np.sin(E))
@@ -55,7 +55,7 @@ class KeplerOrbit:
     def eccentric_anomaly_rad(self, t_s: ArrayLike) -> NDArray[np.float64]:
         """Solve Kepler's equation ``M = E - e sin E`` by Newton iteration (vectorised)."""
         e = self.eccentricity
-        M = self._mean_anomaly0_rad + self.mean_motion_radps * np.asarray(t_s, dtype=float)
+        M = self.mean_anomaly0_rad + self.mean_motion_radps * np.asarray(t_s, dtype=float)
         E = M + e * np.sin(M)
         for _ in range(50):
             dE = (E - e * np.sin(E) - M) / (1.0 - e * np.cos(E))

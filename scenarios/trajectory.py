@@ -75,7 +75,7 @@ class TrajectoryError(ValueError):
 
 def validate(df: pd.DataFrame, scenario: Scenario | None = None) -> None:
     """Raise :class:`TrajectoryError` unless ``df`` follows the schema (and the scenario's grid)."""
-    n_booms = len(scenario.booms) if scenario is not None else _count_booms(df)
+    n_booms = len(scenario.booms) if scenario is not None else count_booms(df)
     missing = [c for c in required_columns(n_booms) if c not in df.columns]
     if missing:
         raise TrajectoryError(f"missing columns {missing}")
@@ -93,7 +93,8 @@ def validate(df: pd.DataFrame, scenario: Scenario | None = None) -> None:
             raise TrajectoryError("t_s does not match the scenario's output grid")
 
 
-def _count_booms(df: pd.DataFrame) -> int:
+def count_booms(df: pd.DataFrame) -> int:
+    """Number of booms of a trajectory, from its boomN_length_m columns."""
     n = 0
     while f"boom{n + 1}_length_m" in df.columns:
         n += 1

@@ -20,7 +20,7 @@ def test_import_contracts_hold():
     assert exe, "import-linter must be installed (pip install -e .[test])"
     proc = subprocess.run([exe], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "3 kept, 0 broken" in proc.stdout
+    assert "4 kept, 0 broken" in proc.stdout
 
 
 def test_contracts_detect_a_violation(tmp_path):

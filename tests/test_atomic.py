@@ -1,4 +1,4 @@
-"""The one atomic write helper (scenarios.atomic) and the output folder guard (comparisons.outdir)."""
+"""The one atomic write helper (scenarios.atomic) and the output folder guard (comparisons.core.outdir)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import textwrap
 
 import pytest
 
-from comparisons.outdir import OutputFolderError, check_writable, inside, output_folder
+from comparisons.core.outdir import OutputFolderError, check_writable, inside, output_folder
 from scenarios import atomic
 
 
@@ -87,7 +87,7 @@ def test_a_second_run_into_the_same_folder_is_refused(tmp_path):
     code = textwrap.dedent(
         f"""
         import sys, time
-        from comparisons.outdir import output_folder
+        from comparisons.core.outdir import output_folder
         with output_folder(r"{tmp_path}"):
             print("held", flush=True)
             sys.stdin.readline()

@@ -11,11 +11,11 @@ import pandas as pd
 import pytest
 
 import scenarios
-from comparisons.align import AlignmentError, align, large_excursion_time, wrap_angle
 from comparisons.cli import main
-from comparisons.gate import failed, gate, update_baselines
-from comparisons.metrics import all_metrics, channel_metrics, dominant_frequency
-from comparisons.verdict import evaluate, verdict
+from comparisons.core.align import AlignmentError, align, large_excursion_time, wrap_angle
+from comparisons.core.gate import failed, gate, update_baselines
+from comparisons.core.metrics import all_metrics, channel_metrics, dominant_frequency
+from comparisons.core.verdict import evaluate, verdict
 from scenarios import trajectory
 from scenarios.criteria import CriteriaSpec, Limit
 

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from comparisons import registry
 from comparisons.cli import main
+from comparisons.core import registry
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "rigid_gg_model"

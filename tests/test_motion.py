@@ -1,4 +1,4 @@
-"""The motion classifier (comparisons/motion.py, docs/motion.md): bounded libration or tumbling, and large
+"""The motion classifier (comparisons/core/motion.py, docs/motion.md): bounded libration or tumbling, and large
 excursions, against closed forms.
 
 Closed forms used (circular orbit, rate n, total inertias I_x, I_y, I_z in hub axes, docs/motion.md):
@@ -21,7 +21,7 @@ import pytest
 from scipy.special import ellipk, ellipkinc
 
 import scenarios
-from comparisons.motion import (
+from comparisons.core.motion import (
     BOUNDED,
     TEST_JACOBI,
     TEST_NO_ESCAPE,

@@ -7,7 +7,7 @@ import math
 import pytest
 
 import scenarios
-from comparisons.paper import (
+from comparisons.studies.paper import (
     CLAIMS,
     TABLE_BEGIN,
     TABLE_END,
@@ -36,7 +36,7 @@ def test_claims_evaluated_from_stored_trajectories(stored_run):
     """Claims with data get numbers and a verdict; claims without a run are 'not decidable'. The numbers are the
     physics: peak pitch of the 100 m boom near the rigid closed form 39.6 deg; the roll impulse's large excursion
     (|roll| > 60 deg) at 0.215 orbit, while the motion stays a bounded libration (roll peaks near 75 deg: no
-    tumbling, comparisons.motion), so the paper's "unstable within half an orbit" (4rt) is contradicted."""
+    tumbling, comparisons.core.motion), so the paper's "unstable within half an orbit" (4rt) is contradicted."""
     runs = load_runs(stored_run)
     assert list(runs) == ["reference"]
     rows = {r["id"]: r for r in evaluate_claims(runs)}
@@ -81,7 +81,7 @@ def test_choice_study_reports_moving_claims(stored_run, monkeypatch, tmp_path):
     """An alternative choice reruns the model on the scenarios it applies to and lists the claims whose number
     moves: a hub four times heavier leaves the rigid pitch amplitude (inertias unchanged) where it is, while a
     changed pitch impulse obviously moves claim 3a."""
-    import comparisons.paper as paper
+    import comparisons.studies.paper as paper
 
     choices = [
         ("heavier hub", ["hub.mass_kg=400.0"], "gg_pitch_impulse_fixed_rigid"),

@@ -1,4 +1,5 @@
-"""The rerun recording of a scenario (comparisons/recording.py, docs/recording.md), read back with rerun's reader.
+"""The rerun recording of a scenario (comparisons/outputs/recording.py, docs/recording.md), read back with
+rerun's reader.
 
 The trajectories are real: the reference model on gg_pitch_impulse_deploying_flexible (2000 s, 101 samples,
 booms deploying 0.5 -> 100 m) and, as the second model, a perturbed copy of it renamed to "exudyn" with its
@@ -26,8 +27,8 @@ from scenarios.trajectory import required_columns
 
 pytest.importorskip("rerun")
 
-from comparisons import recording  # noqa: E402
-from comparisons.recording import (  # noqa: E402
+from comparisons.outputs import recording  # noqa: E402
+from comparisons.outputs.recording import (  # noqa: E402
     boom_points_B,
     geometry_frame_indices,
     read_recording_columns,
@@ -327,7 +328,7 @@ def test_bad_input_writes_nothing(tmp_path: Path) -> None:
 
 
 def test_rerun_not_imported_at_module_import() -> None:
-    """comparisons.recording imports rerun only inside its functions (rerun-sdk is an optional, heavy extra)."""
-    code = "import sys, comparisons.recording; sys.exit('rerun' in sys.modules)"
+    """comparisons.outputs.recording imports rerun only inside its functions (rerun-sdk is an optional, heavy extra)."""
+    code = "import sys, comparisons.outputs.recording; sys.exit('rerun' in sys.modules)"
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
     assert subprocess.run([sys.executable, "-c", code], env=env, timeout=60).returncode == 0

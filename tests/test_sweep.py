@@ -13,8 +13,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from comparisons.stability_map import write_maps
-from comparisons.sweep import bisect_boundary, brackets, latin_hypercube, load_spec, parse_spec, read_results, run_sweep
+from comparisons.studies.stability_map import write_maps
+from comparisons.studies.sweep import (
+    bisect_boundary,
+    brackets,
+    latin_hypercube,
+    load_spec,
+    parse_spec,
+    read_results,
+    run_sweep,
+)
 from scenarios import ScenarioError
 
 ROOT = Path(__file__).resolve().parents[1]

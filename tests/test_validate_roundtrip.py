@@ -46,7 +46,7 @@ def test_validate_outputs_agree(validated):
 def test_recording_matches_trajectories(validated):
     """The .rrd holds both models and the errors on the sim_time timeline with the trajectories' values
     (float64 scalars: exact), and `rerun rrd verify` accepts it."""
-    from comparisons.recording import read_recording_columns
+    from comparisons.outputs.recording import read_recording_columns
 
     out, _ = validated
     rrd = out / "gg_pitch_impulse_fixed_flexible.rrd"

@@ -17,9 +17,9 @@ import pytest
 
 import reference_model
 import scenarios
-from comparisons import verdict as V
 from comparisons.cli import main
-from comparisons.report import CHECK_COLUMNS, junit_xml, md_text, report_html, report_markdown, xml_text
+from comparisons.core import verdict as V
+from comparisons.outputs.report import CHECK_COLUMNS, junit_xml, md_text, report_html, report_markdown, xml_text
 from comparisons.runner import compare_frames
 from scenarios import trajectory
 
@@ -298,7 +298,7 @@ def test_model_failure_keeps_partial_trajectories_in_validate(tmp_path, monkeypa
 
 def test_models_that_disagree_on_tumbling_fail(pair, tmp_path):
     """A copy of the rigid pitch libration whose pitch is tripled (peak ~119 deg, past the 90 deg ridge of the
-    gravity-gradient potential) tumbles by comparisons.motion's angle test; the original librates. The
+    gravity-gradient potential) tumbles by comparisons.core.motion's angle test; the original librates. The
     tumbling check fails naming the model that tumbles; both motion classes are stored with the result."""
     sc, a, _, _ = pair
     b = a.copy()

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from comparisons.motion import excursion_time
+from comparisons.core.motion import excursion_time
 from scenarios import trajectory as schema
 
 ANGLE_CHANNELS = ("roll_rad", "yaw_rad", "pitch_rad")
@@ -32,7 +32,7 @@ def wrap_angle(x: np.ndarray) -> np.ndarray:
 
 def large_excursion_time(df: pd.DataFrame, threshold_rad: float, channels: tuple[str, ...]) -> float | None:
     """First output time at which any of the given angles exceeds the threshold in magnitude (a *large
-    excursion*, not an instability: ``comparisons.motion`` tells libration from tumbling), else None."""
+    excursion*, not an instability: ``comparisons.core.motion`` tells libration from tumbling), else None."""
     t = excursion_time(df.t_s.to_numpy(), {c: df[c].to_numpy() for c in channels}, float(np.degrees(threshold_rad)))
     return None if not np.isfinite(t) else float(t)
 
@@ -80,7 +80,7 @@ def align(a: pd.DataFrame, b: pd.DataFrame, threshold_rad: float, channels: tupl
             f"scenario {sa!r}: the physical problem differs between the runs (hash {ha[:12]} vs {hb[:12]}); "
             "only model options may differ"
         )
-    na, nb = a.attrs.get("n_booms", schema._count_booms(a)), b.attrs.get("n_booms", schema._count_booms(b))
+    na, nb = a.attrs.get("n_booms", schema.count_booms(a)), b.attrs.get("n_booms", schema.count_booms(b))
     if na != nb:
         raise AlignmentError(f"trajectories have {na} and {nb} booms")
     ta, tb = a.t_s.to_numpy(), b.t_s.to_numpy()

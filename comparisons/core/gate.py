@@ -23,9 +23,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from comparisons.errors import InputError
-from comparisons.jsonio import dumps, read_json
-from comparisons.verdict import ERROR, PASS
+from comparisons.core.errors import InputError
+from comparisons.core.jsonio import dumps, read_json
+from comparisons.core.verdict import ERROR, PASS
 from scenarios.atomic import atomic_write_bytes
 
 DEFAULT_REL_DRIFT = 0.10

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from comparisons.errors import InputError
+from comparisons.core.errors import InputError
 
 
 class JsonFileError(InputError):

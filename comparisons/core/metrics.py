@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from comparisons.align import Aligned
+from comparisons.core.align import Aligned
 
 #: scale floors per channel kind (unit of the channel): below these a channel counts as "at rest"
 SCALE_FLOORS = {"_rad": 1e-3, "_radps": 1e-6, "_tip_": 1e-4, "_length_m": 1.0}

@@ -18,7 +18,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-from comparisons.errors import InputError
+from comparisons.core.errors import InputError
 from scenarios.atomic import file_mode, remove_stale_temporaries
 
 LOCK_NAME = ".xval.lock"

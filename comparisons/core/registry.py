@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 from importlib.metadata import EntryPoint, entry_points
 
-from comparisons.errors import InputError
+from comparisons.core.errors import InputError
 from scenarios.model_interface import ModelSpec
 
 ENTRY_POINT_GROUP = "xval.models"

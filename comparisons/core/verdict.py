@@ -18,9 +18,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from comparisons.align import Aligned
-from comparisons.metrics import ChannelMetrics
-from comparisons.motion import MotionClass
+from comparisons.core.align import Aligned
+from comparisons.core.metrics import ChannelMetrics
+from comparisons.core.motion import MotionClass
 from scenarios.criteria import CriteriaSpec, Limit
 
 PASSED, FAILED, NOT_EVALUATED = "passed", "failed", "not evaluated"
@@ -33,7 +33,7 @@ VERDICTS = (ERROR, FAIL, INCOMPLETE, PASS, NOT_APPLICABLE)
 OSCILLATION_METRICS = ("frequency_rel", "phase_rad")
 #: the check that every compared channel of both models is finite inside the window
 FINITE_CHECK = ("all channels", "non_finite_samples")
-#: checks on the motion as a whole (comparisons.motion), not on a channel's history
+#: checks on the motion as a whole (comparisons.core.motion), not on a channel's history
 MOTION_CHECKS = ("large_excursion_time_s", "tumbling_time_s")
 
 

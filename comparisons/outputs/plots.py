@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from comparisons.align import Aligned
+from comparisons.core.align import Aligned
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -27,9 +27,9 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
 
-from comparisons.jsonio import dumps, json_ready
-from comparisons.runner import ScenarioResult
-from comparisons.verdict import ERROR, FAIL, FAILED, INCOMPLETE, NOT_APPLICABLE, NOT_EVALUATED, PASS, PASSED
+from comparisons.core.jsonio import dumps, json_ready
+from comparisons.core.result import ScenarioResult
+from comparisons.core.verdict import ERROR, FAIL, FAILED, INCOMPLETE, NOT_APPLICABLE, NOT_EVALUATED, PASS, PASSED
 from scenarios.atomic import atomic_write_bytes
 
 SCHEMA_VERSION = 3
@@ -236,7 +236,7 @@ def _finite(x: Any) -> bool:
 
 
 def _motion_text(r: ScenarioResult) -> str:
-    """Each model's motion class (comparisons.motion), e.g. 'bounded libration; large excursion at t = 2950 s'."""
+    """Each model's motion class (comparisons.core.motion), e.g. 'bounded libration; large excursion at t = 2950 s'."""
     parts = []
     for model, m in r.motion.items():
         text = m.get("kind", "?")

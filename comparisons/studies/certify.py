@@ -15,11 +15,12 @@ import platform
 from collections.abc import Callable
 from pathlib import Path
 
-from comparisons import registry
-from comparisons.jsonio import dumps
-from comparisons.report import Column, md_table, md_text, summary_counts, write_reports
-from comparisons.runner import ScenarioResult, validate_scenarios
-from comparisons.verdict import ERROR, FAIL, INCOMPLETE, NOT_APPLICABLE, PASS
+from comparisons.core import registry
+from comparisons.core.jsonio import dumps
+from comparisons.core.result import ScenarioResult
+from comparisons.core.verdict import ERROR, FAIL, INCOMPLETE, NOT_APPLICABLE, PASS
+from comparisons.outputs.report import Column, md_table, md_text, summary_counts, write_reports
+from comparisons.runner import validate_scenarios
 from scenarios.atomic import atomic_write_bytes
 from scenarios.model_interface import CAPABILITIES
 

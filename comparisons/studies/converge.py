@@ -70,7 +70,7 @@ def converge(name: str, out_dir: Path, overrides: tuple[str, ...] = (), log=prin
     lines = ["| study | resolution | distance | worst channel |", "|---|---|---|---|"]
     lines += [f"| {r['study']} | {r['resolution']:g} | {_f(r['distance'])} | {r['worst_channel']} |" for r in rows]
     atomic_write_bytes(out_dir / "convergence.md", ("\n".join(lines) + "\n").encode())
-    from comparisons.plots import convergence_png
+    from comparisons.outputs.plots import convergence_png
 
     atomic_write_bytes(out_dir / "convergence.png", convergence_png(rows, f"{name}: model distance vs refinement"))
     return rows

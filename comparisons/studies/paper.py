@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from comparisons.motion import DEFAULT_EXCURSION_DEG, MotionClass, classify, excursion_time
+from comparisons.core.motion import DEFAULT_EXCURSION_DEG, MotionClass, classify, excursion_time
 from scenarios import ScenarioError, trajectory
 from scenarios.trajectory import atomic_write_bytes
 
@@ -65,7 +65,7 @@ def _library_scenario(name: str):
 
 
 def motion_of(runs: Runs, name: str, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> MotionClass | None:
-    """The motion class (``comparisons.motion``) of a stored run of a library scenario; None without a run."""
+    """The motion class (``comparisons.core.motion``) of a stored run of a library scenario; None without a run."""
     df = runs.get(name)
     if df is None:
         return None
@@ -90,7 +90,7 @@ def excursion_orbits(name: str, threshold_deg: float = DEFAULT_EXCURSION_DEG) ->
 
 
 def tumbling_orbits(name: str) -> Callable[[Runs], float | None]:
-    """Orbit fraction at which the hub leaves its potential well (``comparisons.motion``); inf when the motion is
+    """Orbit fraction at which the hub leaves its potential well (``comparisons.core.motion``); inf when the motion is
     a bounded libration over the run."""
 
     def f(runs: Runs) -> float | None:
@@ -176,7 +176,7 @@ def rate_change_after_deployment(name: str, deploy_end_s: float) -> Callable[[Ru
 
 def tip_frequency_ratio(a: str, b: str) -> Callable[[Runs], float | None]:
     """Dominant tip-vibration frequency of scenario b over that of scenario a."""
-    from comparisons.metrics import dominant_frequency
+    from comparisons.core.metrics import dominant_frequency
 
     def f(runs: Runs) -> float | None:
         if a not in runs or b not in runs:

@@ -1,7 +1,8 @@
 """Stability maps of a sweep: the outcome over the grid with the tumbling boundary (libration vs tumbling,
-``comparisons.motion``) and, separately, the large-excursion contour; refined boundary points drawn on top.
+``comparisons.core.motion``) and, separately, the large-excursion contour; refined boundary points drawn on top.
 
-The refinement itself is ``comparisons.sweep.refine_boundary`` (this module imports the sweep, never the reverse).
+The refinement itself is ``comparisons.studies.sweep.refine_boundary`` (this module imports the sweep, never
+the reverse).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from comparisons.sweep import SweepSpec
+from comparisons.studies.sweep import SweepSpec
 from scenarios.trajectory import atomic_write_bytes
 
 

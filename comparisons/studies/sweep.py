@@ -22,7 +22,7 @@ A sweep spec (TOML, ``docs/sweeps.md``)::
     models = ["exudyn"]                           # the refined boundary
 
 Every case is one task: load the base scenario with the case's overrides, run one model, extract the
-outcomes: the motion class of ``comparisons.motion`` (bounded libration or tumbling, with the tumbling time and
+outcomes: the motion class of ``comparisons.core.motion`` (bounded libration or tumbling, with the tumbling time and
 the deciding test) and the large-excursion time, plus peaks. A case is identified by a content hash of (scenario
 inputs, model, code, outcome definition), and its row is written as ``DIR/results/case-HASH.parquet`` the moment
 it finishes: a killed sweep resumes where it stopped and never repeats a finished case;
@@ -30,7 +30,7 @@ it finishes: a killed sweep resumes where it stopped and never repeats a finishe
 A failing case is a row with ``status = "failed"`` and its reason.
 
 Refinement (:func:`refine_boundary`): adjacent grid points whose boundary flag differs bracket the boundary; each
-iteration bisects all brackets at once. The maps are drawn by ``comparisons.stability_map`` (which imports this
+iteration bisects all brackets at once. The maps are drawn by ``comparisons.studies.stability_map`` (which imports this
 module, never the reverse).
 """
 
@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from comparisons.motion import DEFAULT_EXCURSION_DEG, classify
+from comparisons.core.motion import DEFAULT_EXCURSION_DEG, classify
 from scenarios import ScenarioError, load
 from scenarios.trajectory import atomic_write_bytes
 
@@ -143,7 +143,7 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
         raise _err(
             "outcome.unstable_if_angle_exceeds_deg",
             "renamed to large_excursion_deg: an angle crossing is a large excursion, not instability "
-            "(tumbling is classified by comparisons.motion, docs/motion.md)",
+            "(tumbling is classified by comparisons.core.motion, docs/motion.md)",
         )
     for key in outcome:
         if key not in ("large_excursion_deg", "map", "boundary"):
@@ -178,7 +178,7 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
 def load_spec(path: str | Path) -> SweepSpec:
     path = Path(path)
     if not path.exists():
-        library = Path(__file__).resolve().parents[1] / "scenarios" / "sweeps" / f"{path.stem}.toml"
+        library = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / f"{path.stem}.toml"
         if not library.exists():
             raise ScenarioError(f"{path}: no such sweep spec (library: scenarios/sweeps/)")
         path = library
@@ -236,7 +236,7 @@ def make_case(spec: SweepSpec, model: str, values: tuple[Any, ...]) -> Case:
 
 
 def outcomes(df: pd.DataFrame, scenario: Any, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> dict[str, Any]:
-    """The sweep outcomes of one trajectory of ``scenario``: the motion class (``comparisons.motion.classify``:
+    """The sweep outcomes of one trajectory of ``scenario``: the motion class (``comparisons.core.motion.classify``:
     bounded libration or tumbling, its time and deciding test), the large-excursion time (first |roll| or |yaw| >
     threshold), peaks in degrees, the largest tip deflection over length and the final spin rate."""
     deg = 180.0 / math.pi

@@ -1,0 +1,48 @@
+"""The outcome of one scenario for one pair of models: the entry of metrics.json, result.json and the reports."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class ScenarioResult:
+    """Outcome of one scenario for one pair (reference A, compared model B); an entry of metrics.json."""
+
+    name: str
+    title: str
+    source: str
+    verdict: str  # comparisons.core.verdict.VERDICTS: "pass" | "incomplete" | "fail" | "error" | "not applicable"
+    models: tuple[str, str]
+    checks: list[dict] = field(default_factory=list)
+    metrics: dict[str, dict] = field(default_factory=dict)
+    worst_channel: str = ""
+    worst_normalized: float | None = None
+    worst_check: dict | None = None  # the check with the largest margin (measured / limit), or a failed one
+    large_excursion_s: dict[str, float | None] = field(default_factory=dict)  # model -> first large excursion
+    motion: dict[str, dict] = field(default_factory=dict)  # model -> comparisons.core.motion.MotionClass.as_dict()
+    window_end_s: float | None = None
+    wall_time_s: dict[str, float] = field(default_factory=dict)
+    cached: dict[str, bool] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+    scenario_hash: str = ""
+    error: str = ""
+    failures: dict[str, dict] = field(default_factory=dict)  # model -> {t_s, message, partial}: a model failed
+    missing: dict[str, list[str]] = field(default_factory=dict)  # model -> capabilities it lacks (not applicable)
+    artifacts: dict[str, str] = field(default_factory=dict)
+    comparisons_code: str = ""  # fingerprint of comparisons/ + scenarios/: a result is reused only with the same
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__, models=list(self.models))
+
+    @classmethod
+    def from_dict(cls, d: dict) -> ScenarioResult:
+        d = dict(d)
+        d["models"] = tuple(d["models"])
+        return cls(**d)
+
+    @property
+    def compared(self) -> str:
+        """The compared model B's label: names the pair's folder (``vs-B``)."""
+        return self.models[1]

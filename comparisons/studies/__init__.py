@@ -1,0 +1,2 @@
+"""Studies built on validation runs: the paper's claims, convergence, parametric sweeps and stability maps,
+and model certification."""
