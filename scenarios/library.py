@@ -161,35 +161,40 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
     return data
 
 
-def _looks_like_path(text: str) -> bool:
-    """A path on disk (read as a file) rather than a library name: it exists, ends in .toml or has a separator."""
-    if text.endswith(".toml") or os.sep in text or (os.altsep and os.altsep in text):
-        return True
+def _is_path_like(text: str) -> bool:
+    """Read as a file, never as a library name: it ends in .toml or contains a path separator."""
+    return text.endswith(".toml") or os.sep in text or bool(os.altsep and os.altsep in text)
+
+
+def _exists(text: str) -> bool:
     try:
         return os.path.lexists(text)
-    except (OSError, ValueError):
+    except (OSError, ValueError):  # a NUL byte, a name too long
         return False
 
 
 def load(name_or_path: str | Path, overrides: Iterable[str | tuple[str, Any]] = ()) -> Scenario:
     """Load a library scenario by name, or a TOML file by path, and validate it.
 
-    A library name wins; anything else that looks like a path is read by ``read_toml`` (every failure a
-    ScenarioError naming the path), and an unknown name is refused naming it.
+    A ``.toml`` name or one with a path separator is a file; otherwise a library name, else an existing path
+    (which ``read_toml`` refuses unless it is a regular ``.toml`` file), else an unknown name, refused naming it.
     """
     if not isinstance(name_or_path, (str, Path)):
         raise ScenarioError(f"scenario: expected a library name or a .toml path, got {_show(name_or_path)}")
     text = str(name_or_path)
-    paths = library_paths()
-    if text in paths:
-        path = paths[text]
-    elif isinstance(name_or_path, Path) or _looks_like_path(text):
+    if _is_path_like(text):
         path = Path(text)
     else:
-        raise ScenarioError(
-            f"unknown scenario {_show(text)}: not a .toml file and not in the library "
-            f"(xval list shows {len(paths)} names)"
-        )
+        paths = library_paths()
+        if text in paths:
+            path = paths[text]
+        elif _exists(text):
+            path = Path(text)
+        else:
+            raise ScenarioError(
+                f"unknown scenario {_show(text)}: not a .toml file and not in the library "
+                f"(xval list shows {len(paths)} names)"
+            )
     raw = read_toml(path)
     data = apply_overrides(raw, overrides)
     try:
