@@ -551,7 +551,8 @@ def test_every_documented_range_is_enforced(pattern):
 
 def test_ranges_admit_the_library_sweeps_and_suites():
     """Every library scenario, every suite entry (with its overrides) and every case of every sweep spec in
-    scenarios/sweeps/ validates: the ranges and implied bounds refuse nothing the project itself runs."""
+    scenarios/sweeps/ (grid points, or the corners of a sampled box) validates: the ranges and implied bounds
+    refuse nothing the project itself runs."""
     import itertools
     from pathlib import Path
 
@@ -564,9 +565,10 @@ def test_ranges_admit_the_library_sweeps_and_suites():
             entry.load()
     for spec_path in sorted((Path(__file__).parents[1] / "scenarios" / "sweeps").glob("*.toml")):
         spec = tomllib.loads(spec_path.read_text())
-        keys = list(spec["grid"])
-        for combo in itertools.product(*spec["grid"].values()):
-            load(spec["base"], [*spec.get("set", []), *(f"{k}={v}" for k, v in zip(keys, combo))])
+        # a [grid] of values, or a [sample] of [low, high] ranges (every corner of the box is checked)
+        axes = spec.get("grid") or spec.get("sample", {}).get("ranges", {})
+        for combo in itertools.product(*axes.values()):
+            load(spec["base"], [*spec.get("set", []), *(f"{k}={v}" for k, v in zip(axes, combo))])
 
 
 def test_kepler_converges_at_the_eccentricity_bound():
