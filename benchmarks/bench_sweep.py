@@ -26,7 +26,8 @@ SPEC = {
 
 
 def main() -> None:
-    from comparisons.studies.sweep import Executor, make_case, parse_spec, run_case
+    from comparisons.core.executor import Executor
+    from comparisons.studies.sweep import make_case, parse_spec, run_case
 
     spec = parse_spec(SPEC)
     cases = [make_case(spec, "reference", p) for p in spec.points]
@@ -42,7 +43,7 @@ def main() -> None:
                     ex.client.run(run_case, cases[0])
                 t1 = time.perf_counter()
                 rows: list[dict] = []
-                ex.map(cases, rows.append, progress=False)
+                ex.map(run_case, cases, rows.append, progress=False)
                 wall = time.perf_counter() - t1
         rate = len(rows) / wall * 60.0
         results[workers] = rate

@@ -112,6 +112,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             resume=not args.no_resume,
             recording=not args.no_recording,
             progress=not args.quiet,
+            workers=args.workers,
+            scheduler=args.scheduler,
         )
         paths = write_reports(results, out, title)
     n_pass = sum(r.verdict == PASS for r in results)
@@ -272,6 +274,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tag", help="only scenarios with this tag (paper, analytic, fig3, ...)")
     p.set_defaults(func=_cmd_list)
 
+    def add_parallel(p: argparse.ArgumentParser, default_workers: int | None) -> None:
+        serial = default_workers == 0
+        p.add_argument("--workers", type=int, default=default_workers,
+                       help="local Dask worker processes, one task per model run (0: serial, here"
+                       + (", the default" if serial else "") + "; default " + ("0" if serial else "one per core")
+                       + ")")  # fmt: skip
+        p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT)")
+
     def add_set(p: argparse.ArgumentParser) -> None:
         p.add_argument(
             "--set",
@@ -320,6 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-resume", action="store_true", help="redo scenarios finished in an earlier run")
     p.add_argument("--no-recording", action="store_true", help="skip the .rrd recordings")
     p.add_argument("--quiet", action="store_true")
+    add_parallel(p, default_workers=0)
     add_set(p)
     p.set_defaults(func=_cmd_validate)
 

@@ -20,7 +20,9 @@ import math
 import time
 import traceback
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
@@ -34,6 +36,7 @@ from comparisons.core.verdict import ERROR, NOT_APPLICABLE, evaluate, verdict, w
 from scenarios import Scenario
 from scenarios import trajectory as schema
 from scenarios.atomic import atomic_write_bytes
+from scenarios.model_interface import ModelFailure
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,18 +105,28 @@ def _parquet_bytes(df: pd.DataFrame) -> bytes:
     return buf.getvalue()
 
 
+def _cache_path(model: str, scenario: Scenario, cache_dir: Path) -> Path:
+    return Path(cache_dir) / file_label(model) / f"{scenario.name}-{cache_key(model, scenario)[:16]}.parquet"
+
+
+def cached_trajectory(model: str, scenario: Scenario, cache_dir: Path | None) -> pd.DataFrame | None:
+    """The cached trajectory of this model, scenario, settings and code, if there is one."""
+    if cache_dir is None:
+        return None
+    path = _cache_path(model, scenario, cache_dir)
+    return schema.read(path) if path.exists() else None
+
+
 def run_model(
     model: str, scenario: Scenario, cache_dir: Path | None, progress: bool = False
 ) -> tuple[pd.DataFrame, bool]:
     """Trajectory of one model, from the cache when scenario, settings and code are unchanged."""
-    path = None
-    if cache_dir is not None:
-        path = Path(cache_dir) / model / f"{scenario.name}-{cache_key(model, scenario)[:16]}.parquet"
-        if path.exists():
-            return schema.read(path), True
+    hit = cached_trajectory(model, scenario, cache_dir)
+    if hit is not None:
+        return hit, True
     df = simulator(model)(scenario, progress=progress)
-    if path is not None:
-        atomic_write_bytes(path, _parquet_bytes(df))
+    if cache_dir is not None:
+        atomic_write_bytes(_cache_path(model, scenario, cache_dir), _parquet_bytes(df))
     return df, False
 
 
@@ -243,75 +256,186 @@ def validate_scenarios(
     recording: bool = True,
     progress: bool = True,
     log: Callable[[str], None] = print,
+    workers: int | None = 0,
+    scheduler: str | None = None,
 ) -> list[ScenarioResult]:
-    """Run, compare (each model with the first) and judge each scenario; each finished scenario is on disk
-    before the next starts. Returns one result per scenario and compared model."""
+    """Run, compare (each model with the first) and judge each scenario; returns one result per scenario and
+    compared model, in scenario order.
+
+    ``workers = 0`` (and no ``scheduler``) runs everything here, one scenario after the other; otherwise each
+    model run of each scenario is one Dask task (``comparisons.core.executor``), and a scenario is judged and
+    written as soon as its last model run finishes. Either way each finished scenario is on disk before the
+    run goes on, and the judging code is the same, so the results are identical (but for wall times).
+    """
     out_dir = Path(out_dir)
     cache = out_dir / "cache" if use_cache else None
-    items = list(scenarios)
-    results: list[ScenarioResult] = []
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    plans = [_plan(sc, out_dir, models, resume, log) for sc in scenarios]
+    if workers == 0 and not scheduler:
+        return _validate_serially(plans, out_dir, cache, recording, progress, log)
+    return _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, scheduler)
 
-        bar = tqdm(total=len(items) * (len(models) - 1), unit="pair", desc="validate")
-    for sc in items:
-        pairs = [(models[0], m) for m in models[1:]]
-        done = {p: load_result(out_dir, sc, p) if resume else None for p in pairs}
-        for p, r in done.items():
-            if r is not None:
-                log(f"{sc.name} vs {p[1]}: {r.verdict} (finished earlier, reused)")
-        todo = [p for p in pairs if done[p] is None]
-        fresh = iter(_validate_one(sc, out_dir, models[0], [p[1] for p in todo], cache, recording, progress, log))
-        results += [done[p] if done[p] is not None else next(fresh) for p in pairs]
+
+@dataclass
+class _Plan:
+    """What one scenario still needs: pairs to judge, models to run, results reused from an earlier run."""
+
+    scenario: Scenario
+    reference: str
+    pairs: list[str]  # every compared model, in order
+    done: dict[str, ScenarioResult]  # compared model -> reused result
+    missing: dict[str, list[str]] = field(default_factory=dict)  # model -> lacking capabilities
+    frames: dict[str, pd.DataFrame] = field(default_factory=dict)
+    cached: dict[str, bool] = field(default_factory=dict)
+    failures: dict[str, Exception] = field(default_factory=dict)
+
+    @property
+    def todo(self) -> list[str]:
+        return [m for m in self.pairs if m not in self.done]
+
+    @property
+    def runs(self) -> list[str]:
+        """Models to run: the reference and every applicable compared model still to judge (each once)."""
+        if not self.todo or self.missing.get(self.reference):
+            return []
+        runnable = [m for m in self.todo if not self.missing.get(m)]
+        return list(dict.fromkeys([self.reference, *runnable])) if runnable else []
+
+
+def _plan(sc: Scenario, out_dir: Path, models: tuple[str, ...], resume: bool, log: Callable[[str], None]) -> _Plan:
+    reference, compared = models[0], list(models[1:])
+    done = {}
+    for m in compared:
+        r = load_result(out_dir, sc, (reference, m)) if resume else None
+        if r is not None:
+            log(f"{sc.name} vs {m}: {r.verdict} (finished earlier, reused)")
+            done[m] = r
+    plan = _Plan(sc, reference, compared, done)
+    plan.missing = {m: registry.get(m).missing(sc) for m in dict.fromkeys([reference, *plan.todo])}
+    return plan
+
+
+def _validate_serially(plans, out_dir, cache, recording, progress, log) -> list[ScenarioResult]:
+    results: list[ScenarioResult] = []
+    bar = _bar(progress, sum(len(p.pairs) for p in plans), "pair")
+    for plan in plans:
+        for model in plan.runs:
+            t0 = time.perf_counter()
+            try:
+                plan.frames[model], plan.cached[model] = run_model(model, plan.scenario, cache, progress=progress)
+            except Exception as exc:  # noqa: BLE001 - any failure of a model is its result; interrupts are not
+                plan.failures[model] = exc
+                log(f"{plan.scenario.name}: {model} FAILED: {exc}")
+                continue
+            how = "from cache" if plan.cached[model] else f"ran in {time.perf_counter() - t0:.1f} s"
+            log(f"{plan.scenario.name}: {model} {how}")
+        results += _judge(plan, out_dir, recording, log)
         if bar is not None:
-            bar.update(len(pairs))
+            bar.update(len(plan.pairs))
     if bar is not None:
         bar.close()
     return results
 
 
-def _validate_one(sc, out_dir, reference, compared, cache, recording, progress, log) -> list[ScenarioResult]:
-    """Run the reference and the compared models once each, then judge every pair."""
-    if not compared:
-        return []
-    missing = {m: registry.get(m).missing(sc) for m in dict.fromkeys([reference, *compared])}
-    frames: dict[str, pd.DataFrame] = {}
-    cached: dict[str, bool] = {}
-    failures: dict[str, Exception] = {}
-    runnable = [m for m in compared if not missing[m]] if not missing[reference] else []
-    for model in dict.fromkeys([reference, *runnable] if runnable else []):
-        t0 = time.perf_counter()
-        try:
-            frames[model], cached[model] = run_model(model, sc, cache, progress=progress)
-        except Exception as exc:  # noqa: BLE001 - any failure of a model is its result; interrupts are not Exceptions
-            failures[model] = exc
-            log(f"{sc.name}: {model} FAILED: {exc}")
-            continue
-        log(f"{sc.name}: {model} {'from cache' if cached[model] else f'ran in {time.perf_counter() - t0:.1f} s'}")
-    results = []
-    many = len(compared) > 1
-    for model in compared:
-        lacking = {m: missing[m] for m in (reference, model) if missing[m]}
+def _bar(progress: bool, total: int, unit: str):
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit=unit, desc="validate")
+
+
+class RemoteModelFailure(ModelFailure):
+    """A model failure that happened on a Dask worker, rebuilt here (``kind``: the original error type)."""
+
+    def __init__(self, message: str, t_s: float | None, partial: pd.DataFrame | None, kind: str):
+        super().__init__(message, t_s, partial)
+        self.kind = kind
+
+
+def run_model_task(task: tuple[str, Scenario]) -> dict[str, Any]:
+    """One model run as a Dask task: the trajectory, or the failure as plain data (model errors need not pickle).
+    Interrupts are not caught."""
+    model, scenario = task
+    t0 = time.perf_counter()
+    try:
+        return {"df": simulator(model)(scenario, progress=False), "wall_s": time.perf_counter() - t0}
+    except Exception as exc:  # noqa: BLE001 - the failure is the result, judged in the client
+        partial = getattr(exc, "partial", None)
+        return {"error": str(exc), "kind": type(exc).__name__, "t_s": getattr(exc, "t_s", None),
+                "partial": partial if isinstance(partial, pd.DataFrame) else None}  # fmt: skip
+
+
+def _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, scheduler) -> list[ScenarioResult]:
+    from comparisons.core.executor import Executor
+
+    tasks: list[tuple[str, Scenario]] = []
+    waiting: dict[int, set[str]] = {}
+    judged: dict[int, list[ScenarioResult]] = {}
+    for k, plan in enumerate(plans):  # cache hits are resolved here; only real runs become tasks
+        waiting[k] = set()
+        for model in plan.runs:
+            hit = cached_trajectory(model, plan.scenario, cache)
+            if hit is not None:
+                plan.frames[model], plan.cached[model] = hit, True
+                log(f"{plan.scenario.name}: {model} from cache")
+            else:
+                waiting[k].add(model)
+                tasks.append((model, plan.scenario))
+        if not waiting[k]:
+            judged[k] = _judge(plan, out_dir, recording, log)
+    index = {id(p.scenario): k for k, p in enumerate(plans)}
+    bar = _bar(progress, len(tasks), "model run")
+    try:
+        with Executor(workers, scheduler) as ex:
+            for (model, sc), out in ex.imap(run_model_task, tasks, key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):
+                k = index[id(sc)]
+                plan = plans[k]
+                if "df" in out:
+                    plan.frames[model], plan.cached[model] = out["df"], False
+                    if cache is not None:
+                        atomic_write_bytes(_cache_path(model, sc, cache), _parquet_bytes(out["df"]))
+                    log(f"{sc.name}: {model} ran in {out['wall_s']:.1f} s")
+                else:
+                    plan.failures[model] = RemoteModelFailure(out["error"], out["t_s"], out["partial"], out["kind"])
+                    log(f"{sc.name}: {model} FAILED: {out['error']}")
+                waiting[k].discard(model)
+                if not waiting[k]:
+                    judged[k] = _judge(plan, out_dir, recording, log)
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix_str(f"{len(judged)}/{len(plans)} scenarios judged")
+    finally:
+        if bar is not None:
+            bar.close()
+    return [r for k in range(len(plans)) for r in judged[k]]
+
+
+def _judge(plan: _Plan, out_dir: Path, recording: bool, log: Callable[[str], None]) -> list[ScenarioResult]:
+    """Every pair of a scenario whose model runs are done: compared, failed or not applicable; written at once."""
+    sc, reference = plan.scenario, plan.reference
+    fresh: dict[str, ScenarioResult] = {}
+    many = len(plan.pairs) > 1
+    for model in plan.todo:
+        lacking = {m: plan.missing[m] for m in (reference, model) if plan.missing.get(m)}
         if lacking:
             result = _not_applicable_result(sc, (reference, model), lacking)
-        elif reference in failures or model in failures:
-            pair_failures = {m: failures[m] for m in (reference, model) if m in failures}
-            result = _failure_result(sc, out_dir, (reference, model), frames, pair_failures, plots=True)
+        elif reference in plan.failures or model in plan.failures:
+            pair_failures = {m: plan.failures[m] for m in (reference, model) if m in plan.failures}
+            result = _failure_result(sc, out_dir, (reference, model), plan.frames, pair_failures, plots=True)
         else:
             try:
-                others = {m: df for m, df in frames.items() if m not in (reference, model)}
+                others = {m: df for m, df in plan.frames.items() if m not in (reference, model)}
                 rrd = f"{sc.name}.vs-{file_label(model)}.rrd" if many else None
-                result = compare_frames(sc, frames[reference], frames[model], out_dir, recording=recording,
-                                        others=others, recording_name=rrd)  # fmt: skip
-                result.cached = {m: cached[m] for m in (reference, model)}
+                result = compare_frames(sc, plan.frames[reference], plan.frames[model], out_dir,
+                                        recording=recording, others=others, recording_name=rrd)  # fmt: skip
+                result.cached = {m: plan.cached[m] for m in (reference, model)}
             except (AlignmentError, schema.TrajectoryError) as exc:
                 log(f"{sc.name}: ERROR {exc}")
                 result = _error_result(sc, (reference, model), f"{type(exc).__name__}: {exc}", traceback.format_exc(4))
         save_result(out_dir, result)
         log(f"{sc.name} vs {model}: {result.verdict} (worst {result.worst_channel} {result.worst_normalized})")
-        results.append(result)
-    return results
+        fresh[model] = result
+    return [plan.done[m] if m in plan.done else fresh[m] for m in plan.pairs]
 
 
 def _not_applicable_result(sc: Scenario, models: tuple[str, str], lacking: dict[str, list[str]]) -> ScenarioResult:
@@ -340,7 +464,7 @@ def _error_result(sc: Scenario, models: tuple[str, ...], error: str, tb: str = "
 def _failure_result(sc, out_dir, models, frames, failures, plots: bool) -> ScenarioResult:
     """An error result that keeps the evidence: each failed model's partial trajectory, the finished ones, a plot."""
     result = _error_result(
-        sc, models, "; ".join(f"{m}: {type(e).__name__}: {e}" for m, e in failures.items()),
+        sc, models, "; ".join(f"{m}: {getattr(e, 'kind', type(e).__name__)}: {e}" for m, e in failures.items()),
         "".join("".join(traceback.format_exception(e, limit=6)) for e in failures.values()),
     )  # fmt: skip
     shown = {m: frames[m] for m in models if m in frames}

@@ -280,3 +280,28 @@ def test_resume_redoes_results_of_other_comparison_code(tmp_path, capsys, monkey
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "finished earlier" not in out and "reference from cache" in out
+
+
+def test_validate_on_dask_gives_the_serial_results(tmp_path):
+    """Each model run of each scenario as one Dask task (2 local workers): the stored results are identical to a
+    serial run's but for wall times and cache flags, in the same order, and a rerun reuses them."""
+    names = ["gg_pitch_impulse_fixed_rigid", "analytic_pitch_libration", "gg_roll_impulse_fixed_rigid"]
+    common = ["--models", "reference,reference", "--no-recording", "--quiet", "--set", "output.duration_s=3000"]
+
+    def results(out):
+        doc = json.loads((out / "metrics.json").read_text())
+        keep = {}
+        for name, r in doc["scenarios"].items():
+            r = {k: v for k, v in r.items() if k not in ("wall_time_s", "cached")}
+            keep[name] = r
+        return list(doc["scenarios"]), keep
+
+    assert main(["validate", *names, "--out", str(tmp_path / "serial"), *common]) == 0
+    assert main(["validate", *names, "--out", str(tmp_path / "dask"), "--workers", "2", *common]) == 0
+    order_s, serial = results(tmp_path / "serial")
+    order_d, parallel = results(tmp_path / "dask")
+    assert order_s == order_d == names
+    assert serial == parallel
+    assert sorted(p.name for p in (tmp_path / "dask" / "cache" / "reference").iterdir()) == sorted(
+        p.name for p in (tmp_path / "serial" / "cache" / "reference").iterdir()
+    )

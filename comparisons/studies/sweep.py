@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from comparisons.core.executor import Executor
 from comparisons.core.motion import DEFAULT_EXCURSION_DEG, classify
 from scenarios import ScenarioError, load
 from scenarios.trajectory import atomic_write_bytes
@@ -311,59 +312,6 @@ def read_results(out: Path) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
 
 
-class Executor:
-    """Runs cases serially (workers = 0) or on Dask (a local cluster of processes, or a given scheduler)."""
-
-    def __init__(self, workers: int | None = None, scheduler: str | None = None):
-        self.workers = workers
-        self.scheduler = scheduler
-        self.client = None
-        self.cluster = None
-
-    def __enter__(self) -> Executor:
-        if self.scheduler or self.workers != 0:
-            from dask.distributed import Client, LocalCluster
-
-            if self.scheduler:
-                self.client = Client(self.scheduler)
-            else:
-                n = self.workers or os.cpu_count() or 1
-                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=40)  # fmt: skip
-                self.client = Client(self.cluster)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
-
-    def map(self, cases: list[Case], on_row: Callable[[dict], None], progress: bool) -> None:
-        bar = None
-        if progress and cases:
-            from tqdm import tqdm
-
-            bar = tqdm(total=len(cases), unit="case", desc="sweep")
-        try:
-            if self.client is None:
-                for c in cases:
-                    on_row(run_case(c))
-                    if bar is not None:
-                        bar.update(1)
-                return
-            from dask.distributed import as_completed
-
-            futures = [self.client.submit(run_case, c, key=f"case-{c.key}", pure=False) for c in cases]
-            for fut in as_completed(futures):
-                on_row(fut.result())
-                if bar is not None:
-                    bar.update(1)
-        finally:
-            if bar is not None:
-                bar.close()
-
-
 def run_sweep(
     spec: SweepSpec,
     out: Path,
@@ -384,7 +332,8 @@ def run_sweep(
             skipped = len(cases) - len(todo)
             if skipped:
                 log(f"{skipped} of {len(cases)} cases already done (resumed)")
-            ex.map(todo, lambda row: write_row(out, row), progress)
+            ex.map(run_case, todo, lambda row: write_row(out, row), progress, desc="sweep", unit="case",
+                   key=lambda c: f"case-{c.key}")  # fmt: skip
 
         submit([make_case(spec, m, p) for p in spec.points for m in spec.models])
         if spec.refine_parameter:
