@@ -97,7 +97,12 @@ def parse_criteria(t: Any) -> CriteriaSpec:
     threshold = t.float("instability_angle_deg", DEFAULT_INSTABILITY_DEG, positive=True)
     raw_channels = t._get("instability_channels", list(DEFAULT_INSTABILITY_CHANNELS))
     allowed = {"roll_rad", "yaw_rad", "pitch_rad"}
-    if not isinstance(raw_channels, list) or not raw_channels or not set(raw_channels) <= allowed:
+    if (
+        not isinstance(raw_channels, list)
+        or not raw_channels
+        or not all(isinstance(c, str) for c in raw_channels)
+        or not set(raw_channels) <= allowed
+    ):
         raise ScenarioError(f"{t.key('instability_channels')}: a non-empty list drawn from {sorted(allowed)}")
     limits_table = t.table("limits")
     limits: dict[str, Limit] = {}

@@ -100,3 +100,26 @@ def test_gate_and_paper_name_missing_inputs(tmp_path, capsys):
     assert "metrics.json" in capsys.readouterr().err
     assert main(["paper", str(tmp_path / "nope")]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("make", ["folder", "binary", "bad_toml"])
+def test_sweep_names_an_unreadable_spec(tmp_path, capsys, make):
+    """xval sweep with a folder, non-UTF-8 bytes or invalid TOML as its spec: exit 2 naming the file, before any
+    case runs."""
+    spec = tmp_path / "spec.toml"
+    if make == "folder":
+        spec.mkdir()
+    elif make == "binary":
+        spec.write_bytes(b"\xff\xfe\x00garbage")
+    else:
+        spec.write_text("[sweep\nbroken = ")
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--workers", "0", "--quiet"]) == 2
+    assert "spec.toml" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_criteria_channels_must_be_names(capsys):
+    """criteria.instability_channels holding a list (unhashable) or a number: a named error, not a TypeError."""
+    for value in ("[['roll_rad']]", "[1]"):
+        assert main(["show", NAME, "--set", f"criteria.instability_channels={value}"]) == 2
+        assert "instability_channels" in capsys.readouterr().err

@@ -43,7 +43,6 @@ import json
 import math
 import os
 import time
-import tomllib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,7 +53,7 @@ import pandas as pd
 
 from comparisons.core.executor import Executor
 from comparisons.core.motion import DEFAULT_EXCURSION_DEG, classify
-from scenarios import ScenarioError, load
+from scenarios import ScenarioError, load, read_toml
 from scenarios.trajectory import atomic_write_bytes
 
 OUTCOMES = (
@@ -183,10 +182,7 @@ def load_spec(path: str | Path) -> SweepSpec:
         if not library.exists():
             raise ScenarioError(f"{path}: no such sweep spec (library: scenarios/sweeps/)")
         path = library
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
+    data = read_toml(path)  # a folder, non-UTF-8 bytes, invalid TOML...: a ScenarioError naming the file
     try:
         return parse_spec(data, str(path))
     except ScenarioError as exc:
