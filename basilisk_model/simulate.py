@@ -441,7 +441,19 @@ def _simulate(scenario: Scenario, progress: bool, options: BasiliskOptions) -> p
     try:
         for k, t in enumerate(times):
             if k:
-                model.run_to(k * plan.substeps * plan.step_ns if plan.step_ns * plan.substeps == out_ns else k * out_ns)
+                exact = plan.step_ns * plan.substeps == out_ns
+                try:
+                    model.run_to(k * plan.substeps * plan.step_ns if exact else k * out_ns)
+                except Exception as exc:
+                    if _interrupt_cause(exc) is not None:
+                        raise
+                    t_fail = float(times[k - 1])
+                    partial = _frame(plan, rows, extras, time.perf_counter() - t_wall) if rows else None
+                    raise BasiliskModelError(
+                        f"basilisk model, scenario {scenario.name!r}: Basilisk failed ({exc}) after t = {t_fail:.3f} s",
+                        t_fail,
+                        partial,
+                    ) from exc
             row, ex, reason = _row(model, float(t))
             if reason:
                 partial = _frame(plan, rows, extras, time.perf_counter() - t_wall) if rows else None

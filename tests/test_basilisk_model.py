@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,6 +55,30 @@ def test_rigid_fig3_pitch_peak_matches_pendulum_and_reference():
     ref = reference_model.simulate(sc)
     assert np.max(np.abs(df["pitch_rad"].to_numpy() - ref["pitch_rad"].to_numpy())) < 1e-6
     assert np.max(np.abs(df["H_z_Nms"].to_numpy() - ref["H_z_Nms"].to_numpy())) < 1e-6 * np.abs(ref["H_z_Nms"]).max()
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "rkf78"])
+def test_eccentric_rigid_pitch_matches_classical_equation(integrator: str):
+    """analytic_pitch_eccentric (rigid booms, e = 0.1, one orbit from perigee at rest relative to the orbital frame):
+    the pitch equals the classical planar pitch equation in true anomaly, (1 + e cos v) phi'' - 2 e sin v (1 + phi')
+    + 3 k sin phi cos phi = 0 (Modi & Brereton), integrated by scipy at rtol 1e-11, within 1e-6 rad with Basilisk's
+    RK4 (1 s steps) and adaptive RKF78 (both truncation errors far below that)."""
+    from scipy.integrate import solve_ivp
+
+    sc = scenarios.load("analytic_pitch_eccentric")
+    df = bsk_simulate(sc, options=BasiliskOptions(integrator=integrator))
+    J = _rigid_system_inertia(sc)
+    k = (J[1, 1] - J[0, 0]) / J[2, 2]
+    e = sc.orbit.eccentricity
+    nu = sc.orbit.kepler.true_anomaly_rad(df["t_s"].to_numpy())
+
+    def rhs(v, y):
+        phi, dphi = y
+        return [dphi, (2 * e * np.sin(v) * (1 + dphi) - 3 * k * np.sin(phi) * np.cos(phi)) / (1 + e * np.cos(v))]
+
+    sol = solve_ivp(rhs, (nu[0], nu[-1]), [0.0, 0.0], t_eval=nu, rtol=1e-11, atol=1e-13, method="DOP853")
+    assert np.max(np.abs(df["pitch_rad"].to_numpy() - sol.y[0])) < 1e-6
+    assert np.max(np.abs(sol.y[0])) > 0.05  # the eccentricity drives a real libration
 
 
 # ---------------------------------------------------------------------------------------------- conservation
@@ -175,7 +200,8 @@ def test_flexible_fig3_tip_against_reference_model():
     """Flexible Fig. 3 (gg_pitch_impulse_fixed_flexible, fixed 100 m booms, first quarter orbit): with the per-link
     tidal loads the tip deflection has the reference model's sign and size (within 3 % of its peak at 8 links:
     the discretisation error measured in docs/basilisk-model.md is 1.4 % at 8 links), the pitch within 1e-3 rad;
-    Basilisk's gravity-gradient effector alone (no tidal bending of the links) gets the tip wrong in sign. The
+    Basilisk's gravity-gradient effector alone (no tidal bending of the links; the whole couple on the hub) gets the
+    tip wrong in sign and size (measured +0.66 m at 4 links, against the reference's -0.15 m). The
     system CM stays on the Kepler orbit within 1 mm (Basilisk's gravity acts at its CM; the model's own link
     kinematics reproduce that CM)."""
     import reference_model
@@ -192,7 +218,7 @@ def test_flexible_fig3_tip_against_reference_model():
     assert np.max(np.abs(df["pitch_rad"].to_numpy() - ref["pitch_rad"].to_numpy())) < 1e-3
     assert df["bsk_cm_orbit_error_m"].max() < 1e-3
     hub_only = bsk_simulate(sc, options=BasiliskOptions(links_per_boom=4, tidal_loads="hub_only"))
-    assert hub_only["boom1_tip_v_m"].iloc[-1] > 0.0
+    assert hub_only["boom1_tip_v_m"].iloc[-1] > 0.3
 
 
 @pytest.mark.parametrize(("hold", "order"), [("extrapolated", 2.0), ("step_start", 1.0)])
@@ -262,6 +288,26 @@ def test_divergence_is_a_model_failure_with_partial(monkeypatch: pytest.MonkeyPa
     assert np.all(np.abs(exc.partial["boom1_tip_v_m"]) <= 0.1)
 
 
+def test_basilisk_error_is_a_model_failure(monkeypatch: pytest.MonkeyPatch):
+    """An exception from Basilisk during the run (here injected at the third output step) becomes a
+    BasiliskModelError naming the last good time, with the rows computed before it as ``partial``."""
+    calls = {"n": 0}
+    original = bsk_sim_module._Model.run_to
+
+    def failing(self, t_ns: int) -> None:
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise RuntimeError("SWIG director method error")
+        original(self, t_ns)
+
+    monkeypatch.setattr(bsk_sim_module._Model, "run_to", failing)
+    sc = scenarios.load("gg_pitch_impulse_fixed_rigid", overrides=["output.duration_s=200.0"])
+    with pytest.raises(BasiliskModelError, match=r"after t = 40\.000 s") as info:
+        bsk_simulate(sc)
+    assert info.value.t_s == 40.0
+    assert list(info.value.partial["t_s"]) == [0.0, 20.0, 40.0]
+
+
 def test_keyboard_interrupt_propagates(monkeypatch: pytest.MonkeyPatch):
     """An interrupt inside the Python tidal-load module (called from Basilisk's C++ loop, where SWIG would turn it
     into a RuntimeError) reaches the caller as KeyboardInterrupt, never as a model failure."""
@@ -296,5 +342,6 @@ def test_schema_and_metadata():
 def test_import_is_light():
     """Importing basilisk_model does not import Basilisk (heavy imports happen inside simulate)."""
     code = "import sys, basilisk_model; print('Basilisk' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=".")
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root)
     assert out.stdout.strip() == "False"
