@@ -130,14 +130,19 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from comparisons.core.align import AlignmentError
+    from comparisons.core.external import load_column_map, read_external
     from comparisons.core.verdict import PASS
     from comparisons.outputs.report import write_reports
     from comparisons.runner import compare_frames, save_result
 
-    a, b = _read_trajectory(Path(args.a)), _read_trajectory(Path(args.b))
-    name = a.attrs.get("scenario")
+    maps = {k: load_column_map(Path(m)) if m else None for k, m in (("a", args.map_a), ("b", args.map_b))}
+    native = {k: _read_trajectory(Path(getattr(args, k))) for k in ("a", "b") if maps[k] is None}
+    name = args.scenario or next((df.attrs.get("scenario") for df in native.values()), None)
     if not name or not isinstance(name, str):
-        raise ScenarioError(f"{args.a}: no scenario in the trajectory metadata")
+        raise ScenarioError(f"{args.a}: no scenario in the trajectory metadata (give --scenario NAME)")
+    sc = load(name, args.set)
+    frames = {k: native[k] if maps[k] is None else read_external(Path(getattr(args, k)), maps[k], sc) for k in "ab"}
+    a, b = frames["a"], frames["b"]
     sc = load(name, args.set)
     with output_folder(Path(args.out), log=_stderr) as out:
         try:
@@ -229,6 +234,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_certify(args: argparse.Namespace) -> int:
     from comparisons.studies.certify import certify
 
+    if args.trajectories or args.map:
+        if not (args.trajectories and args.map):
+            raise InputError("certify: --trajectories FOLDER and --map MAP.toml go together (external trajectories)")
+        from comparisons.core import registry
+        from comparisons.core.external import ExternalModelSpec, load_column_map
+
+        cmap = load_column_map(Path(args.map))
+        if not Path(args.trajectories).is_dir():
+            raise InputError(f"--trajectories {args.trajectories}: not a folder")
+        if cmap.model != args.model:
+            raise InputError(f"--map {args.map}: its model is {cmap.model!r}, not {args.model!r}")
+        registry.register(ExternalModelSpec(Path(args.trajectories), cmap).spec())
     get_model(args.model)
     get_model(args.reference)
     suites = tuple(s.strip() for s in args.suites.split(",") if s.strip())
@@ -309,6 +326,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.add_argument("--suites", default="analytic,paper", help="comma-separated suites (default analytic,paper)")
     p.add_argument("--reference", default=DEFAULT_MODELS[0], help="the model to compare with (default reference)")
+    p.add_argument("--trajectories", help="a folder of external trajectories NAME.csv/.parquet (with --map)")
+    p.add_argument("--map", help="the column map (TOML) of the external trajectories: docs/models.md")
     p.add_argument("--quiet", action="store_true")
     add_set(p)
     p.set_defaults(func=_cmd_certify)
@@ -334,9 +353,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_set(p)
     p.set_defaults(func=_cmd_validate)
 
-    p = sub.add_parser("compare", help="compare two stored trajectories")
-    p.add_argument("a")
-    p.add_argument("b")
+    p = sub.add_parser("compare", help="compare two stored trajectories (schema Parquet, or CSV/Parquet with a map)")
+    p.add_argument("a", help="the reference trajectory")
+    p.add_argument("b", help="the compared trajectory")
+    p.add_argument("--map-a", help="column map (TOML) of an external trajectory A: docs/models.md")
+    p.add_argument("--map-b", help="column map (TOML) of an external trajectory B: docs/models.md")
+    p.add_argument("--scenario", help="the scenario the trajectories ran (needed when no file carries it)")
     p.add_argument("--out", required=True)
     p.add_argument("--title")
     p.add_argument("--no-recording", action="store_true")

@@ -111,7 +111,7 @@ def _cache_path(model: str, scenario: Scenario, cache_dir: Path) -> Path:
 
 def cached_trajectory(model: str, scenario: Scenario, cache_dir: Path | None) -> pd.DataFrame | None:
     """The cached trajectory of this model, scenario, settings and code, if there is one."""
-    if cache_dir is None:
+    if cache_dir is None or not registry.get(model).cacheable:
         return None
     path = _cache_path(model, scenario, cache_dir)
     return schema.read(path) if path.exists() else None
@@ -125,7 +125,7 @@ def run_model(
     if hit is not None:
         return hit, True
     df = simulator(model)(scenario, progress=progress)
-    if cache_dir is not None:
+    if cache_dir is not None and registry.get(model).cacheable:
         atomic_write_bytes(_cache_path(model, scenario, cache_dir), _parquet_bytes(df))
     return df, False
 
@@ -392,7 +392,7 @@ def _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, 
                 plan = plans[k]
                 if "df" in out:
                     plan.frames[model], plan.cached[model] = out["df"], False
-                    if cache is not None:
+                    if cache is not None and registry.get(model).cacheable:
                         atomic_write_bytes(_cache_path(model, sc, cache), _parquet_bytes(out["df"]))
                     log(f"{sc.name}: {model} ran in {out['wall_s']:.1f} s")
                 else:

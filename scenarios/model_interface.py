@@ -101,6 +101,7 @@ class ModelSpec:
     parse_options: Callable[[Mapping[str, Any]], Any] | None = None  # the model's [NAME] table -> options
     column_prefix: str = ""  # prefix of the model's extra trajectory columns ("ref_", "exu_")
     source_packages: tuple[str, ...] = field(default=())  # whose source a cached trajectory depends on
+    cacheable: bool = True  # False: never cache its trajectories (e.g. files that may change under the same name)
 
     def __post_init__(self) -> None:
         unknown = set(self.capabilities) - set(CAPABILITIES)

@@ -34,13 +34,27 @@ def _entry_points() -> dict[str, EntryPoint]:
 
 def model_names() -> list[str]:
     """Registered model names, built-in ones first."""
-    names = set(_entry_points())
+    names = set(_entry_points()) | set(_RUNTIME)
     return [n for n in BUILTIN_MODELS if n in names] + sorted(names - set(BUILTIN_MODELS))
+
+
+#: models registered for this process only (external trajectories given on the command line)
+_RUNTIME: dict[str, ModelSpec] = {}
+
+
+def register(spec: ModelSpec) -> None:
+    """Register a model for this process (not through an entry point): e.g. a folder of external trajectories."""
+    if spec.name in _entry_points():
+        raise BadModelError(f"model {spec.name!r} is already registered by an installed package")
+    _RUNTIME[spec.name] = spec
+    get.cache_clear()
 
 
 @functools.cache
 def get(name: str) -> ModelSpec:
     """The registered model ``name``, loaded (its heavy imports stay inside its functions)."""
+    if name in _RUNTIME:
+        return _RUNTIME[name]
     eps = _entry_points()
     if name not in eps:
         raise UnknownModelError(
