@@ -190,12 +190,21 @@ def _cmd_gate(args: argparse.Namespace) -> int:
     return 1 if bad else 0
 
 
+def _pair(text: str) -> tuple[str, str]:
+    from comparisons.core.registry import parse_model_list
+
+    models = parse_model_list(text)
+    if len(models) != 2:
+        raise InputError(f"--models: exactly two models for a convergence study, got {text!r}")
+    return models  # type: ignore[return-value]
+
+
 def _cmd_converge(args: argparse.Namespace) -> int:
     from comparisons.studies.converge import converge
 
     load(args.scenario, args.set)
     with output_folder(Path(args.out), log=_stderr) as out:
-        converge(args.scenario, out, tuple(args.set))
+        converge(args.scenario, out, tuple(args.set), models=_pair(args.models))
     print(f"convergence table: {Path(args.out) / 'convergence.md'}")
     return 0
 
@@ -387,8 +396,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_sweep)
 
-    p = sub.add_parser("converge", help="distance between the models under refinement")
+    p = sub.add_parser("converge", help="distance between two models as each is refined")
     p.add_argument("scenario")
+    p.add_argument("--models", default=",".join(DEFAULT_MODELS[:2]), help="the two models (default reference,exudyn)")
     p.add_argument("--out", required=True)
     add_set(p)
     p.set_defaults(func=_cmd_converge)

@@ -7,6 +7,7 @@ imported inside :func:`simulate` (heavy optional dependency).
 under the name ``exudyn``); its options table ``[exudyn]`` is parsed by ``scenarios.schema.ExudynOptions``.
 """
 
+from exudyn_model.refinements import refinements
 from exudyn_model.simulate import ExudynModelError, simulate
 from scenarios.model_interface import CAPABILITIES, ModelSpec
 
@@ -31,4 +32,5 @@ SPEC = ModelSpec(
     capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending"},
     column_prefix="exu_",
     source_packages=("exudyn_model", "scenarios"),
+    refinements=refinements,
 )

@@ -6,6 +6,7 @@ Derivation: ``docs/reference-model.md``. Conventions: ``docs/conventions.md``.
 under the name ``reference``); its options table ``[reference]`` is parsed by ``scenarios.schema.ReferenceOptions``.
 """
 
+from reference_model.refinements import refinements
 from reference_model.simulate import ReferenceModelError, simulate
 from scenarios.model_interface import CAPABILITIES, ModelSpec
 
@@ -29,4 +30,5 @@ SPEC = ModelSpec(
     capabilities=frozenset(CAPABILITIES),
     column_prefix="ref_",
     source_packages=("reference_model", "scenarios"),
+    refinements=refinements,
 )

@@ -78,6 +78,28 @@ def required_capabilities(scenario: Scenario) -> frozenset[str]:
     return frozenset(need)
 
 
+@dataclass(frozen=True)
+class Refinement:
+    """One point of a model's own convergence study: the overrides that set its discretisation there."""
+
+    study: str  # what is refined, e.g. "reference modes"
+    resolution: float  # larger is finer (modes, elements, 1 / time step)
+    overrides: tuple[str, ...]  # --set overrides of the model's options table
+
+
+def finest(points: list[Refinement]) -> tuple[str, ...]:
+    """The overrides of the finest point of every study, merged (later studies win on a shared key)."""
+    best: dict[str, Refinement] = {}
+    for p in points:
+        if p.study not in best or p.resolution > best[p.study].resolution:
+            best[p.study] = p
+    merged: dict[str, str] = {}
+    for p in best.values():
+        for o in p.overrides:
+            merged[o.split("=", 1)[0]] = o
+    return tuple(merged.values())
+
+
 class ModelFailure(RuntimeError):
     """A model could not finish the scenario. ``t_s``: the failure time (None before the first output);
     ``partial``: the trajectory up to it in the schema (None when no output row exists)."""
@@ -102,6 +124,7 @@ class ModelSpec:
     column_prefix: str = ""  # prefix of the model's extra trajectory columns ("ref_", "exu_")
     source_packages: tuple[str, ...] = field(default=())  # whose source a cached trajectory depends on
     cacheable: bool = True  # False: never cache its trajectories (e.g. files that may change under the same name)
+    refinements: Callable[[Scenario], list[Refinement]] | None = None  # its convergence parameters (xval converge)
 
     def __post_init__(self) -> None:
         unknown = set(self.capabilities) - set(CAPABILITIES)

@@ -124,3 +124,21 @@ def test_unknown_and_broken_models_are_named(monkeypatch, capsys, tmp_path):
             registry.get("broken")
     finally:
         registry.get.cache_clear()
+
+
+def test_convergence_studies_come_from_the_models():
+    """xval converge asks each model for its own refinements (ModelSpec.refinements): the reference model's
+    modes 1-4 with Exudyn at its finest (double elements, half step), then Exudyn's elements and steps with the
+    reference model at 4 modes."""
+    import scenarios
+    from comparisons.studies.converge import studies
+    from scenarios.model_interface import Refinement, finest
+
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible")
+    rows = studies(sc, ("reference", "exudyn"))
+    ref_rows = [r for r in rows if r[0] == "reference modes"]
+    assert [r[1] for r in ref_rows] == [1.0, 2.0, 3.0, 4.0]
+    assert set(ref_rows[0][3]) == {"exudyn.elements_per_boom=16", f"exudyn.step_s={sc.exudyn.step_s / 2}"}
+    assert all(r[2] == ("reference.modes_per_direction=4",) for r in rows if r[0].startswith("exudyn"))
+    pts = [Refinement("a", 1.0, ("x=1",)), Refinement("a", 2.0, ("x=2",)), Refinement("b", 5.0, ("y=5",))]
+    assert finest(pts) == ("x=2", "y=5")

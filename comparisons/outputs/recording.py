@@ -108,7 +108,7 @@ def write_recording(
             _log_scenario(rec, scenario, trajectories)
             _log_orbital_frame(rec, scenario, trajectories)
             for k, (model, df) in enumerate(trajectories.items()):
-                _log_series(rec, model, df, scenario)
+                _log_series(rec, model, df, scenario, first=k == 0)
                 _log_geometry(rec, model, df, scenario, _MODEL_COLORS[k % len(_MODEL_COLORS)], max_geometry_frames)
             if errors is not None:
                 _log_errors(rec, errors, scenario, list(trajectories))
@@ -224,7 +224,7 @@ def _send_columns(rec: Any, entity: str, **kw: Any) -> None:
     rec.send_columns(entity, strict=True, **kw)
 
 
-def _log_series(rec: Any, model: str, df: pd.DataFrame, scenario: Scenario) -> None:
+def _log_series(rec: Any, model: str, df: pd.DataFrame, scenario: Scenario, first: bool) -> None:
     """Every numeric channel (schema columns and non-drawing extras) as one Scalars entity, in one column send."""
     import rerun as rr
 
@@ -233,7 +233,7 @@ def _log_series(rec: Any, model: str, df: pd.DataFrame, scenario: Scenario) -> N
         _send_columns(
             rec, f"/{model}/{channel}", indexes=[times], columns=rr.Scalars.columns(scalars=df[channel].to_numpy(float))
         )
-        color, width = _series_style(channel, scenario, model=model)
+        color, width = _series_style(channel, scenario, first=first)
         rec.log(
             f"/{model}/{channel}",
             rr.SeriesLines(names=series_name(model, channel), colors=[color], widths=[width]),
@@ -254,7 +254,7 @@ def _log_errors(rec: Any, errors: pd.DataFrame, scenario: Scenario, models: list
             indexes=[times],
             columns=rr.Scalars.columns(scalars=errors[channel].to_numpy(float)),
         )
-        color, _ = _series_style(channel, scenario, model=models[0])
+        color, _ = _series_style(channel, scenario, first=True)
         rec.log(
             f"/{ERROR_ENTITY}/{channel}",
             rr.SeriesLines(names=series_name(label, channel), colors=[color], widths=[1.5]),
@@ -468,8 +468,9 @@ def _series_channels(df: pd.DataFrame) -> list[str]:
     return out
 
 
-def _series_style(channel: str, scenario: Scenario, *, model: str) -> tuple[tuple[int, int, int], float]:
-    """Colour by the channel's place in its panel; the reference model full width, any other model lighter."""
+def _series_style(channel: str, scenario: Scenario, *, first: bool) -> tuple[tuple[int, int, int], float]:
+    """Colour by the channel's place in its panel; the first model (the reference of the comparison) full width,
+    any other model lighter."""
     n = len(scenario.booms)
     hue = zlib.crc32(channel.encode()) % len(_PALETTE)  # extras: stable across runs (hash() is salted)
     for _, tpls in _PANELS:
@@ -478,7 +479,7 @@ def _series_style(channel: str, scenario: Scenario, *, model: str) -> tuple[tupl
             hue = names.index(channel) % len(_PALETTE)
             break
     color = _PALETTE[hue]
-    if model == "reference":
+    if first:
         return color, 2.5
     light = tuple(int(round(c + 0.45 * (255 - c))) for c in color)
     return light, 1.5  # type: ignore[return-value]

@@ -1,7 +1,8 @@
 """Convergence evidence: how the distance between the models shrinks as each is refined.
 
-Three studies, each refining one discretisation while the other model stays at its finest setting:
-reference-model modes per direction, Exudyn elements per boom, Exudyn time step. The distance is the
+Each model declares its own convergence parameters (``ModelSpec.refinements``: the reference model its modes
+per direction, the Exudyn model its elements per boom and time step); each is refined while the other model
+stays at its finest setting. The distance is the
 worst normalized error over the attitude angles and tip deflections (``docs/comparisons.md``).
 """
 
@@ -12,8 +13,11 @@ import io
 import math
 from pathlib import Path
 
+from comparisons.core import registry
+from comparisons.core.errors import InputError
 from comparisons.runner import compare_frames, run_model
 from scenarios import Scenario, load
+from scenarios.model_interface import finest
 from scenarios.trajectory import atomic_write_bytes
 
 DISTANCE_CHANNELS = ("roll_rad", "yaw_rad", "pitch_rad", "_tip_")
@@ -28,39 +32,38 @@ def distance(result) -> float | None:
     return max(values) if values else None
 
 
-def studies(sc: Scenario) -> list[tuple[str, float, list[str], list[str]]]:
-    """(study, resolution, reference overrides, exudyn overrides) for every point."""
-    ex = sc.exudyn
-    n_fine = 4
-    e_fine, h_fine = 2 * ex.elements_per_boom, ex.step_s / 2
-    points = []
-    for n in (1, 2, 3, 4):
-        points.append(("reference modes", float(n), [f"reference.modes_per_direction={n}"],
-                       [f"exudyn.elements_per_boom={e_fine}", f"exudyn.step_s={h_fine}"]))  # fmt: skip
-    for e in sorted({max(1, ex.elements_per_boom // 2), ex.elements_per_boom, e_fine}):
-        points.append(("exudyn elements", float(e), [f"reference.modes_per_direction={n_fine}"],
-                       [f"exudyn.elements_per_boom={e}", f"exudyn.step_s={h_fine}"]))  # fmt: skip
-    for h in (2 * ex.step_s, ex.step_s, h_fine):
-        points.append(("exudyn time step", 1.0 / h, [f"reference.modes_per_direction={n_fine}"],
-                       [f"exudyn.elements_per_boom={e_fine}", f"exudyn.step_s={h}"]))  # fmt: skip
-    return points
+def studies(sc: Scenario, models: tuple[str, str]) -> list[tuple[str, float, tuple[str, ...], tuple[str, ...]]]:
+    """(study, resolution, overrides of A, overrides of B) for every point: each model's own refinements
+    (``ModelSpec.refinements``), the other model at its finest."""
+    specs = [registry.get(m) for m in models]
+    points = [list(s.refinements(sc)) if s.refinements is not None else [] for s in specs]
+    fine = [finest(p) for p in points]
+    rows = [(p.study, p.resolution, p.overrides, fine[1]) for p in points[0]]
+    rows += [(p.study, p.resolution, fine[0], p.overrides) for p in points[1]]
+    return rows
 
 
-def converge(name: str, out_dir: Path, overrides: tuple[str, ...] = (), log=print) -> list[dict]:
+def converge(
+    name: str, out_dir: Path, overrides: tuple[str, ...] = (), log=print, models: tuple[str, str] | None = None
+) -> list[dict]:
+    models = models or registry.DEFAULT_MODELS[:2]  # type: ignore[assignment]
     out_dir = Path(out_dir)
     base = load(name, overrides)
     rows = []
-    for study, resolution, ref_set, exu_set in studies(base):
-        sc_ref = load(name, overrides + tuple(ref_set))
-        sc_exu = load(name, overrides + tuple(exu_set))
-        a, _ = run_model("reference", sc_ref, out_dir / "cache")
-        b, _ = run_model("exudyn", sc_exu, out_dir / "cache")
+    plan = studies(base, models)
+    if not plan:
+        raise InputError(f"converge: neither {models[0]} nor {models[1]} declares refinements (ModelSpec.refinements)")
+    for study, resolution, set_a, set_b in plan:
+        sc_a = load(name, overrides + tuple(set_a))
+        sc_b = load(name, overrides + tuple(set_b))
+        a, _ = run_model(models[0], sc_a, out_dir / "cache")
+        b, _ = run_model(models[1], sc_b, out_dir / "cache")
         tag = f"{study.replace(' ', '_')}_{resolution:g}"
-        result = compare_frames(sc_ref, a, b, out_dir / "points" / tag, recording=False, plots=False)
+        result = compare_frames(sc_a, a, b, out_dir / "points" / tag, recording=False, plots=False)
         d = distance(result)
         rows.append({"study": study, "resolution": resolution, "distance": d,
-                     "worst_channel": result.worst_channel, "reference": " ".join(ref_set),
-                     "exudyn": " ".join(exu_set)})  # fmt: skip
+                     "worst_channel": result.worst_channel, models[0]: " ".join(set_a),
+                     models[1]: " ".join(set_b)})  # fmt: skip
         log(f"{study:18s} {resolution:8g}: distance {d if d is None else f'{d:.3e}'}")
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=list(rows[0]))
