@@ -8,6 +8,7 @@ Basilisk itself is imported inside :func:`simulate` (heavy optional dependency, 
 from __future__ import annotations
 
 from basilisk_model.options import BasiliskOptions, parse_options
+from basilisk_model.refinements import refinements
 from basilisk_model.simulate import BasiliskModelError, NotApplicableError, simulate
 from scenarios.model_interface import ModelSpec
 
@@ -42,6 +43,7 @@ SPEC = ModelSpec(
     parse_options=parse_options,
     column_prefix="bsk_",
     source_packages=("basilisk_model",),
+    refinements=refinements,
 )
 
 __all__ = ["SPEC", "BasiliskModelError", "BasiliskOptions", "NotApplicableError", "parse_options", "simulate"]

@@ -271,6 +271,22 @@ def test_options_validated_naming_the_key():
             parse_options(table)
 
 
+def test_refinements_are_valid_options():
+    """SPEC.refinements (xval converge): a links study around the scenario's value and a step study, every point's
+    overrides valid [basilisk] options, resolutions increasing with the links / decreasing step."""
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible")
+    points = SPEC.refinements(sc)
+    links = [p for p in points if p.study == "basilisk links"]
+    assert [p.resolution for p in links] == [4.0, 8.0, 16.0]
+    for p in points:
+        table = {}
+        for o in p.overrides:
+            key, value = o.split("=", 1)
+            assert key.startswith("basilisk.")
+            table[key.removeprefix("basilisk.")] = int(value) if key.endswith("links_per_boom") else float(value)
+        parse_options(table)
+
+
 def test_divergence_is_a_model_failure_with_partial(monkeypatch: pytest.MonkeyPatch):
     """A tip deflection beyond the limit fraction of the boom length is a divergence: BasiliskModelError (a
     ModelFailure) naming the time, with t_s and the partial trajectory before it. The limit is lowered to 1e-3 of
