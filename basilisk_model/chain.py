@@ -42,14 +42,8 @@ class LinkChain:
     k_w: NDArray[np.float64]
     theta_v0: NDArray[np.float64]  # initial joint angles
     theta_w0: NDArray[np.float64]
-
-    @property
-    def C_iB(self) -> NDArray[np.float64]:
-        return self.spec.axes_B
-
-    @property
-    def attach_B(self) -> NDArray[np.float64]:
-        return np.asarray(self.spec.attach_m, dtype=float)
+    C_iB: NDArray[np.float64]  # boom axes (rows e_x, e_y, e_z in hub components), spec.axes_B
+    attach_B: NDArray[np.float64]  # attachment point O_i from the hub CM O_0, hub axes
 
 
 def build_chain(index: int, spec: BoomSpec, n_links: int, root_spring: str = "half_segment") -> LinkChain:
@@ -65,7 +59,9 @@ def build_chain(index: int, spec: BoomSpec, n_links: int, root_spring: str = "ha
     k_v = scale * spec.bending_stiffness_v_Nm2 / l
     k_w = scale * spec.bending_stiffness_w_Nm2 / l
     tv, tw = initial_joint_angles(spec.tip_v_initial_fraction, spec.tip_w_initial_fraction, L, n_links)
-    return LinkChain(index, spec, n_links, L, l, m, inertia, k_v, k_w, tv, tw)
+    C_iB = spec.axes_B
+    attach = np.asarray(spec.attach_m, dtype=float)
+    return LinkChain(index, spec, n_links, L, l, m, inertia, k_v, k_w, tv, tw, C_iB, attach)
 
 
 def rot_v(a: float) -> NDArray[np.float64]:
@@ -111,16 +107,21 @@ def link_frames(
     Returns ``C_BS`` (N, 3, 3) (columns: link axes in hub components), the link CMs (N, 3) and the tip (3,),
     positions relative to the hub CM O_0 (the Basilisk point B)."""
     n, l = chain.n_links, chain.link_m
-    R = chain.C_iB.T.copy()  # boom axes -> hub axes
-    p = chain.attach_B.copy()
+    a, b = theta[0::2], theta[1::2]
+    ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+    J = np.empty((n, 3, 3))  # rot_v(a_k) @ rot_w(b_k), all joints at once
+    J[:, 0, 0], J[:, 0, 1], J[:, 0, 2] = ca * cb, -sa, -ca * sb
+    J[:, 1, 0], J[:, 1, 1], J[:, 1, 2] = sa * cb, ca, -sa * sb
+    J[:, 2, 0], J[:, 2, 1], J[:, 2, 2] = sb, 0.0, cb
     C_BS = np.empty((n, 3, 3))
-    cms = np.empty((n, 3))
+    R = chain.C_iB.T  # boom axes -> hub axes
     for k in range(n):
-        R = R @ rot_v(theta[2 * k]) @ rot_w(theta[2 * k + 1])
+        R = R @ J[k]
         C_BS[k] = R
-        cms[k] = p + 0.5 * l * R[:, 0]
-        p = p + l * R[:, 0]
-    return C_BS, cms, p
+    x = C_BS[:, :, 0]  # link axes in hub components
+    ends = chain.attach_B + l * np.cumsum(x, axis=0)
+    cms = ends - 0.5 * l * x
+    return C_BS, cms, ends[-1].copy()
 
 
 def tip_deflection(chain: LinkChain, tip_B: NDArray[np.float64]) -> tuple[float, float]:
@@ -146,6 +147,15 @@ def planar_chain_frequencies(n_links: int, L: float, rho: float, EI: float, root
     return np.sqrt(np.sort(w2))
 
 
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise cross product of (N, 3) arrays (numpy.cross is ~30x slower on small arrays)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def tidal_loads(
     chain: LinkChain,
     C_BS: NDArray[np.float64],
@@ -166,11 +176,11 @@ def tidal_loads(
     m = chain.link_mass_kg
     F_B = gm * m * (3.0 * np.outer(rho @ r_B, r_B) - rho)  # (N, 3)
     r_S = np.einsum("kji,j->ki", C_BS, r_B)  # R-hat in link axes
-    T_S = 3.0 * gm * np.cross(r_S, r_S @ chain.link_inertia_S.T)
+    T_S = 3.0 * gm * _cross(r_S, r_S @ chain.link_inertia_S.T)
     F_S = np.einsum("kji,kj->ki", C_BS, F_B)
     arm = np.array([0.5 * chain.link_m, 0.0, 0.0])
-    T_joint_S = T_S + np.cross(arm, F_S)
+    T_joint_S = T_S + _cross(arm, F_S)
     T_B = np.einsum("kij,kj->ki", C_BS, T_S)
     F_tot = F_B.sum(axis=0)
-    T_tot = (np.cross(cms_B, F_B) + T_B).sum(axis=0)
+    T_tot = (_cross(cms_B, F_B) + T_B).sum(axis=0)
     return F_S, T_joint_S, F_tot, T_tot

@@ -129,15 +129,25 @@ def _choose_step(
     return out_ns // n, n, w_max  # no exact divisor: truncated (the output times are still on whole steps)
 
 
+def convention_args(scenario: Scenario) -> tuple[str, ...]:
+    """The scenario's attitude convention as the extra argument of the ``scenarios.frames`` angle functions
+    (``[attitude] convention``, docs/conventions.md); none for a problem statement without conventions."""
+    conv = getattr(getattr(scenario, "attitude", None), "convention", None)
+    return () if conv is None else (conv,)
+
+
 def initial_hub_rates(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """C_BN(0) and omega_BN_B(0) from the scenario's attitude and angle rates (docs/conventions.md)."""
+    """C_BN(0) and omega_BN_B(0) from the scenario's attitude and angle rates, angles of its attitude convention
+    (docs/conventions.md)."""
     ini = scenario.initial
     orbit = scenario.orbit.kepler
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    conv = convention_args(scenario)
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, *conv)
     C_ON = orbit.dcm_orbital_from_inertial(0.0)
     thetadot = float(orbit.true_anomaly_rate_radps(0.0))
     rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    omega = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
+    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, *conv)
+    omega = E @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
     return C_BO @ C_ON, omega
 
 
@@ -170,6 +180,7 @@ class _Model:
         sc_spec = plan.scenario
         opts = plan.options
         self.orbit = sc_spec.orbit.kepler
+        self.convention = convention_args(sc_spec)
         self.sim = SimulationBaseClass.SimBaseClass()
         proc = self.sim.CreateNewProcess("dynamics")
         task = "dynamicsTask"
@@ -367,7 +378,7 @@ def _row(model: _Model, t: float) -> tuple[list[float], list[float], str]:
     r_B, sigma, omega = model.hub_state()
     C_BN = mrp_to_dcm(sigma)
     C_BO = C_BN @ model.orbit.dcm_orbital_from_inertial(t).T
-    roll, yaw, pitch = angles_from_dcm(C_BO)
+    roll, yaw, pitch = angles_from_dcm(C_BO, *model.convention)
     row = [t, t / model.orbit.period_s, float(roll), float(yaw), float(pitch), *omega]
     frames, c_B = model.configuration()
     tips = {c.index: tip_deflection(c, f[2]) for c, f in zip(model.plan.chains, frames)}

@@ -198,12 +198,13 @@ def test_first_clamped_frequency_converges_second_order():
 # ---------------------------------------------------------------------------------------------- flexible Fig. 3
 def test_flexible_fig3_tip_against_reference_model():
     """Flexible Fig. 3 (gg_pitch_impulse_fixed_flexible, fixed 100 m booms, first quarter orbit): with the per-link
-    tidal loads the tip deflection has the reference model's sign and size (within 3 % of its peak at 8 links:
-    the discretisation error measured in docs/basilisk-model.md is 1.4 % at 8 links), the pitch within 1e-3 rad;
-    Basilisk's gravity-gradient effector alone (no tidal bending of the links; the whole couple on the hub) gets the
-    tip wrong in sign and size (measured +0.66 m at 4 links, against the reference's -0.15 m). The
-    system CM stays on the Kepler orbit within 1 mm (Basilisk's gravity acts at its CM; the model's own link
-    kinematics reproduce that CM)."""
+    tidal loads the tip deflection history matches the reference model's within 3 % of its peak at 8 links (the
+    discretisation error measured in docs/basilisk-model.md: 1.35 % over an orbit with the hub's 1535 kg m^2 about
+    the boom axis, 1.9 % over this quarter with 18 kg m^2) and has its sign at the reference's peak; the pitch
+    within 1e-3 rad. Basilisk's gravity-gradient effector alone (no tidal bending of the links; the whole couple on
+    the hub) gets the tip wrong by more than its whole size (measured +0.66 m against -0.15 m, or +0.85 m against
+    -0.9 mm). The system CM stays on the Kepler orbit within 1 mm (Basilisk's gravity acts at its CM; the model's
+    own link kinematics reproduce that CM)."""
     import reference_model
 
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=3400.0"])
@@ -212,13 +213,14 @@ def test_flexible_fig3_tip_against_reference_model():
     tip_ref = ref["boom1_tip_v_m"].to_numpy()
     tip = df["boom1_tip_v_m"].to_numpy()
     peak = np.abs(tip_ref).max()
-    assert tip_ref[-1] < -0.1 and tip[-1] < -0.1
+    i = int(np.argmax(np.abs(tip_ref)))
+    assert np.sign(tip[i]) == np.sign(tip_ref[i])
     assert np.max(np.abs(tip - tip_ref)) < 0.03 * peak
     assert np.allclose(df["boom2_tip_v_m"], df["boom1_tip_v_m"], atol=1e-9)  # symmetric booms
     assert np.max(np.abs(df["pitch_rad"].to_numpy() - ref["pitch_rad"].to_numpy())) < 1e-3
     assert df["bsk_cm_orbit_error_m"].max() < 1e-3
     hub_only = bsk_simulate(sc, options=BasiliskOptions(links_per_boom=4, tidal_loads="hub_only"))
-    assert hub_only["boom1_tip_v_m"].iloc[-1] > 0.3
+    assert np.max(np.abs(hub_only["boom1_tip_v_m"].to_numpy() - tip_ref)) > peak
 
 
 @pytest.mark.parametrize(("hold", "order"), [("extrapolated", 2.0), ("step_start", 1.0)])
@@ -290,13 +292,14 @@ def test_refinements_are_valid_options():
 def test_divergence_is_a_model_failure_with_partial(monkeypatch: pytest.MonkeyPatch):
     """A tip deflection beyond the limit fraction of the boom length is a divergence: BasiliskModelError (a
     ModelFailure) naming the time, with t_s and the partial trajectory before it. The limit is lowered to 1e-3 of
-    the length so that the flexible Fig. 3 tip (~0.15 m on 100 m) crosses it within the run."""
+    the length, and the run is the flexible Fig. 3 case with Basilisk's gravity-gradient effector alone, whose tip
+    grows steadily to ~0.7 m on 100 m in the first quarter orbit, so it crosses the limit within the run."""
     from scenarios.model_interface import ModelFailure
 
     monkeypatch.setattr(bsk_sim_module, "DEFLECTION_LIMIT_FRACTION", 1e-3)
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=3000.0"])
     with pytest.raises(BasiliskModelError, match=r"at t = \d+\.\d+ s") as info:
-        bsk_simulate(sc, options=BasiliskOptions(links_per_boom=2))
+        bsk_simulate(sc, options=BasiliskOptions(links_per_boom=2, tidal_loads="hub_only"))
     exc = info.value
     assert isinstance(exc, ModelFailure)
     assert 0.0 < exc.t_s < 3000.0
@@ -351,8 +354,9 @@ def test_schema_and_metadata():
     trajectory.validate(df.drop(columns=[c for c in df.columns if c.startswith("bsk_")]), sc)
     assert df.attrs["model"] == "basilisk"
     assert df.attrs["model_settings"]["links_per_boom"] == 2
-    assert abs(df["boom1_tip_v_m"].iloc[0] - 5.0) < 1e-9  # 5 % of 100 m, exact at the tip
-    assert abs(df["boom2_tip_v_m"].iloc[0] + 5.0) < 1e-9
+    for i, b in enumerate(sc.booms, start=1):  # the initial tip deflection is exact (links end on the curve)
+        assert abs(df[f"boom{i}_tip_v_m"].iloc[0] - b.tip_v_initial_fraction * b.length_start_m) < 1e-9
+    assert abs(df["boom1_tip_v_m"].iloc[0]) > 1.0
 
 
 def test_import_is_light():
