@@ -44,7 +44,7 @@ BOOM_COLUMN_TEMPLATES: dict[str, tuple[str, str]] = {
     "boom{i}_tip_w_m": ("m", "tip deflection along boom z_i, relative to the undeformed boom line"),
 }
 
-MODEL_PREFIXES = {"reference": "ref_", "exudyn": "exu_"}
+MODEL_PREFIXES = {"reference": "ref_", "exudyn": "exu_", "basilisk": "bsk_"}
 
 
 def boom_columns(i: int) -> list[str]:

@@ -1,4 +1,4 @@
-"""Architecture rules: the two models are independent, heavy dependencies load lazily."""
+"""Architecture rules: the models are independent, comparisons are layered, heavy dependencies load lazily."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def test_import_contracts_hold():
 
 def test_contracts_detect_a_violation(tmp_path):
     """The contract set is not vacuous: a copy of the tree where reference_model imports exudyn_model fails."""
-    for name in ("scenarios", "reference_model", "exudyn_model", "comparisons"):
+    for name in ("scenarios", "reference_model", "exudyn_model", "basilisk_model", "comparisons"):
         shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
     bad = tmp_path / "reference_model" / "leak.py"
@@ -44,10 +44,13 @@ def test_contracts_detect_a_violation(tmp_path):
     assert proc.returncode != 0, proc.stdout
 
 
-@pytest.mark.parametrize("module", ["scenarios", "reference_model", "comparisons.cli"])
+@pytest.mark.parametrize(
+    "module", ["scenarios", "reference_model", "exudyn_model", "basilisk_model", "comparisons.cli"]
+)
 def test_heavy_dependencies_are_imported_lazily(module):
     """Importing the core packages or the CLI must not pull in exudyn, rerun or matplotlib."""
-    code = f"import sys, {module}; print(sorted(m for m in ('exudyn', 'rerun', 'matplotlib') if m in sys.modules))"
+    heavy = "('exudyn', 'Basilisk', 'rerun', 'matplotlib')"
+    code = f"import sys, {module}; print(sorted(m for m in {heavy} if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 
