@@ -27,7 +27,7 @@ def state_row(scenario: Scenario, state: ModelState) -> dict[str, float]:
     kep = scenario.orbit.kepler
     C_BN = hub.A.T
     C_BO = C_BN @ kep.dcm_orbital_from_inertial(t).T
-    roll, yaw, pitch = angles_from_dcm(C_BO)
+    roll, yaw, pitch = angles_from_dcm(C_BO, scenario.attitude.convention)  # the scenario's convention
     w_B = C_BN @ hub.omega_N
     mp = hub_mass_properties(scenario, t)
     M, S, P, H = momentum(scenario, state, mp, t)

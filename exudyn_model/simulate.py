@@ -61,11 +61,13 @@ def _stiffness(scenario: Scenario) -> tuple[dict[int, float], dict[int, float]]:
 
 
 def initial_omega_B(scenario: Scenario) -> NDArray:
-    """Inertial angular velocity of the hub at t = 0, hub axes, from the angle rates (docs/conventions.md)."""
+    """Inertial angular velocity of the hub at t = 0, hub axes, from the angle rates of the scenario's attitude
+    convention (docs/conventions.md)."""
     ini = scenario.initial
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    conv = scenario.attitude.convention
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
     rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    w_B = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates
+    w_B = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv) @ rates
     return w_B + C_BO @ np.array([0.0, 0.0, float(scenario.orbit.kepler.true_anomaly_rate_radps(0.0))])
 
 
@@ -73,7 +75,7 @@ def initial_state(scenario: Scenario) -> ModelState:
     """Attitude and rates from scenario.initial, booms in their initial shape, system CM at rest at the origin."""
     kep = scenario.orbit.kepler
     ini = scenario.initial
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, scenario.attitude.convention)
     A = (C_BO @ kep.dcm_orbital_from_inertial(0.0)).T
     omega_N = A @ initial_omega_B(scenario)
     hub = HubState(np.zeros(3), A, np.zeros(3), omega_N)

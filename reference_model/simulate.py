@@ -50,14 +50,17 @@ class ReferenceModelError(ModelFailure):
 
 
 def initial_state(model: ReferenceModel) -> NDArray[np.float64]:
-    """State at t = 0 from the scenario's attitude, rates and initial boom deflections (docs/conventions.md)."""
+    """State at t = 0 from the scenario's attitude and rates (angles of its attitude convention) and initial boom
+    deflections (the tip fraction, also when given as a first-mode coordinate; docs/conventions.md)."""
     sc = model.scenario
     ini = sc.initial
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    conv = sc.attitude.convention
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
     C_ON = model.orbit.dcm_orbital_from_inertial(0.0)
     thetadot = float(model.orbit.true_anomaly_rate_radps(0.0))
     rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    omega = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
+    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
+    omega = E @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
     y = np.zeros(model.n_y)
     y[0:4] = quaternion_from_dcm(C_BO @ C_ON)
     y[4:7] = omega
@@ -99,7 +102,7 @@ def _outputs(model: ReferenceModel, t: float, y: NDArray[np.float64]) -> tuple[l
     q, w, a, adot = model.unpack(y)
     C_BN = dcm_from_quaternion(q)
     C_BO = C_BN @ model.orbit.dcm_orbital_from_inertial(t).T
-    roll, yaw, pitch = angles_from_dcm(C_BO)
+    roll, yaw, pitch = angles_from_dcm(C_BO, model.scenario.attitude.convention)
     row = [t, t / model.orbit.period_s, float(roll), float(yaw), float(pitch), *w]
     extras: list[float] = []
     Ls = model.lengths(t)

@@ -26,8 +26,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from scenarios.criteria import CriteriaSpec, parse_criteria
+from scenarios.frames import CONVENTION_TEXT, CONVENTIONS, DEFAULT_CONVENTION
 from scenarios.orbit import KeplerOrbit
-from scenarios.shapes import BETA1, CANTILEVER_BETAS
+from scenarios.shapes import BETA1, CANTILEVER_BETAS, tip_fraction_from_mode1
 
 
 class ScenarioError(ValueError):
@@ -138,6 +139,10 @@ RANGES: dict[str, Range] = {
     "booms[*].deploy_profile_length_m": Range(1e-3, 1e4, "m", "per entry: as length_start_m / length_final_m"),
     "booms[*].tip_v_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: both models are linear in them"),
     "booms[*].tip_w_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: both models are linear in them"),
+    "booms[*].mode1_v_initial_fraction": Range(
+        -0.15, 0.15, "-", "first-mode coordinate per length, phi_1 of unit mean square: tip 2 q L, as tip_v (+-0.3)"
+    ),
+    "booms[*].mode1_w_initial_fraction": Range(-0.15, 0.15, "-", "as mode1_v_initial_fraction"),
     "initial.roll_deg": Range(-360.0, 360.0, _DEG, _ANGLE_TURN),
     "initial.yaw_deg": Range(-89.9, 89.9, _DEG, "the roll-yaw-pitch sequence is singular at +-90 deg"),
     "initial.pitch_deg": Range(-360.0, 360.0, _DEG, _ANGLE_TURN),
@@ -509,9 +514,12 @@ class BoomSpec:
     length_start_m: float
     length_final_m: float
     profile: DeploymentProfile
-    tip_v_initial_fraction: float = 0.0
+    tip_v_initial_fraction: float = 0.0  # the tip deflection / L(0) (also when given as mode1_v_initial_fraction)
     tip_w_initial_fraction: float = 0.0
     rigid: bool = False
+    #: the first-mode coordinate as given (None: the tip fraction was given); tip fraction = 2 q (scenarios.shapes)
+    mode1_v_initial_fraction: float | None = None
+    mode1_w_initial_fraction: float | None = None
 
     @property
     def axes_B(self) -> NDArray[np.float64]:
@@ -599,6 +607,20 @@ class BoomSpec:
                 profile = DeploymentProfile((0.0, 1.0), (L0, L0))
         v0 = t.float("tip_v_initial_fraction", 0.0)
         w0 = t.float("tip_w_initial_fraction", 0.0)
+        modes: dict[str, float | None] = {}
+        for d, tip in (("v", v0), ("w", w0)):
+            q = t.opt_float(f"mode1_{d}_initial_fraction")
+            if q is not None and q != 0.0 and tip != 0.0:
+                raise ScenarioError(
+                    f"{t.key(f'mode1_{d}_initial_fraction')}: give either tip_{d}_initial_fraction or "
+                    f"mode1_{d}_initial_fraction, not both"
+                )
+            modes[d] = q
+        # the mode coordinate is held as the tip fraction it implies (scenarios.shapes): both models read that
+        if modes["v"]:
+            v0 = tip_fraction_from_mode1(modes["v"])
+        if modes["w"]:
+            w0 = tip_fraction_from_mode1(modes["w"])
         rigid = t.bool("rigid", False)
         if rigid and (v0 or w0):
             raise ScenarioError(f"{t.key('rigid')}: a rigid boom cannot have an initial tip deflection")
@@ -618,7 +640,27 @@ class BoomSpec:
             tip_v_initial_fraction=v0,
             tip_w_initial_fraction=w0,
             rigid=rigid,
+            mode1_v_initial_fraction=modes["v"],
+            mode1_w_initial_fraction=modes["w"],
         )
+
+
+@dataclass(frozen=True)
+class AttitudeSpec:
+    """How the attitude angles (initial state and trajectory columns) are defined: ``scenarios.frames.CONVENTIONS``,
+    ``docs/conventions.md``."""
+
+    convention: str = DEFAULT_CONVENTION
+
+    @property
+    def description(self) -> str:
+        return CONVENTION_TEXT[self.convention]
+
+    @classmethod
+    def from_table(cls, t: _Table) -> AttitudeSpec:
+        spec = cls(t.str("convention", DEFAULT_CONVENTION, choices=tuple(CONVENTIONS)))
+        t.finish()
+        return spec
 
 
 _ANGLES = ("roll", "yaw", "pitch")
@@ -628,7 +670,8 @@ MODEL_TABLES = ("reference", "exudyn", "criteria", "title", "assumptions", "tags
 
 @dataclass(frozen=True)
 class InitialSpec:
-    """Hub attitude relative to the orbital frame at t = 0 and its rates (relative to the orbital frame)."""
+    """Hub attitude relative to the orbital frame at t = 0 and its rates (relative to the orbital frame), as angles
+    of the scenario's attitude convention (``[attitude]``, ``AttitudeSpec``)."""
 
     roll_rad: float = 0.0
     yaw_rad: float = 0.0
@@ -891,6 +934,7 @@ class Scenario:
     criteria: CriteriaSpec = field(default_factory=CriteriaSpec)
     tags: tuple[str, ...] = ()
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    attitude: AttitudeSpec = field(default_factory=AttitudeSpec)
 
     @property
     def total_mass_kg(self) -> float:
@@ -946,7 +990,15 @@ class Scenario:
         _check_orbit_size(orbit, booms)
         kepler = orbit.kepler
         thetadot0 = float(kepler.true_anomaly_rate_radps(0.0))
+        attitude = AttitudeSpec.from_table(top.table("attitude"))
         initial = InitialSpec.from_table(top.table("initial"), thetadot0)
+        middle = CONVENTIONS[attitude.convention][1][0]  # the sequence is singular where its middle angle is 90 deg
+        limit = RANGES["initial.yaw_deg"].hi
+        if abs(math.degrees(getattr(initial, f"{middle}_rad"))) > limit:
+            raise ScenarioError(
+                f"initial.{middle}_deg: {math.degrees(getattr(initial, f'{middle}_rad')):g} deg is beyond "
+                f"+-{limit:g} deg, the singularity of the attitude convention {attitude.convention!r}"
+            )
         output = OutputSpec.from_table(top.table("output"), kepler.period_s)
         reference = ReferenceOptions.from_table(top.table("reference"))
         exudyn = ExudynOptions.from_table(top.table("exudyn"))
@@ -973,4 +1025,5 @@ class Scenario:
             criteria=criteria,
             tags=tuple(raw_tags),
             raw=json.loads(json.dumps(dict(data), default=str)),
+            attitude=attitude,
         )

@@ -7,6 +7,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from scenarios.frames import (
+    CONVENTIONS,
+    DEFAULT_CONVENTION,
     angles_from_dcm,
     dcm_body_from_orbital,
     dcm_from_quaternion,
@@ -60,6 +62,84 @@ def test_euler_rate_matrix_against_finite_differences():
         W = -(Cp - Cm) / (2 * h) @ C.T
         omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
         np.testing.assert_allclose(euler_rate_matrix(*ang0) @ rates, omega, atol=1e-8)
+
+
+#: each convention written out by hand: the axes turned about, in order, by name (x0 / y0 of the orbital triad first,
+#: then the displaced axes), independently of scenarios.frames.CONVENTIONS
+BY_HAND = {
+    "roll_x0_yaw_y_pitch_z": (("roll", 0), ("yaw", 1), ("pitch", 2)),
+    "roll_y0_yaw_x_pitch_z": (("roll", 1), ("yaw", 0), ("pitch", 2)),
+    "yaw_x0_roll_y_pitch_z": (("yaw", 0), ("roll", 1), ("pitch", 2)),
+}
+
+
+def _random_angles(convention: str) -> np.ndarray:
+    """(roll, yaw, pitch) with the convention's middle angle away from its +-90 deg singularity."""
+    middle = BY_HAND[convention][1][0]
+    ang = {"roll": RNG.uniform(-np.pi, np.pi), "yaw": RNG.uniform(-np.pi, np.pi), "pitch": RNG.uniform(-np.pi, np.pi)}
+    ang[middle] = RNG.uniform(-1.5, 1.5)
+    return np.array([ang["roll"], ang["yaw"], ang["pitch"]])
+
+
+def test_every_convention_is_listed_by_hand():
+    """The test's hand-written table covers exactly the conventions the scenarios accept, the library's first."""
+    assert set(BY_HAND) == set(CONVENTIONS) and DEFAULT_CONVENTION == "roll_x0_yaw_y_pitch_z"
+
+
+@pytest.mark.parametrize("convention", sorted(BY_HAND))
+def test_convention_dcm_matches_successive_axis_rotations(convention):
+    """For each attitude convention, C_BO rows are the body axes obtained by turning the orbital triad about the
+    named axes in the named order (Rodrigues' formula about the current, displaced axis). Round-off (1e-14)."""
+    for _ in range(20):
+        ang = _random_angles(convention)
+        value = dict(zip(("roll", "yaw", "pitch"), ang))
+        axes = np.eye(3)
+        for name, axis in BY_HAND[convention]:
+            axes = rodrigues(axes[:, axis], value[name]) @ axes
+        np.testing.assert_allclose(dcm_body_from_orbital(*ang, convention), axes.T, atol=1e-14)
+
+
+@pytest.mark.parametrize("convention", sorted(BY_HAND))
+def test_convention_angle_extraction_round_trip(convention):
+    """angles_from_dcm inverts dcm_body_from_orbital in every convention, one matrix and a stack of them, away
+    from the middle angle's singularity (round-off, 1e-12)."""
+    angs = np.array([_random_angles(convention) for _ in range(50)])
+    Cs = np.stack([dcm_body_from_orbital(*a, convention) for a in angs])
+    back = np.array(angles_from_dcm(Cs, convention)).T
+    np.testing.assert_allclose(back, angs, atol=1e-12)
+    np.testing.assert_allclose(np.array(angles_from_dcm(Cs[0], convention)), angs[0], atol=1e-12)
+
+
+@pytest.mark.parametrize("convention", sorted(BY_HAND))
+def test_convention_rate_matrix_against_finite_differences(convention):
+    """omega_BO_B = E [roll', yaw', pitch'] in every convention, against skew(omega) = -dC/dt C^T by central
+    differences (step 1e-6, truncation ~1e-12: tolerance 1e-8)."""
+    for _ in range(10):
+        ang0 = _random_angles(convention)
+        rates = RNG.normal(size=3)
+        h = 1e-6
+        Cp = dcm_body_from_orbital(*(ang0 + h * rates), convention)
+        Cm = dcm_body_from_orbital(*(ang0 - h * rates), convention)
+        C = dcm_body_from_orbital(*ang0, convention)
+        W = -(Cp - Cm) / (2 * h) @ C.T
+        omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
+        np.testing.assert_allclose(euler_rate_matrix(*ang0, convention) @ rates, omega, atol=1e-8)
+
+
+def test_roll_axis_at_zero_attitude():
+    """At zero attitude a roll rate turns the hub about the local vertical x0 in the library convention and about
+    the along-track axis y0 in the two aerospace-named ones (exact)."""
+    E = {c: euler_rate_matrix(0.0, 0.0, 0.0, c) for c in BY_HAND}
+    np.testing.assert_array_equal(E["roll_x0_yaw_y_pitch_z"][:, 0], [1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(E["roll_y0_yaw_x_pitch_z"][:, 0], [0.0, 1.0, 0.0])
+    np.testing.assert_array_equal(E["yaw_x0_roll_y_pitch_z"][:, 0], [0.0, 1.0, 0.0])
+    for c in BY_HAND:
+        np.testing.assert_array_equal(E[c][:, 2], [0.0, 0.0, 1.0])
+
+
+def test_unknown_convention_is_refused():
+    with pytest.raises(ValueError, match="unknown attitude convention"):
+        dcm_body_from_orbital(0.0, 0.0, 0.0, "roll_z0")
 
 
 def test_quaternion_round_trip():

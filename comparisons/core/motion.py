@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from scenarios.frames import DEFAULT_CONVENTION, dcm_body_from_orbital
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -108,14 +110,20 @@ def system_inertia(scenario: Scenario, t_s: float = 0.0) -> NDArray[np.float64]:
     return J - mass * (c @ c * eye - np.outer(c, c))
 
 
-def _dcm_columns(roll: NDArray, yaw: NDArray, pitch: NDArray) -> tuple[NDArray, NDArray]:
-    """Local vertical x0 and orbit normal z0 in hub components, (n, 3) each (columns 0 and 2 of C_BO)."""
-    cr, sr, cy, sy, cp, sp = np.cos(roll), np.sin(roll), np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
-    x0 = np.stack((cp * cy, -sp * cy, sy), axis=-1)
-    # C_BO e3 = R3(pitch) R2(yaw) [0, sin roll, cos roll]
-    v = np.stack((-sy * cr, sr, cy * cr), axis=-1)
-    z0 = np.stack((cp * v[:, 0] + sp * v[:, 1], -sp * v[:, 0] + cp * v[:, 1], v[:, 2]), axis=-1)
-    return x0, z0
+def _dcm_columns(
+    roll: NDArray, yaw: NDArray, pitch: NDArray, convention: str = DEFAULT_CONVENTION
+) -> tuple[NDArray, NDArray]:
+    """Local vertical x0 and orbit normal z0 in hub components, (n, 3) each (columns 0 and 2 of C_BO), from the
+    angles of the given attitude convention (``scenarios.frames``)."""
+    if convention == DEFAULT_CONVENTION:  # closed form of the library's sequence (fast on long histories)
+        cr, sr, cy, sy, cp, sp = np.cos(roll), np.sin(roll), np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+        x0 = np.stack((cp * cy, -sp * cy, sy), axis=-1)
+        # C_BO e3 = R3(pitch) R2(yaw) [0, sin roll, cos roll]
+        v = np.stack((-sy * cr, sr, cy * cr), axis=-1)
+        z0 = np.stack((cp * v[:, 0] + sp * v[:, 1], -sp * v[:, 0] + cp * v[:, 1], v[:, 2]), axis=-1)
+        return x0, z0
+    C = np.stack([dcm_body_from_orbital(a, b, c, convention) for a, b, c in zip(roll, yaw, pitch)])
+    return C[:, :, 0], C[:, :, 2]
 
 
 def jacobi_integral(
@@ -125,11 +133,13 @@ def jacobi_integral(
     omega_radps: ArrayLike,
     inertia_kgm2: ArrayLike,
     orbital_rate_radps: float,
+    convention: str = DEFAULT_CONVENTION,
 ) -> NDArray[np.float64]:
     """Jacobi integral of a rigid body in a circular orbit, per sample [J]:
-    ``J = 1/2 w_BO.I w_BO + n^2 (3/2 x0.I x0 - 1/2 z0.I z0)``, ``w_BO = w_BN - n z0`` (hub components)."""
+    ``J = 1/2 w_BO.I w_BO + n^2 (3/2 x0.I x0 - 1/2 z0.I z0)``, ``w_BO = w_BN - n z0`` (hub components); the angles
+    in the given attitude convention."""
     roll, yaw, pitch = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (roll_rad, yaw_rad, pitch_rad))
-    x0, z0 = _dcm_columns(roll, yaw, pitch)
+    x0, z0 = _dcm_columns(roll, yaw, pitch, convention)
     I = np.asarray(inertia_kgm2, dtype=float)
     n = float(orbital_rate_radps)
     w = np.atleast_2d(np.asarray(omega_radps, dtype=float)) - n * z0
@@ -207,8 +217,11 @@ def classify_angles(
     large_excursion_deg: float = DEFAULT_EXCURSION_DEG,
     jacobi_reason: str = "",
     period_s: float | None = None,
+    convention: str = DEFAULT_CONVENTION,
 ) -> MotionClass:
-    """Classify an attitude history (angles of docs/conventions.md, output-grid times).
+    """Classify an attitude history (angles of docs/conventions.md in the given attitude convention, output-grid
+    times). The large excursion is measured on these roll and yaw; the tumbling tests use C_BO, whatever the
+    convention.
 
     ``spinning``: the hub spins about its z axis by design (its pitch circulates), so only the spin-axis test
     applies. The Jacobi test runs when ``omega_radps`` (n, 3), ``inertia_kgm2`` and ``orbital_rate_radps`` are
@@ -216,7 +229,7 @@ def classify_angles(
     ``jacobi_reason``, why it does not apply, for the evidence)."""
     t = np.asarray(t_s, dtype=float)
     roll, yaw, pitch = (np.asarray(a, dtype=float) for a in (roll_rad, yaw_rad, pitch_rad))
-    x0, z0 = _dcm_columns(roll, yaw, pitch)
+    x0, z0 = _dcm_columns(roll, yaw, pitch, convention)
     vertical, normal = x0[:, 0], z0[:, 2]  # C_BO[0,0] and C_BO[2,2]
     t_roll = _first_sign_change(t, normal)
     t_pitch = math.inf if spinning else _first_sign_change(t, vertical)
@@ -256,13 +269,16 @@ def classify_angles(
             jacobi_applies = False
             jacobi_reason = "the nominal equilibrium is not the minimum of the effective potential"
         else:
-            J = jacobi_integral(roll, yaw, pitch, omega_radps, inertia_kgm2, float(orbital_rate_radps))
+            J = jacobi_integral(roll, yaw, pitch, omega_radps, inertia_kgm2, float(orbital_rate_radps), convention)
             depth = sep["U_sep_J"] - sep["U_eq_J"]
-            ratio = float((J[0] - sep["U_eq_J"]) / depth)
+            # a well of zero depth (two equal principal inertias: the saddle is the equilibrium turned about the
+            # symmetry axis) bounds nothing: the ratio is infinite
+            ratio = float((J[0] - sep["U_eq_J"]) / depth) if depth > 0.0 else math.inf
             below = ratio < 1.0
+            drift = float(np.abs(J - J[0]).max() / depth) if depth > 0.0 else math.inf
             ev.update(jacobi_J=float(J[0]), separatrix_J=float(sep["U_sep_J"]), equilibrium_J=float(sep["U_eq_J"]),
                       energy_over_separatrix=ratio, separatrix_saddle=sep["saddle"],
-                      jacobi_drift_over_depth=float(np.abs(J - J[0]).max() / depth))  # fmt: skip
+                      jacobi_drift_over_depth=drift)  # fmt: skip
     elif spinning:
         jacobi_applies, jacobi_reason = False, "spinning hub: the pitch is outside its well by design"
     ev["jacobi_applies"] = bool(jacobi_applies)
@@ -323,7 +339,7 @@ def classify(
     period = scenario.orbit.kepler.period_s
     m = classify_angles(df.t_s.to_numpy(), df.roll_rad.to_numpy(), df.yaw_rad.to_numpy(), df.pitch_rad.to_numpy(),
                            spinning=spin, large_excursion_deg=large_excursion_deg, jacobi_reason=reason,
-                           period_s=period, **kw)  # fmt: skip
+                           period_s=period, convention=scenario.attitude.convention, **kw)  # fmt: skip
     # whether the zero attitude is a well at all, with the lengths at the end of the run (a hub whose long axis
     # is not along the local vertical leaves it by falling into another well: reported as tumbling)
     end = float(df.t_s.iloc[-1])
