@@ -216,11 +216,13 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         raise InputError(f"{args.run}: not a folder (give the --out folder of xval validate)")
     try:
         with output_folder(Path(args.run), option="run folder", log=_stderr) as run:
-            paths = write_paper_pages(run, Path(args.doc) if args.doc else None, args.switches, args.choices)
+            paths = write_paper_pages(
+                run, Path(args.doc) if args.doc else None, args.switches, args.choices, args.readings
+            )
     except (FileNotFoundError, ValueError) as exc:
         raise InputError(str(exc)) from exc
     print(
-        f"figure pages: {paths['html']}; claims table: {paths['claims']}"
+        "; ".join(f"{k}: {v}" for k, v in paths.items())  # figure pages, claims table, studies
         + (f"; updated {args.doc}" if args.doc else "")
     )
     return 0
@@ -386,6 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--doc", help="markdown file whose generated claims table to replace (docs/paper-reproduction.md)")
     p.add_argument("--switches", action="store_true", help="also run the parameter study of conclusion 3")
     p.add_argument("--choices", action="store_true", help="also rerun with alternatives to the open choices")
+    p.add_argument(
+        "--readings", action="store_true", help="also run the readings study (reference model; needs no stored run)"
+    )
     p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("sweep", help="parametric sweep on Dask with stability maps")

@@ -76,8 +76,8 @@ def test_analytic_histories_are_classified_by_the_angle_tests():
 def test_separatrix_of_the_paper_configuration():
     """Lips & Modi's gravity-gradient satellite (I_x < I_y < I_z): the well's lowest saddle is roll 90 deg,
     U_sep - U_eq = n^2 (I_z - I_y)/2, far below the pitch saddle 3/2 n^2 (I_y - I_x); in the orbit plane only the
-    pitch saddle counts. Exact arithmetic (rel 1e-12)."""
-    sc = scenarios.load("gg_roll_impulse_fixed_rigid")
+    pitch saddle counts. Exact arithmetic (rel 1e-12). (The literal readings' hub, LITERAL below.)"""
+    sc = scenarios.load("gg_roll_impulse_fixed_rigid", LITERAL)
     I, n = _rates(sc)
     Ix, Iy, Iz = np.diag(I)
     s = separatrix(I, n)
@@ -99,9 +99,12 @@ def test_jacobi_applicability_names_the_reason():
 
 
 # --------------------------------------------------------------------------- the reference model, closed forms
+#: the literal readings of Lips & Modi (roll about the local vertical, the hub's I22 = 18 along track), which the
+#: closed forms below are written for; the library's readings differ (docs/paper-reproduction.md)
+LITERAL = ['attitude.convention="roll_x0_yaw_y_pitch_z"', "hub.inertia_kgm2=[1535.0, 18.0, 1535.0]"]
 #: a flat hub (I_z = I_x + I_y of the hub) with small I_x: the roll about the local vertical is one-axis up to a
 #: pitch coupling 2 I_x/I_z = 0.2 %, and I_z - I_y = I_x for the whole spacecraft, so psi'_c = theta' exactly
-FLAT_ROLL = ["hub.inertia_kgm2=[18.0, 18.0, 36.0]", "output.duration_orbits=1.0", "output.step_s=20.0"]
+FLAT_ROLL = [*LITERAL, "hub.inertia_kgm2=[18.0, 18.0, 36.0]", "output.duration_orbits=1.0", "output.step_s=20.0"]
 
 
 @pytest.mark.parametrize("factor", [0.98, 1.02])
@@ -188,7 +191,7 @@ def test_fig4_two_orbits_is_a_bounded_large_excursion():
     1.2 % above the roll separatrix (escape is energetically possible, the angle test decides: no escape). The
     60 deg time is the trajectory's first sample past 60 deg, 0.215 orbit, within 5 % of the one-axis estimate
     F(60 deg | m)/psi'(0), m = (I_z - I_y)/I_x (the pitch coupling 2 I_x/I_z = 0.18 it neglects shifts it 3 %)."""
-    sc = scenarios.load("gg_roll_impulse_fixed_rigid", ["output.duration_orbits=2.0"])
+    sc = scenarios.load("gg_roll_impulse_fixed_rigid", [*LITERAL, "output.duration_orbits=2.0"])
     df = simulate(sc)
     m = classify(df, sc)
     assert m.kind == BOUNDED and m.test == TEST_NO_ESCAPE and not m.tumbling
@@ -207,11 +210,11 @@ def test_booms_below_the_critical_length_leave_no_well():
     I_x - I_y = 1517 kg m^2 (critical length (3 (I_x - I_y) / (2 rho))^(1/3) = 46.2 m), so I_y < I_x and the zero
     attitude is a pitch maximum, not a well: the hub falls over in pitch within the orbit (reported as tumbling,
     with evidence['nominal_minimum'] False). The same deployment to 50 m keeps its well and its libration."""
-    hub = scenarios.load("gg_roll_impulse_deploying_rigid").hub.inertia
-    rho = scenarios.load("gg_roll_impulse_deploying_rigid").booms[0].density_kgpm
+    hub = scenarios.load("gg_roll_impulse_deploying_rigid", LITERAL).hub.inertia
+    rho = scenarios.load("gg_roll_impulse_deploying_rigid", LITERAL).booms[0].density_kgpm
     critical = (3 * (hub[0, 0] - hub[1, 1]) / (2 * rho)) ** (1 / 3)
     assert critical == pytest.approx(46.2, abs=0.1)
-    common = ["initial.roll_rate_thetadot=0.5", "output.duration_orbits=1.0", "output.step_s=20.0"]
+    common = [*LITERAL, "initial.roll_rate_thetadot=0.5", "output.duration_orbits=1.0", "output.step_s=20.0"]
     short = scenarios.load("gg_roll_impulse_deploying_rigid", [*common, "booms.*.length_final_m=25.0"])
     m = classify(simulate(short), short)
     assert m.kind == TUMBLING and m.test == TEST_PITCH and not m.evidence["nominal_minimum"]

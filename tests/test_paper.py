@@ -34,22 +34,43 @@ def stored_run(tmp_path_factory):
 
 def test_claims_evaluated_from_stored_trajectories(stored_run):
     """Claims with data get numbers and a verdict; claims without a run are 'not decidable'. The numbers are the
-    physics: peak pitch of the 100 m boom near the rigid closed form 39.6 deg; the roll impulse's large excursion
-    (|roll| > 60 deg) at 0.215 orbit, while the motion stays a bounded libration (roll peaks near 75 deg: no
-    tumbling, comparisons.core.motion), so the paper's "unstable within half an orbit" (4rt) is contradicted."""
+    physics of the library's readings (docs/paper-reproduction.md, "Readings of the paper"): peak pitch of the 100 m
+    boom near the rigid closed form sin^2 phi_max = I_z / (3 (I_y - I_x)), 35.3 deg with the hub's I22 = 18 about
+    the boom axis (0.2 deg: the flexible booms); the roll impulse about the along-track axis couples into yaw
+    (~32 deg) but stays below 60 deg and in its well over 0.3 orbit, so neither meaning of the paper's "unstable
+    within half an orbit" (4r, 4rt) is met."""
     runs = load_runs(stored_run)
     assert list(runs) == ["reference"]
     rows = {r["id"]: r for r in evaluate_claims(runs)}
     assert len(rows) == len(CLAIMS)
-    assert rows["3a"]["values"]["reference"] == pytest.approx(39.7, abs=0.2)
+    assert rows["3a"]["values"]["reference"] == pytest.approx(35.3, abs=0.2)
     assert rows["3a"]["verdict"] == "confirmed"
     assert rows["3c"]["values"]["reference"] < 1.0
-    assert rows["4r"]["values"]["reference"] == pytest.approx(0.215, abs=0.01)
+    assert rows["4r"]["values"]["reference"] == math.inf and rows["4r"]["verdict"] == "contradicted"
     assert rows["4rt"]["values"]["reference"] == math.inf and rows["4rt"]["verdict"] == "contradicted"
     assert "instab" not in rows["4r"]["quantity"] + rows["4rt"]["quantity"]
     assert rows["11"]["verdict"].startswith("not decidable")
+    assert rows["4c"]["verdict"].startswith("not decidable")  # the flexible Fig. 4 case is not in this run
     table = claims_markdown(list(rows.values()), ["reference"])
     assert table.count("\n") == len(CLAIMS) + 1
+
+
+def test_literal_readings_reproduce_the_former_library_numbers():
+    """The *_literal scenarios keep the literal readings (roll about the local vertical, I22 = 18 along track, the
+    physical tip fraction): the rigid closed form gives 39.6 deg of pitch there (39.7 with the flexible booms,
+    0.2 deg), and the roll impulse about the vertical passes 60 deg of roll at 0.215 orbit (two output steps)."""
+    from reference_model import simulate
+
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible_literal", ["output.duration_orbits=0.3"])
+    assert math.degrees(simulate(sc).pitch_rad.abs().max()) == pytest.approx(39.7, abs=0.2)
+    from comparisons.studies.paper import SCENARIO_ATTR
+
+    sc = scenarios.load("gg_roll_impulse_fixed_flexible_literal", ["output.duration_orbits=0.3"])
+    df = simulate(sc)
+    df.attrs[SCENARIO_ATTR] = sc  # the claims' motion classifier reads this scenario, not the library's
+    rows = {r["id"]: r for r in evaluate_claims({"reference": {"gg_roll_impulse_fixed_flexible": df}})}
+    assert rows["4"]["values"]["reference"] == pytest.approx(0.215, abs=0.002)
+    assert rows["4c"]["verdict"] == "contradicted"  # yaw and pitch stay near 1-3 deg: the literal roll barely couples
 
 
 def test_doc_table_is_replaced_between_markers_only(stored_run, tmp_path):
@@ -61,7 +82,7 @@ def test_doc_table_is_replaced_between_markers_only(stored_run, tmp_path):
     assert text.startswith("# Title\n\nprose before") and text.endswith("prose after\n")
     paths = write_paper_pages(stored_run, doc)
     assert paths["html"].exists() and (stored_run / "paper" / "fig3.png").exists()
-    assert "39.7" in doc.read_text()
+    assert "35.3" in doc.read_text()
     bad = tmp_path / "nomarkers.md"
     bad.write_text("no markers")
     with pytest.raises(ValueError, match="markers"):

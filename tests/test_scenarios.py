@@ -490,6 +490,7 @@ def _every_numeric_key_read() -> set[str]:
         for key in ("roll", "yaw", "pitch"):
             build([f"initial.{key}_rate_thetadot=0.5", f"initial.{key}_deg=1.0"])
         build(["output.duration_orbits=0.001"])
+        build(["booms.1.mode1_v_initial_fraction=0.01", "booms.1.mode1_w_initial_fraction=-0.01"])
     finally:
         schema.range_for = real
     return seen

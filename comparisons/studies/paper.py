@@ -21,6 +21,7 @@ import pandas as pd
 
 from comparisons.core.motion import DEFAULT_EXCURSION_DEG, MotionClass, classify, excursion_time
 from scenarios import ScenarioError, trajectory
+from scenarios.frames import DEFAULT_CONVENTION
 from scenarios.trajectory import atomic_write_bytes
 
 DEG = 180.0 / math.pi
@@ -64,15 +65,22 @@ def _library_scenario(name: str):
     return load(name)
 
 
+#: ``DataFrame.attrs`` key of the Scenario a study ran (a variant of the library scenario of that name)
+SCENARIO_ATTR = "xval_scenario"
+
+
 def motion_of(runs: Runs, name: str, threshold_deg: float = DEFAULT_EXCURSION_DEG) -> MotionClass | None:
-    """The motion class (``comparisons.core.motion``) of a stored run of a library scenario; None without a run."""
+    """The motion class (``comparisons.core.motion``) of a stored run of a library scenario (or of the variant
+    a study ran, kept in ``df.attrs[SCENARIO_ATTR]``); None without a run."""
     df = runs.get(name)
     if df is None:
         return None
-    try:
-        sc = _library_scenario(name)
-    except ScenarioError:
-        return None
+    sc = df.attrs.get(SCENARIO_ATTR)
+    if sc is None:
+        try:
+            sc = _library_scenario(name)
+        except ScenarioError:
+            return None
     return classify(df, sc, threshold_deg)
 
 
@@ -100,6 +108,33 @@ def tumbling_orbits(name: str) -> Callable[[Runs], float | None]:
         df = runs[name]
         t = m.tumbling_time_s
         return math.inf if math.isinf(t) else float(df.orbit_fraction.to_numpy()[np.searchsorted(df.t_s, t)])
+
+    return f
+
+
+def coupled_peak_deg(name: str) -> Callable[[Runs], float | None]:
+    """The smaller of the peaks of |yaw| and |pitch| [deg]: how large both undisturbed angles of a roll impulse get."""
+
+    def f(runs: Runs) -> float | None:
+        df = runs.get(name)
+        if df is None:
+            return None
+        return float(min(np.abs(df.yaw_rad).max(), np.abs(df.pitch_rad).max()) * DEG)
+
+    return f
+
+
+def coupling_ratio(name: str) -> Callable[[Runs], float | None]:
+    """The larger of the peaks of |yaw| and |pitch| over the peak of |roll| [-]: the share of a roll impulse's
+    amplitude that the coupling passes on."""
+
+    def f(runs: Runs) -> float | None:
+        df = runs.get(name)
+        if df is None:
+            return None
+        roll = float(np.abs(df.roll_rad).max())
+        other = float(max(np.abs(df.yaw_rad).max(), np.abs(df.pitch_rad).max()))
+        return other / roll if roll > 0.0 else None
 
     return f
 
@@ -231,7 +266,8 @@ CLAIMS: list[Claim] = [
     Claim("3a", "Fig. 3", "Pitch impulse phi'(0) = theta' gives a large (about 35 deg) pitch motion",
           "peak |pitch| [deg], 100 m flexible", peak_deg("gg_pitch_impulse_fixed_flexible", "pitch_rad"),
           "within 30-40 deg", lambda v: 30.0 <= v <= 40.0,
-          "The rigid closed form for the paper's inertias, sin^2 phi_max = 1/(3k), gives 39.6 deg."),
+          "The rigid closed form sin^2 phi_max = I_z / (3 (I_y - I_x)) gives 35.3 deg with the hub's I22 = 18 about "
+          "the boom axis (the library's reading), 39.6 deg with it along track (the literal one)."),
     Claim("3b", "Fig. 3", "Virtually no roll/yaw coupling for the planar pitch impulse",
           "peak |roll| [deg]", peak_deg("gg_pitch_impulse_fixed_flexible", "roll_rad"),
           "below 0.1 deg", lambda v: v < 0.1),
@@ -252,11 +288,16 @@ CLAIMS: list[Claim] = [
     Claim("4t", "Fig. 4", "A roll impulse psi'(0) = theta' makes the motion unstable within half an orbit",
           f"{TUMBLE} [orbit], 100 m flexible", tumbling_orbits("gg_roll_impulse_fixed_flexible"),
           "before 0.5 orbit", lambda v: v < 0.5,
-          "Roll peaks near 75 deg and swings back through zero: a bounded libration that is a large excursion (two "
-          "orbits of the rigid twin, tests/test_motion.py). Its Jacobi integral is 1.2 % above the roll "
-          "separatrix, so leaving the well is energetically possible, but the motion does not: the rigid "
-          "configuration tumbles from psi'(0) = 1.029 theta', the flexible one between 1.016 and 1.031 theta' "
-          "(sweeps roll_rate_tumbling_rigid, roll_rate_onset; Exudyn agrees on both sides)."),
+          "Roll about the along-track axis stays near 31 deg (yaw 32 deg) and the hub in its well; the rigid twin "
+          "tumbles within half an orbit from psi'(0) = 1.9 theta' (docs/paper-reproduction.md, 'Readings'). In "
+          "the literal readings (roll about the local vertical) roll peaks near 75 deg and swings back, tumbling "
+          "from 1.029 theta' (tests/test_motion.py)."),
+    Claim("4c", "Fig. 4", "A roll impulse psi'(0) = theta' gives large amplitudes in both yaw and pitch",
+          "smaller of peak |yaw|, peak |pitch| [deg], 100 m flexible",
+          coupled_peak_deg("gg_roll_impulse_fixed_flexible"),
+          "above 5 deg", lambda v: v > 5.0,
+          "5 deg is the paper's own scale: it calls Fig. 7's librations 'less than 5 deg' small and Fig. 3's 35 deg "
+          "large."),
     Claim("4r", "Fig. 4", "... for rigid booms as well (large displacements)",
           f"{EXCURSION} [orbit], 100 m rigid", excursion_orbits("gg_roll_impulse_fixed_rigid"),
           "before 0.5 orbit", lambda v: v < 0.5),
@@ -269,15 +310,19 @@ CLAIMS: list[Claim] = [
     Claim("6", "Fig. 6", "The larger the roll rate, the earlier the large displacements (the paper: 'the instability',"
           " see 6t)", "large excursions come earlier for psi'(0) = 0.25, 0.5, 1 theta' (1 = yes)",
           decreasing([excursion_orbits(n) for n in ROLL_RATE_CASES]), "= 1", lambda v: v == 1.0,
-          "The paper does not give its three rates; with 0.25 and 0.5 theta' roll and yaw stay below 60 deg for an "
-          "orbit in both models, so only 1.0 theta' is a large excursion: the trend needs larger rates to show."),
+          "The paper does not give its three rates; with 0.25, 0.5 and 1 theta' roll and yaw stay below 60 deg for "
+          "an orbit: the trend needs larger rates to show (the rigid Fig. 4 case passes 60 deg within half an "
+          "orbit from 1.6 theta')."),
     Claim("6t", "Fig. 6", "The larger the roll rate, the earlier the instability",
           "tumbling comes earlier for psi'(0) = 0.25, 0.5, 1 theta' (1 = yes; each must tumble)",
           decreasing([tumbling_orbits(n) for n in ROLL_RATE_CASES]), "= 1", lambda v: v == 1.0,
-          "psi'(0) = theta' sits at the roll separatrix of the rigid configuration: its one-axis estimate "
-          "n sqrt((I_z - I_y)/I_x) is 0.994 theta', the coupled body tumbles from 1.029 theta' (4t); none of the "
-          "three rates tumbles within an orbit. Above the boundary the trend holds (roll_rate_onset: tumbling at "
-          "0.66 orbit for 1.03 theta', 0.14 for 2 theta')."),
+          "None of the three rates tumbles within an orbit; the rigid Fig. 4 case tumbles within half an orbit "
+          "from 1.9 theta' (0.41 orbit; 2 theta': 0.30). (Literal readings: tumbling from 1.029 theta', at 0.66 "
+          "orbit, and 0.14 orbit for 2 theta'.)"),
+    Claim("6c", "Fig. 6", "The strong coupling effects persist even for a small disturbance",
+          "larger of peak |yaw|, |pitch| over peak |roll| for psi'(0) = 0.25 theta' [-]",
+          coupling_ratio("gg_roll_rate_0p25"), "above 0.5", lambda v: v > 0.5,
+          "'Strong': the coupled angle reaches at least half the disturbed one."),
     Claim("7s", "Fig. 7", "Symmetric 5 % tip displacements produce no pitching",
           "peak |pitch| [deg]", peak_deg("gg_tip_planar_symmetric", "pitch_rad"),
           "below 0.1 deg", lambda v: v < 0.1),
@@ -428,13 +473,24 @@ def figure_png(runs: dict[str, Runs], title: str, names: list[str], channels: li
 
 
 def write_paper_pages(
-    run_dir: Path, doc: Path | None = None, switches: bool = False, choices: bool = False
+    run_dir: Path, doc: Path | None = None, switches: bool = False, choices: bool = False, readings: bool = False
 ) -> dict[str, Path]:
+    """Figure pages and the claims table from a validate run; optionally the switch, choice and readings studies
+    (the readings study runs the reference model itself, so it needs no stored trajectories)."""
     run_dir = Path(run_dir)
     runs = load_runs(run_dir)
+    out = run_dir / "paper"
+    paths: dict[str, Path] = {}
+    if readings:
+        rd = readings_markdown(readings_study(run_dir / "cache"))
+        atomic_write_bytes(out / "readings.md", (rd + "\n").encode())
+        paths["readings"] = out / "readings.md"
+        if doc is not None:
+            update_doc_section(Path(doc), READINGS_BEGIN, READINGS_END, rd)
+        if not runs:
+            return paths
     if not runs:
         raise FileNotFoundError(f"{run_dir}: no stored trajectories (run xval validate --suite paper first)")
-    out = run_dir / "paper"
     models = sorted(runs)
     rows = evaluate_claims(runs)
     table = claims_markdown(rows, models)
@@ -455,7 +511,7 @@ def write_paper_pages(
     atomic_write_bytes(out / "index.html", "\n".join(parts).encode())
     if doc is not None:
         update_doc(Path(doc), table)
-    paths = {"claims": out / "claims.md", "html": out / "index.html"}
+    paths.update({"claims": out / "claims.md", "html": out / "index.html"})
     if switches:
         rows = switch_study(run_dir / "cache", tuple(models))
         sw = switches_markdown(rows)
@@ -630,4 +686,156 @@ def choices_markdown(rows: list[dict]) -> str:
                      f"{_fmt(r['alternative'])} | {verdicts} |")  # fmt: skip
     if not rows:
         lines.append("| (none) | | | | | no claim moves by more than 2 % |")
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- readings of the paper
+READINGS_BEGIN = "<!-- readings-table:begin (generated by `xval paper --readings`; do not edit by hand) -->"
+READINGS_END = "<!-- readings-table:end -->"
+
+#: the attitude readings: convention (scenarios.frames.CONVENTIONS) -> table code and words
+ATTITUDE_READINGS: dict[str, tuple[str, str]] = {
+    "roll_x0_yaw_y_pitch_z": ("V", "roll about the local vertical, first (the suite's first reading)"),
+    "roll_y0_yaw_x_pitch_z": ("T1", "roll about the along-track axis, first"),
+    "yaw_x0_roll_y_pitch_z": ("T2", "roll about the along-track axis, second (yaw about the vertical first)"),
+}
+#: the paper's gravity-gradient hub, I11 = I33 = 1535, I22 = 18 kg m^2, as the library places it
+PAPER_GG_HUB = [[1535.0, 0.0, 0.0], [0.0, 18.0, 0.0], [0.0, 0.0, 1535.0]]
+#: the hub readings: code -> (words, inertia of the gravity-gradient hub in hub axes, booms along hub x)
+HUB_READINGS: dict[str, tuple[str, list[list[float]]]] = {
+    "y": ("I22 = 18 about the along-track axis (the literal one: hub y, booms along hub x)", PAPER_GG_HUB),
+    "x": ("I22 = 18 about the boom axis", [[18.0, 0.0, 0.0], [0.0, 1535.0, 0.0], [0.0, 0.0, 1535.0]]),
+}
+#: the tip readings: code -> words
+TIP_READINGS: dict[str, str] = {
+    "f": "5 % / 1 % is the physical tip deflection / L (the literal one: tip_v_initial_fraction)",
+    "q": "5 % / 1 % is the first-mode coordinate, phi_1 of unit mean square (mode1_v_initial_fraction; tip = 2 q L)",
+}
+#: claims that exist in two meanings of "unstable": (large excursion, tumbling)
+MEANING_PAIRS = (("4", "4t"), ("4r", "4rt"), ("6", "6t"), ("8a", "8at"), ("11", "11t"))
+MEANINGS = ("large excursion", "tumbling")
+#: shortened runs (each claim on the scenario decides within the window): Fig. 11's claims are "before 11 min"
+READING_SHORTEN: dict[str, list[str]] = {"spin_deploy_roll_yaw_impulse": ["output.duration_s=720.0"]}
+
+
+def claims_for_meaning(meaning: str) -> list[str]:
+    """The claim ids counted under one meaning of "unstable": each pair's large-excursion or tumbling claim."""
+    drop = {t if meaning == MEANINGS[0] else e for e, t in MEANING_PAIRS}
+    return [c.id for c in CLAIMS if c.id not in drop]
+
+
+def reading_variant(name: str, convention: str, hub: str, tip: str) -> dict | None:
+    """The raw scenario table of a library scenario under one reading, or None when it is the library's own (so the
+    library's run is shared). A convention is written only for a scenario with an initial roll or yaw (angle or
+    rate; with none the initial state is the same in every convention, and a planar motion has the same angles);
+    the hub reading only replaces one of the two placements of the paper's gravity-gradient hub; the tip reading
+    gives each nonzero initial deflection of a gravity-gradient boom (Figs. 7, 8: "5 % / 1 % of its length") as a
+    tip fraction (f) or as the same number as a first-mode coordinate (q); Fig. 10 gives its 0.25 m in metres."""
+    import copy
+
+    from scenarios.library import library_paths, read_toml
+
+    lib = read_toml(library_paths()[name])
+    raw = copy.deepcopy(lib)
+    ini = raw.get("initial", {})
+    if any(v for k, v in ini.items() if k.startswith(("roll", "yaw"))):
+        if convention == DEFAULT_CONVENTION:
+            raw.pop("attitude", None)
+        else:
+            raw["attitude"] = {"convention": convention}
+    if raw.get("hub", {}).get("inertia_kgm2") in [h for _, h in HUB_READINGS.values()]:
+        raw["hub"]["inertia_kgm2"] = HUB_READINGS[hub][1]
+    for boom in raw.get("booms", []) if name.startswith("gg_") else []:  # Fig. 10 gives its 0.25 m in metres
+        for d in "vw":
+            value = boom.pop(f"tip_{d}_initial_fraction", 0.0) or boom.pop(f"mode1_{d}_initial_fraction", 0.0)
+            boom.pop(f"mode1_{d}_initial_fraction", None)
+            if value:
+                boom[f"tip_{d}_initial_fraction" if tip == "f" else f"mode1_{d}_initial_fraction"] = value
+    from scenarios import Scenario
+
+    # the same validated scenario (explicit zero deflections and the default convention are as if omitted)
+    return None if Scenario.from_dict(raw) == Scenario.from_dict(lib) else raw
+
+
+def readings_study(cache_dir: Path, model: str = "reference", log=print) -> dict:
+    """Every claim under every combination of the readings (attitude convention x hub axes x tip measure; the
+    meaning of "unstable" selects claims, it needs no run), with one model. Returns the combinations with each
+    claim's value and verdict, and the count confirmed per combination and meaning."""
+    from comparisons.runner import run_model
+    from scenarios import Scenario, load
+    from scenarios.library import apply_overrides
+
+    names = _paper_scenarios()
+    base: Runs = {}
+    combos = []
+    for conv in ATTITUDE_READINGS:
+        for hub in HUB_READINGS:
+            for tip in TIP_READINGS:
+                runs: Runs = {}
+                library = True
+                for name in names:
+                    raw = reading_variant(name, conv, hub, tip)
+                    library &= raw is None
+                    shorten = READING_SHORTEN.get(name, [])
+                    if raw is None and name in base:
+                        runs[name] = base[name]
+                        continue
+                    sc = load(name, shorten) if raw is None else Scenario.from_dict(apply_overrides(raw, shorten))
+                    try:
+                        df, hit = run_model(model, sc, cache_dir)
+                    except Exception as exc:  # a reading may make a model diverge: the claims on it are undecided
+                        log(f"readings {conv} {hub} {tip}: {name} failed: {str(exc)[:160]}")
+                        continue
+                    df = df.copy()
+                    df.attrs[SCENARIO_ATTR] = sc
+                    runs[name] = df
+                    if raw is None:
+                        base[name] = df
+                rows = evaluate_claims({model: runs})
+                combos.append({"convention": conv, "hub": hub, "tip": tip, "library": library,
+                               "claims": {r["id"]: {"value": r["values"].get(model), "verdict": r["verdict"]}
+                                          for r in rows}})  # fmt: skip
+                counts = {m: _confirmed(combos[-1]["claims"], m) for m in MEANINGS}
+                log(f"readings {ATTITUDE_READINGS[conv][0]} {hub} {tip}: confirmed {counts}")
+    return {"model": model, "combinations": combos}
+
+
+def _paper_scenarios() -> list[str]:
+    """The library scenarios tagged ``paper`` (those the claims read)."""
+    from scenarios import load
+    from scenarios.library import library_paths
+
+    return [n for n in library_paths() if "paper" in load(n).tags]
+
+
+def _confirmed(claims: dict, meaning: str) -> tuple[int, int]:
+    ids = claims_for_meaning(meaning)
+    return sum(1 for i in ids if claims[i]["verdict"] == "confirmed"), len(ids)
+
+
+def _combo_code(c: dict) -> str:
+    return f"{ATTITUDE_READINGS[c['convention']][0]}-{c['hub']}-{c['tip']}"
+
+
+def readings_markdown(study: dict) -> str:
+    """Legend, the count of claims confirmed per combination and meaning, and every claim's number and verdict."""
+    combos = study["combinations"]
+    lines = [f"Model: {study['model']}. Combination code: attitude-hub-tip."]
+    lines += [f"- attitude **{code}**: {words} (`{conv}`)" for conv, (code, words) in ATTITUDE_READINGS.items()]
+    lines += [f"- hub **{code}**: {words}" for code, (words, _) in HUB_READINGS.items()]
+    lines += [f"- tip **{code}**: {words}" for code, words in TIP_READINGS.items()]
+    lines += ["", "| combination | " + " | ".join(f"confirmed ({m})" for m in MEANINGS) + " |",
+              "|---|" + "---|" * len(MEANINGS)]  # fmt: skip
+    for c in combos:
+        cells = [f"{n} / {t}" for n, t in (_confirmed(c["claims"], m) for m in MEANINGS)]
+        code = f"**{_combo_code(c)}** (library)" if c.get("library") else _combo_code(c)
+        lines.append(f"| {code} | " + " | ".join(cells) + " |")
+    lines += ["", "| claim | " + " | ".join(_combo_code(c) for c in combos) + " |", "|---|" + "---|" * len(combos)]
+    mark = {"confirmed": "yes", "contradicted": "no"}
+    for claim in CLAIMS:
+        cells = []
+        for c in combos:
+            r = c["claims"][claim.id]
+            cells.append(f"{_fmt(r['value'])} {mark.get(r['verdict'], '?')}")
+        lines.append(f"| {claim.id} ({claim.figure}) | " + " | ".join(cells) + " |")
     return "\n".join(lines)
