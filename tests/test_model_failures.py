@@ -32,8 +32,11 @@ from scenarios.schema import Scenario
 
 ref_sim = importlib.import_module("reference_model.simulate")
 
-#: the roll-impulse case spun at 1000 theta' about the boom axis: the booms whip out within ~300 s
+#: the roll-impulse case spun at 1000 theta' about the boom axis: the booms whip out within ~300 s (the literal
+#: readings of the paper: roll about the local vertical, the boom axis, and the hub's I22 = 18 along track)
 DIVERGING = [
+    'attitude.convention="roll_x0_yaw_y_pitch_z"',
+    "hub.inertia_kgm2=[1535.0, 18.0, 1535.0]",
     "initial.roll_rate_thetadot=1000",
     "output.step_s=10",
     "exudyn.steps_per_revolution=50",  # a coarse spin step: this only has to diverge, fast

@@ -14,14 +14,20 @@ def fitted_slope(x, y) -> float:
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
+#: the hub's I22 = 18 along track (the paper's literal reading): its pitch libration bends the booms ~250 times more
+#: than the library's boom-axis hub, so the boom's convergence is measured well above the integration tolerance
+LITERAL_HUB = "hub.inertia_kgm2=[1535.0, 18.0, 1535.0]"
+
+
 def test_modal_convergence_gravity_gradient_boom():
-    """Flexible 100 m booms under a pitch libration: pitch converges with the number of assumed modes per direction
-    at a high algebraic rate (the quasi-static load's modal participation falls like beta_k^-4). Reference: 5 modes.
-    Asserted: monotone decrease and a fitted slope below -3 over n = 1..4 (seen: about -5)."""
+    """Flexible 100 m booms under a pitch libration (LITERAL_HUB): pitch converges with the number of assumed modes
+    per direction at a high algebraic rate (the quasi-static load's modal participation falls like beta_k^-4).
+    Reference: 5 modes. Asserted: monotone decrease and a fitted slope below -3 over n = 1..4 (seen: about -5)."""
     runs = {}
     for n in (1, 2, 3, 4, 5):
         sc = scenarios.load(
-            "gg_pitch_impulse_fixed_flexible", [f"reference.modes_per_direction={n}", "output.duration_orbits=0.3"]
+            "gg_pitch_impulse_fixed_flexible",
+            [LITERAL_HUB, f"reference.modes_per_direction={n}", "output.duration_orbits=0.3"],
         )
         runs[n] = simulate(sc)
     ref = runs[5]
@@ -67,14 +73,15 @@ def test_tolerance_convergence_deploying_case():
 def test_flexible_tends_to_rigid_as_stiffness_grows():
     """PyBaMM-style check of a simple model against the full one: flexible booms of growing EI approach the rigid
     booms' pitch response; the quasi-static deflection, hence the difference, scales like 1/EI (fitted slope
-    -1 +- 0.15)."""
-    rigid = simulate(scenarios.load("gg_pitch_impulse_fixed_rigid", ["output.duration_orbits=0.5"]))
+    -1 +- 0.15). LITERAL_HUB: a deflection well above the integration tolerance."""
+    rigid = simulate(scenarios.load("gg_pitch_impulse_fixed_rigid", [LITERAL_HUB, "output.duration_orbits=0.5"]))
     diffs = []
     stiffness = (1e2, 1e3, 1e4)
     for EI in stiffness:
         flex = simulate(
             scenarios.load(
-                "gg_pitch_impulse_fixed_flexible", [f"booms.*.bending_stiffness_Nm2={EI}", "output.duration_orbits=0.5"]
+                "gg_pitch_impulse_fixed_flexible",
+                [LITERAL_HUB, f"booms.*.bending_stiffness_Nm2={EI}", "output.duration_orbits=0.5"],
             )
         )
         diffs.append(np.abs(flex.pitch_rad - rigid.pitch_rad).max())
