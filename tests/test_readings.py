@@ -208,3 +208,24 @@ def test_readings_markdown_layout():
     assert f"{n} / {n}" in text
     assert sum(1 for line in text.splitlines() if line.startswith("| ") and "(Fig." in line) == len(CLAIMS)
     assert "never yes" in text
+
+
+def test_readings_flag_writes_the_table_without_a_stored_run(tmp_path, monkeypatch):
+    """`xval paper RUN_DIR --readings --doc FILE` runs the study (stubbed here: the real one is ~80 reference runs)
+    and replaces the table between its markers; no validate run is needed in RUN_DIR."""
+    import comparisons.studies.paper as paper
+    from comparisons.cli import main
+
+    claims = {c.id: {"value": 2.0, "verdict": "contradicted"} for c in CLAIMS}
+    combo = {"convention": "roll_y0_yaw_x_pitch_z", "hub": "x", "tip": "q", "library": True, "claims": claims}
+    study = {"model": "reference", "combinations": [combo]}
+    seen = {}
+    monkeypatch.setattr(paper, "readings_study", lambda cache: seen.setdefault("cache", cache) and study)
+    doc = tmp_path / "doc.md"
+    doc.write_text(f"before\n{paper.READINGS_BEGIN}\nold\n{paper.READINGS_END}\nafter\n")
+    run = tmp_path / "run"
+    run.mkdir()
+    assert main(["paper", str(run), "--readings", "--doc", str(doc)]) == 0
+    text = doc.read_text()
+    assert "old" not in text and "**T1-x-q** (library)" in text and text.endswith("after\n")
+    assert seen["cache"] == run / "cache" and (run / "paper" / "readings.md").exists()
