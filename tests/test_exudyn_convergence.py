@@ -55,8 +55,17 @@ def test_time_step_convergence_cantilever():
     assert 1.8 < _slope(hs, err) < 2.8
 
 
+#: gg_tip_planar_one_boom as measured below: the literal readings' hub (I22 = 18 along track) and a 5 % physical tip
+LITERAL_ONE_BOOM = [
+    "hub.inertia_kgm2=[1535.0, 18.0, 1535.0]",
+    "booms.1.mode1_v_initial_fraction=0.0",
+    "booms.1.tip_v_initial_fraction=0.05",
+]
+
+
 def test_element_convergence_gravity_gradient():
-    """gg_tip_planar_one_boom (5 % in-plane tip deflection of boom 1 at 100 m), 1000 s, vs 32 elements.
+    """gg_tip_planar_one_boom (5 % in-plane tip deflection of boom 1 at 100 m, LITERAL_ONE_BOOM), 1000 s, vs 32
+    elements.
 
     Pitch and tip deflection errors for 4, 8, 16 elements fall with slope ~4 (measured 4.1 and 3.9); asserted > 3.
     8 elements (the default, called converged) are within 1.3e-5 rad of a 0.038 rad pitch (3.5e-4) and 7.7e-4 m
@@ -65,7 +74,8 @@ def test_element_convergence_gravity_gradient():
     runs = {}
     for n in (4, 8, 16, 32):
         sc = scenarios.load(
-            "gg_tip_planar_one_boom", overrides=["output.duration_s=1000.0", f"exudyn.elements_per_boom={n}"]
+            "gg_tip_planar_one_boom",
+            overrides=[*LITERAL_ONE_BOOM, "output.duration_s=1000.0", f"exudyn.elements_per_boom={n}"],
         )
         runs[n] = simulate(sc)
     ns = [4, 8, 16]
