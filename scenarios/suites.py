@@ -82,7 +82,8 @@ def suite(name: str, file: str | Path | None = None) -> list[SuiteEntry]:
         entries.append(SuiteEntry(entry_name, common + own))
     if "tags" in spec:
         wanted = set(_strings(spec["tags"], f"suite {name}: tags"))
-        entries += [SuiteEntry(s.name, common) for s in list_library() if wanted & set(s.tags)]
+        named = {e.name for e in entries}  # a scenario named explicitly keeps its own overrides
+        entries += [SuiteEntry(s.name, common) for s in list_library() if wanted & set(s.tags) and s.name not in named]
     return entries
 
 

@@ -255,7 +255,7 @@ def test_cache_key_tracks_what_a_model_depends_on():
     same = [
         scenarios.load(base.name, ["criteria.instability_angle_deg=30"]),
         scenarios.load(base.name, ["title='another title'"]),
-        scenarios.load(base.name, ["exudyn.step_s=1.0"]),
+        scenarios.load(base.name, ["exudyn.step_s=0.5"]),
     ]
     differ = [
         scenarios.load(base.name, ["hub.mass_kg=150.0"]),
@@ -264,7 +264,7 @@ def test_cache_key_tracks_what_a_model_depends_on():
     key = cache_key("reference", base)
     assert all(cache_key("reference", s) == key for s in same)
     assert all(cache_key("reference", s) != key for s in differ)
-    assert cache_key("exudyn", scenarios.load(base.name, ["exudyn.step_s=1.0"])) != cache_key("exudyn", base)
+    assert cache_key("exudyn", scenarios.load(base.name, ["exudyn.step_s=0.5"])) != cache_key("exudyn", base)
 
 
 def test_resume_redoes_results_of_other_comparison_code(tmp_path, capsys, monkeypatch):

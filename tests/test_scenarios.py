@@ -422,7 +422,7 @@ def test_non_tables_and_non_lists_are_refused():
         Scenario.from_dict([1, 2])  # type: ignore[arg-type]
     data = apply_overrides(MINIMAL, [])
     data["criteria"] = {"instability_channels": [["roll_rad"]]}
-    _refused("criteria", data=data)
+    _refused("criteria.instability_channels", data=data)
 
 
 def test_override_errors_are_named():

@@ -193,14 +193,17 @@ def test_sweep_on_an_existing_scheduler(tmp_path):
 
 
 def test_refinement_follows_the_tumbling_boundary_not_the_60_deg_crossing(tmp_path):
-    """Rigid Fig. 4 configuration, one orbit, psi'(0) = 0.9 and 1.1 theta': both are large excursions (roll past
+    """Rigid Fig. 4 configuration at the literal reading (roll about the local vertical, I22 along track: the
+    configuration the numbers below were derived for), one orbit, psi'(0) = 0.9 and 1.1 theta': both are large
+    excursions (roll past
     60 deg), only 1.1 tumbles (roll out of its well), so the tumbling flag brackets a boundary between them and
     the large-excursion flag does not. Bisected to 0.05 theta', it lies where the rigid-body physics puts it:
     above the one-axis separatrix estimate n sqrt((I_z - I_y)/I_x) = 0.994 theta' minus the bracket (the coupled
     case of psi'(0) = theta' stays bounded for two orbits, tests/test_motion.py) and below 1.1."""
     text = """
 base = "gg_roll_impulse_fixed_rigid"
-set = ["output.duration_orbits=1.0", "output.step_s=20.0"]
+set = ["output.duration_orbits=1.0", "output.step_s=20.0", 'attitude.convention="roll_x0_yaw_y_pitch_z"',
+       "hub.inertia_kgm2=[1535.0, 18.0, 1535.0]"]
 [grid]
 "initial.roll_rate_thetadot" = [0.9, 1.1]
 [outcome]

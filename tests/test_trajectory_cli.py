@@ -28,7 +28,7 @@ def test_reference_trajectory_follows_schema(short_run):
     assert df.attrs["model"] == "reference" and df.attrs["scenario_hash"] == sc.content_hash
     assert df.orbit_fraction.iloc[-1] == pytest.approx(600.0 / sc.orbit.kepler.period_s)
     assert all(trajectory.column_unit(c) for c in trajectory.required_columns(2))
-    assert df.boom1_tip_v_m.iloc[0] == pytest.approx(0.01 * 100.0)
+    assert df.boom1_tip_v_m.iloc[0] == pytest.approx(2 * 0.01 * 100.0)  # mode coordinate 0.01: tip = 2 q L
 
 
 def test_validate_rejects_broken_trajectories(short_run):

@@ -276,7 +276,8 @@ def _log_geometry(
     rows = geometry_frame_indices(len(df), max_frames)
     t = df["t_s"].to_numpy(dtype=float)[rows]
     roll, yaw, pitch = (df[c].to_numpy(dtype=float)[rows] for c in ("roll_rad", "yaw_rad", "pitch_rad"))
-    C_OB = np.stack([dcm_body_from_orbital(a, b, c).T for a, b, c in zip(roll, yaw, pitch)])  # p_O = C_OB p_B
+    conv = scenario.attitude.convention  # the angle columns are in the scenario's convention (docs/conventions.md)
+    C_OB = np.stack([dcm_body_from_orbital(a, b, c, conv).T for a, b, c in zip(roll, yaw, pitch)])  # p_O = C_OB p_B
     booms = [boom_points_B(df, scenario, i, rows) for i in range(1, len(scenario.booms) + 1)]
     cm_B = _system_cm_B(df, scenario, rows, booms)
     hub_O = -np.einsum("kij,kj->ki", C_OB, cm_B)  # the system CM is the origin of the view

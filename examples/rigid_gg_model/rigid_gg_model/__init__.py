@@ -90,10 +90,12 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     kep = scenario.orbit.kepler
     mu = scenario.orbit.mu_m3ps2 if scenario.orbit.gravity else 0.0
     ini = scenario.initial
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad)
+    conv = scenario.attitude.convention  # the angles' rotation sequence: docs/conventions.md
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
     rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
     thetadot0 = float(kep.true_anomaly_rate_radps(0.0))
-    w0 = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad) @ rates + C_BO @ np.array([0, 0, thetadot0])
+    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
+    w0 = E @ rates + C_BO @ np.array([0, 0, thetadot0])
     y0 = np.concatenate((quaternion_from_dcm(C_BO @ kep.dcm_orbital_from_inertial(0.0)), w0))
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
@@ -135,7 +137,7 @@ def _frame(sc: Scenario, t: np.ndarray, y: np.ndarray, J: np.ndarray) -> pd.Data
     for k, tk in enumerate(t):
         q, w = y[:4, k], y[4:, k]
         C_BN = dcm_from_quaternion(q / np.linalg.norm(q))
-        roll, yaw, pitch = angles_from_dcm(C_BN @ kep.dcm_orbital_from_inertial(float(tk)).T)
+        roll, yaw, pitch = angles_from_dcm(C_BN @ kep.dcm_orbital_from_inertial(float(tk)).T, sc.attitude.convention)
         row = {"t_s": tk, "orbit_fraction": tk / kep.period_s}
         row.update({"roll_rad": float(roll), "yaw_rad": float(yaw), "pitch_rad": float(pitch)})
         row.update({"omega_x_radps": w[0], "omega_y_radps": w[1], "omega_z_radps": w[2]})
