@@ -7,28 +7,12 @@ Basilisk itself is imported inside :func:`simulate` (heavy optional dependency, 
 
 from __future__ import annotations
 
-from basilisk_model.options import BasiliskOptions, parse_options
+from basilisk_model.options import CAPABILITIES, BasiliskOptions, parse_options
 from basilisk_model.refinements import refinements
 from basilisk_model.simulate import BasiliskModelError, NotApplicableError, simulate
 from scenarios.model_interface import ModelSpec
 
 __version__ = "0.1.0"
-
-#: what the model represents (scenarios.model_interface.CAPABILITIES); "deployment" is missing: no Basilisk
-#: effector lets material flow out of the hub onto a growing chain (docs/basilisk-model.md, "Capabilities")
-CAPABILITIES = frozenset(
-    {
-        "flexible_booms",
-        "rigid_booms",
-        "eccentric_orbit",
-        "gravity_off",
-        "gravity_gradient_on_booms",
-        "attachment_offsets",
-        "skew_booms",
-        "initial_deflection",
-        "anisotropic_bending",
-    }
-)
 
 SPEC = ModelSpec(
     name="basilisk",

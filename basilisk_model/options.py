@@ -104,3 +104,20 @@ def parse_options(table: Mapping[str, Any] | None) -> BasiliskOptions:
             num = _number(key, value, integer)
             values[key] = int(num) if integer else float(num)
     return BasiliskOptions(**values)
+
+
+#: what the model represents (scenarios.model_interface.CAPABILITIES); "deployment" is missing: no Basilisk
+#: effector lets material flow out of the hub onto a growing chain (docs/basilisk-model.md, "Capabilities")
+CAPABILITIES = frozenset(
+    {
+        "flexible_booms",
+        "rigid_booms",
+        "eccentric_orbit",
+        "gravity_off",
+        "gravity_gradient_on_booms",
+        "attachment_offsets",
+        "skew_booms",
+        "initial_deflection",
+        "anisotropic_bending",
+    }
+)

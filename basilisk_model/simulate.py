@@ -29,10 +29,11 @@ from basilisk_model.chain import (
     tidal_loads,
     tip_deflection,
 )
-from basilisk_model.options import BasiliskOptions, parse_options
+from basilisk_model.options import CAPABILITIES, BasiliskOptions, parse_options
 from scenarios import trajectory as traj_schema
 from scenarios.frames import angles_from_dcm, dcm_body_from_orbital, euler_rate_matrix, quaternion_from_dcm, skew
-from scenarios.model_interface import ModelFailure
+from scenarios.model_interface import CAPABILITIES as ALL_CAPABILITIES
+from scenarios.model_interface import ModelFailure, required_capabilities
 from scenarios.schema import Scenario
 
 MODEL_NAME = "basilisk"
@@ -152,9 +153,9 @@ def initial_hub_rates(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray[
 
 
 def make_plan(scenario: Scenario, options: BasiliskOptions) -> Plan:
-    from basilisk_model import SPEC
-
-    missing = SPEC.missing(scenario)
+    missing = [
+        f"{c}: {ALL_CAPABILITIES[c]}" for c in sorted(required_capabilities(scenario) - CAPABILITIES)
+    ]  # what SPEC.missing reports (the package's SPEC is built on this module: no import of it here)
     if missing:
         raise NotApplicableError(f"basilisk model: scenario {scenario.name!r} is not applicable: " + "; ".join(missing))
     chains = [

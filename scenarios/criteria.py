@@ -1,7 +1,8 @@
 """Acceptance criteria of a scenario: how close the two models must be (the ``[criteria]`` table).
 
 Part of the problem statement, so it lives with the scenario; the comparisons
-(``comparisons/``) evaluate it. Defaults and their reasons: ``docs/comparisons.md``.
+(``comparisons/``) evaluate it. The ``[criteria]`` table is read by ``scenarios.schema.parse_criteria``
+(this module imports nothing of the schema: no import circle). Defaults and their reasons: ``docs/comparisons.md``.
 
 ```toml
 [criteria]
@@ -23,7 +24,6 @@ from __future__ import annotations
 
 import fnmatch
 from dataclasses import dataclass, field
-from typing import Any
 
 METRICS = ("max_abs", "rms", "normalized", "peak_rel", "frequency_rel", "phase_rad")
 
@@ -88,43 +88,3 @@ class CriteriaSpec:
                 if fnmatch.fnmatchcase(channel, pattern):
                     return lim
         return None
-
-
-def parse_criteria(t: Any) -> CriteriaSpec:
-    """Build from a ``scenarios.schema._Table`` (kept untyped to avoid an import cycle)."""
-    from scenarios.schema import ScenarioError, _Table
-
-    threshold = t.float("instability_angle_deg", DEFAULT_INSTABILITY_DEG, positive=True)
-    raw_channels = t._get("instability_channels", list(DEFAULT_INSTABILITY_CHANNELS))
-    allowed = {"roll_rad", "yaw_rad", "pitch_rad"}
-    if (
-        not isinstance(raw_channels, list)
-        or not raw_channels
-        or not all(isinstance(c, str) for c in raw_channels)
-        or not set(raw_channels) <= allowed
-    ):
-        raise ScenarioError(f"{t.key('instability_channels')}: a non-empty list drawn from {sorted(allowed)}")
-    limits_table = t.table("limits")
-    limits: dict[str, Limit] = {}
-    for channel in list(limits_table.data):
-        sub = _Table(limits_table.data[channel], limits_table.key(channel))
-        limits_table.used.add(channel)
-        reason = sub.str("reason")
-        if not reason.strip():
-            raise ScenarioError(f"{sub.key('reason')}: every limit needs a reason")
-        values = {m: sub.opt_float(m, positive=True) for m in METRICS}
-        if all(v is None for v in values.values()):
-            raise ScenarioError(f"{sub.path}: give at least one of {list(METRICS)}")
-        optional = sub.bool("optional", False)
-        optional_reason = sub.str("optional_reason", "")
-        if optional and not optional_reason.strip():
-            raise ScenarioError(
-                f"{sub.key('optional_reason')}: an optional limit needs the reason it may go unevaluated"
-            )
-        if optional_reason and not optional:
-            raise ScenarioError(f"{sub.key('optional_reason')}: given without optional = true")
-        sub.finish()
-        limits[channel] = Limit(reason=reason, **values, optional=optional, optional_reason=optional_reason)
-    limits_table.finish()
-    t.finish()
-    return CriteriaSpec(threshold, tuple(raw_channels), limits)

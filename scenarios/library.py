@@ -102,6 +102,9 @@ EXCLUSIVE_KEYS = {
     **{f"{a}_rate_thetadot": (f"{a}_rate_radps",) for a in ("roll", "yaw", "pitch")},
     "deploy_profile_t_s": ("deploy_rate_mps", "deploy_start_s"),
     "deploy_rate_mps": ("deploy_profile_t_s", "deploy_profile_length_m"),
+    # an initial deflection is given as the physical tip fraction or as the first-mode coordinate
+    **{f"tip_{d}_initial_fraction": (f"mode1_{d}_initial_fraction",) for d in ("v", "w")},
+    **{f"mode1_{d}_initial_fraction": (f"tip_{d}_initial_fraction",) for d in ("v", "w")},
 }
 
 

@@ -25,7 +25,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from scenarios.criteria import CriteriaSpec, parse_criteria
+from scenarios.criteria import (
+    DEFAULT_INSTABILITY_CHANNELS,
+    DEFAULT_INSTABILITY_DEG,
+    METRICS,
+    CriteriaSpec,
+    Limit,
+)
 from scenarios.frames import CONVENTION_TEXT, CONVENTIONS, DEFAULT_CONVENTION
 from scenarios.orbit import KeplerOrbit
 from scenarios.shapes import BETA1, CANTILEVER_BETAS, tip_fraction_from_mode1
@@ -1027,3 +1033,41 @@ class Scenario:
             raw=json.loads(json.dumps(dict(data), default=str)),
             attitude=attitude,
         )
+
+
+def parse_criteria(t: _Table) -> CriteriaSpec:
+    """The ``[criteria]`` table of a scenario (``scenarios/criteria.py``)."""
+    threshold = t.float("instability_angle_deg", DEFAULT_INSTABILITY_DEG, positive=True)
+    raw_channels = t._get("instability_channels", list(DEFAULT_INSTABILITY_CHANNELS))
+    allowed = {"roll_rad", "yaw_rad", "pitch_rad"}
+    if (
+        not isinstance(raw_channels, list)
+        or not raw_channels
+        or not all(isinstance(c, str) for c in raw_channels)
+        or not set(raw_channels) <= allowed
+    ):
+        raise ScenarioError(f"{t.key('instability_channels')}: a non-empty list drawn from {sorted(allowed)}")
+    limits_table = t.table("limits")
+    limits: dict[str, Limit] = {}
+    for channel in list(limits_table.data):
+        sub = _Table(limits_table.data[channel], limits_table.key(channel))
+        limits_table.used.add(channel)
+        reason = sub.str("reason")
+        if not reason.strip():
+            raise ScenarioError(f"{sub.key('reason')}: every limit needs a reason")
+        values = {m: sub.opt_float(m, positive=True) for m in METRICS}
+        if all(v is None for v in values.values()):
+            raise ScenarioError(f"{sub.path}: give at least one of {list(METRICS)}")
+        optional = sub.bool("optional", False)
+        optional_reason = sub.str("optional_reason", "")
+        if optional and not optional_reason.strip():
+            raise ScenarioError(
+                f"{sub.key('optional_reason')}: an optional limit needs the reason it may go unevaluated"
+            )
+        if optional_reason and not optional:
+            raise ScenarioError(f"{sub.key('optional_reason')}: given without optional = true")
+        sub.finish()
+        limits[channel] = Limit(reason=reason, **values, optional=optional, optional_reason=optional_reason)
+    limits_table.finish()
+    t.finish()
+    return CriteriaSpec(threshold, tuple(raw_channels), limits)

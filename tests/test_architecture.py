@@ -62,3 +62,18 @@ def test_ruff_lint_and_format_clean(command):
     assert exe, "ruff must be installed (pip install -e .[test])"
     proc = subprocess.run([exe, *command], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_no_import_cycles():
+    """No module imports (directly or through others) a module that imports it back, lazy imports included (the
+    issue found sweep <-> stability_map and schema <-> criteria): grimp's import graph of every package."""
+    import grimp
+
+    packages = ("scenarios", "reference_model", "exudyn_model", "basilisk_model", "comparisons")
+    graph = grimp.build_graph(*packages)
+    cycles = []
+    for module in sorted(graph.modules):
+        for imported in graph.find_modules_directly_imported_by(module):
+            if imported != module and graph.find_shortest_chain(importer=imported, imported=module):
+                cycles.append((module, imported))
+    assert not cycles, cycles
