@@ -33,7 +33,7 @@ from basilisk_model.options import CAPABILITIES, BasiliskOptions, parse_options
 from scenarios import trajectory as traj_schema
 from scenarios.frames import angles_from_dcm, dcm_body_from_orbital, euler_rate_matrix, quaternion_from_dcm, skew
 from scenarios.model_interface import CAPABILITIES as ALL_CAPABILITIES
-from scenarios.model_interface import ModelFailure, required_capabilities
+from scenarios.model_interface import ModelFailure, interrupt_cause, required_capabilities
 from scenarios.schema import Scenario
 
 MODEL_NAME = "basilisk"
@@ -457,7 +457,7 @@ def _simulate(scenario: Scenario, progress: bool, options: BasiliskOptions) -> p
                 try:
                     model.run_to(k * plan.substeps * plan.step_ns if exact else k * out_ns)
                 except Exception as exc:
-                    if _interrupt_cause(exc) is not None:
+                    if interrupt_cause(exc) is not None:
                         raise
                     t_fail = float(times[k - 1])
                     partial = _frame(plan, rows, extras, time.perf_counter() - t_wall) if rows else None
@@ -503,19 +503,7 @@ def simulate(
     except (BasiliskModelError, NotApplicableError):
         raise
     except Exception as exc:
-        interrupt = _interrupt_cause(exc)
+        interrupt = interrupt_cause(exc)
         if interrupt is not None:  # an interrupt that Basilisk's C++ layer reported as another exception
             raise interrupt from None
         raise
-
-
-def _interrupt_cause(exc: BaseException | None) -> BaseException | None:
-    """The KeyboardInterrupt / SystemExit in ``exc``'s chain (a signal inside a SWIG director call can surface as a
-    C++ director exception)."""
-    seen: set[int] = set()
-    while exc is not None and id(exc) not in seen:
-        if not isinstance(exc, Exception):
-            return exc
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return None

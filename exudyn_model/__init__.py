@@ -9,23 +9,14 @@ under the name ``exudyn``); its options table ``[exudyn]`` is parsed by ``scenar
 
 from exudyn_model.refinements import refinements
 from exudyn_model.simulate import ExudynModelError, simulate
-from scenarios.model_interface import CAPABILITIES, ModelSpec
+from scenarios.model_interface import CAPABILITIES, ModelSpec, package_version
 
 __all__ = ["SPEC", "ExudynModelError", "simulate"]
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("deploying-boom-xval")
-    except PackageNotFoundError:  # running from a source tree
-        return "0+unknown"
-
-
 SPEC = ModelSpec(
     name="exudyn",
-    version=_version(),
+    version=package_version(),
     description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha",
     simulate=simulate,
     # Exudyn's ObjectANCFCable has one isotropic bending stiffness: EI_v != EI_w is refused (ExudynModelError)

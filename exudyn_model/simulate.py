@@ -25,7 +25,7 @@ from exudyn_model.outputs import state_row
 from exudyn_model.system import ExudynSystem, HubState, ModelState, momentum, restore_momentum
 from scenarios import trajectory
 from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
-from scenarios.model_interface import ModelFailure
+from scenarios.model_interface import ModelFailure, interrupt_cause
 from scenarios.schema import Scenario
 
 #: a tip deflection beyond this fraction of the boom's deployed length is taken as a diverged solution
@@ -210,7 +210,7 @@ class _Segment:
         except Exception as exc:  # noqa: BLE001 - recorded, re-raised by simulate() after SolveDynamic returns
             import exudyn as exu
 
-            interrupt = _interrupt_cause(exc)
+            interrupt = interrupt_cause(exc)
             if interrupt is not None:
                 self.interrupt = interrupt
             elif isinstance(exc, exu.ExudynError):
@@ -407,20 +407,6 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 
-def _interrupt_cause(exc: BaseException) -> BaseException | None:
-    """The KeyboardInterrupt / SystemExit (any BaseException that is not an Exception) in ``exc``'s chain.
-
-    A signal handler that raises while pybind11 code runs makes CPython report ``SystemError: <built-in method ...>
-    returned a result with an exception set``, the interrupt as its cause (seen with SIGINT during an Exudyn solve)."""
-    seen: set[int] = set()
-    while exc is not None and id(exc) not in seen:
-        if not isinstance(exc, Exception):
-            return exc
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return None
-
-
 _USER_FUNCTION_EXCEPTION = re.compile(r"USER FUNCTION[^\n]*\n(\w+):")
 
 
@@ -604,7 +590,7 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
         if not seg_final.record_if_output(state) and seg_final.failure is not None:
             raise failure(seg_final.failure[1], seg_final.failure[0])
     except Exception as exc:
-        interrupt = _interrupt_cause(exc)
+        interrupt = interrupt_cause(exc)
         if interrupt is not None:  # an interrupt that some C++ call turned into another exception
             raise interrupt from None
         raise

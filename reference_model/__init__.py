@@ -8,23 +8,14 @@ under the name ``reference``); its options table ``[reference]`` is parsed by ``
 
 from reference_model.refinements import refinements
 from reference_model.simulate import ReferenceModelError, simulate
-from scenarios.model_interface import CAPABILITIES, ModelSpec
+from scenarios.model_interface import CAPABILITIES, ModelSpec, package_version
 
 __all__ = ["SPEC", "ReferenceModelError", "simulate"]
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("deploying-boom-xval")
-    except PackageNotFoundError:  # running from a source tree
-        return "0+unknown"
-
-
 SPEC = ModelSpec(
     name="reference",
-    version=_version(),
+    version=package_version(),
     description="assumed modes (cantilever eigenfunctions of s/L(t)), Kane's equations, numba + scipy LSODA",
     simulate=simulate,
     capabilities=frozenset(CAPABILITIES),

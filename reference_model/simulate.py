@@ -26,7 +26,7 @@ from scenarios.frames import (
     euler_rate_matrix,
     quaternion_from_dcm,
 )
-from scenarios.model_interface import ModelFailure
+from scenarios.model_interface import ModelFailure, interrupt_cause
 from scenarios.schema import Scenario
 from scenarios.shapes import first_mode_shape
 
@@ -256,22 +256,10 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     try:
         return _simulate(scenario, progress)
     except Exception as exc:
-        interrupt = _interrupt_cause(exc)
+        interrupt = interrupt_cause(exc)
         if interrupt is not None:  # an interrupt that a compiled callee reported as another exception
             raise interrupt from None
         raise
-
-
-def _interrupt_cause(exc: BaseException | None) -> BaseException | None:
-    """The KeyboardInterrupt / SystemExit (any BaseException that is not an Exception) in ``exc``'s chain: a signal
-    handler that raises inside C code can surface as ``SystemError: ... returned a result with an exception set``."""
-    seen: set[int] = set()
-    while exc is not None and id(exc) not in seen:
-        if not isinstance(exc, Exception):
-            return exc
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return None
 
 
 def _divergence_reason(model: ReferenceModel, y: NDArray[np.float64], defl_limit: NDArray[np.float64]) -> str:

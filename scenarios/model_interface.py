@@ -139,3 +139,26 @@ class ModelSpec:
         if self.max_booms is not None and len(scenario.booms) > self.max_booms:
             out.append(f"booms: {len(scenario.booms)} booms, the model takes at most {self.max_booms}")
         return out
+
+
+def package_version() -> str:
+    """The suite's version (a model of the suite reports it unless it has a version of its own)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("deploying-boom-xval")
+    except PackageNotFoundError:  # running from a source tree
+        return "0+unknown"
+
+
+def interrupt_cause(exc: BaseException | None) -> BaseException | None:
+    """The KeyboardInterrupt / SystemExit (any BaseException that is not an Exception) in ``exc``'s chain, if any:
+    a signal handler that raises inside compiled code can surface as ``SystemError: ... returned a result with an
+    exception set``, the interrupt as its cause. Models re-raise it, so that an interrupt is never a failure."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if not isinstance(exc, Exception):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
