@@ -197,9 +197,12 @@ def test_suites_resolve_to_library_scenarios():
     assert len(paper) >= 20 and all(scenarios.load(e.name).source.startswith("Lips & Modi") for e in paper)
     for entry in suite("quick"):
         assert entry.load().output.duration_s <= 0.51 * 13705
-    coarse = suite("paper-coarse")  # a suite-level `set` reaches every entry
-    assert [e.name for e in coarse] == [e.name for e in paper]
-    assert all(e.load().output.duration_s == 300.0 for e in coarse)
+    coarse = suite("paper-coarse")  # a suite-level `set` reaches every entry; an entry's own set wins
+    assert sorted(e.name for e in coarse) == sorted(e.name for e in paper)  # each paper case once
+    durations = {e.name: e.load().output.duration_s for e in coarse}
+    free_vibration = {n for n in durations if n.startswith("gg_tip_")}  # two bending periods: frequencies judged
+    assert len(free_vibration) == 6 and all(durations[n] == 2100.0 for n in free_vibration)
+    assert all(d == 300.0 for n, d in durations.items() if n not in free_vibration)
 
 
 def test_suite_with_unknown_key_is_refused(tmp_path, monkeypatch):

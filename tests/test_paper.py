@@ -120,18 +120,18 @@ def test_choice_study_reports_moving_claims(stored_run, monkeypatch, tmp_path):
 
 @pytest.mark.exudyn
 def test_paper_suite_validates_at_coarse_setting(tmp_path):
-    """Every paper configuration runs in both models and meets its criteria over its first 300 s (suite
-    ``paper-coarse``; about 80 s on 2 cores). This is the CI check of the whole paper suite: the deployment phase
-    with its splits, the roll-impulse transients and the spinning cases' de-spin are all inside the window. The
-    criteria are each scenario's own (their reasons are in the TOMLs); nothing is relaxed for the coarse run.
-    """
+    """Every paper configuration runs in both models and meets its criteria over its first 300 s, the
+    free-vibration cases of Figs. 7-8 over two bending periods (suite ``paper-coarse``, on 2 local Dask workers).
+    This is the CI check of the whole paper suite: the deployment phase with its splits, the roll-impulse
+    transients and the spinning cases' de-spin are all inside the window. The criteria are each scenario's own
+    (their reasons are in the TOMLs); nothing is relaxed for the coarse run."""
     pytest.importorskip("exudyn")
     import json
 
     from comparisons.cli import main
 
     out = tmp_path / "coarse"
-    rc = main(["validate", "--suite", "paper-coarse", "--out", str(out), "--no-recording", "--quiet"])
+    rc = main(["validate", "--suite", "paper-coarse", "--out", str(out), "--no-recording", "--quiet", "--workers", "2"])
     metrics = json.loads((out / "metrics.json").read_text())
     results = metrics["scenarios"]
     assert set(results) == {s.name for s in scenarios.list_library() if "paper" in s.tags}
@@ -140,4 +140,5 @@ def test_paper_suite_validates_at_coarse_setting(tmp_path):
     }
     assert not failed
     assert rc == 0 and metrics["summary"]["passed"] == len(results)
-    assert all(r["window_end_s"] <= 300.0 + 1e-9 for r in results.values())
+    # the free-vibration cases of Figs. 7-8 run two bending periods (2100 s) so that their frequencies are judged
+    assert all(r["window_end_s"] <= (2100.0 if n.startswith("gg_tip_") else 300.0) + 1e-9 for n, r in results.items())
