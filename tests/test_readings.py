@@ -44,8 +44,9 @@ def test_unit_mean_square_first_mode():
 
 def test_mode_coordinate_key_sets_twice_the_tip_fraction():
     """mode1_v_initial_fraction = q is the tip fraction 2 q (scenarios.shapes), in the library's Fig. 7 case and by
-    override on the literal one; giving both keys nonzero is refused, an unknown convention is refused naming the
-    key, and a scenario without [attitude] has the default convention (exact)."""
+    override on the literal one; a file giving both keys nonzero is refused (an override of one drops the other),
+    an unknown convention is refused naming the key, and a scenario without [attitude] has the default
+    convention (exact)."""
     lib = scenarios.load("gg_tip_planar_one_boom")
     assert lib.booms[0].mode1_v_initial_fraction == 0.05 and lib.booms[0].tip_v_initial_fraction == pytest.approx(0.1)
     literal = "gg_tip_planar_antisymmetric_literal"
@@ -54,8 +55,14 @@ def test_mode_coordinate_key_sets_twice_the_tip_fraction():
     assert sc.booms[0].mode1_v_initial_fraction == 0.05 and sc.booms[1].mode1_v_initial_fraction is None
     assert sc.booms[1].tip_v_initial_fraction == 0.05
     assert sc.attitude.convention == "roll_x0_yaw_y_pitch_z" and lib.attitude.convention == "roll_y0_yaw_x_pitch_z"
+    # an override of one of the two exclusive keys drops the other (scenarios.library.EXCLUSIVE_KEYS) ...
+    over = scenarios.load(literal, ["booms.1.mode1_v_initial_fraction=0.05"])
+    assert over.booms[0].tip_v_initial_fraction == pytest.approx(0.1, rel=1e-12)
+    # ... while a file that gives both is refused
+    raw = scenarios.read_toml(scenarios.library_paths()[literal])
+    raw["booms"][0]["mode1_v_initial_fraction"] = 0.05
     with pytest.raises(ScenarioError, match=r"booms\[1\]\.mode1_v_initial_fraction: give either"):
-        scenarios.load(literal, ["booms.1.mode1_v_initial_fraction=0.05"])
+        scenarios.Scenario.from_dict(raw)
     with pytest.raises(ScenarioError, match=r"attitude\.convention: must be one of"):
         scenarios.load(literal, ['attitude.convention="roll_z"'])
     with pytest.raises(ScenarioError, match=r"mode1_w_initial_fraction: 0.2 is outside"):
