@@ -671,7 +671,10 @@ class AttitudeSpec:
 
 _ANGLES = ("roll", "yaw", "pitch")
 #: top-level tables that configure models or comparisons, not the physical problem
-MODEL_TABLES = ("reference", "exudyn", "criteria", "title", "assumptions", "tags")
+#: options tables of models whose options the model itself validates (ModelSpec.parse_options, checked by the
+#: comparisons before any model runs); the reference and Exudyn options are still read here
+EXTERNALLY_VALIDATED_TABLES = ("basilisk",)
+MODEL_TABLES = ("reference", "exudyn", *EXTERNALLY_VALIDATED_TABLES, "criteria", "title", "assumptions", "tags")
 
 
 @dataclass(frozen=True)
@@ -1008,6 +1011,10 @@ class Scenario:
         output = OutputSpec.from_table(top.table("output"), kepler.period_s)
         reference = ReferenceOptions.from_table(top.table("reference"))
         exudyn = ExudynOptions.from_table(top.table("exudyn"))
+        for table_name in EXTERNALLY_VALIDATED_TABLES:
+            if top.has(table_name):
+                top.table(table_name)  # a table (its keys are the model's to check)
+            top.used.add(table_name)
         try:
             criteria = parse_criteria(top.table("criteria"))
         except TypeError as exc:  # e.g. an unhashable entry in instability_channels

@@ -123,3 +123,20 @@ def test_criteria_channels_must_be_names(capsys):
     for value in ("[['roll_rad']]", "[1]"):
         assert main(["show", NAME, "--set", f"criteria.instability_channels={value}"]) == 2
         assert "instability_channels" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("setting, key", [("basilisk.links_per_boom=0", "basilisk.links_per_boom"),
+                                          ("basilisk.nonsense=1", "basilisk.nonsense")])  # fmt: skip
+def test_a_models_own_options_are_checked_before_anything_runs(tmp_path, capsys, monkeypatch, setting, key):
+    """A model that validates its own options table ([basilisk]) refuses a bad one by key (exit 2) before any
+    model runs, and the scenario keeps its own name (a regression: the table loop once overwrote it)."""
+    import comparisons.runner as runner
+
+    def no_model(model):
+        raise AssertionError("a model ran although its options are invalid")
+
+    monkeypatch.setattr(runner, "simulator", no_model)
+    args = ["validate", NAME, "--models", "reference,basilisk", "--set", setting, "--out", str(tmp_path), "--quiet"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert key in err and err.startswith(f"error: {NAME}: ")
