@@ -21,7 +21,7 @@ SPEC = ModelSpec(
     simulate=simulate,
     # the tip body's transverse inertia is carried by the tip slope alone (docs/reference-model.md, section 9),
     # which represents J_y = J_z only
-    capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia"},
+    capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia", "varying_properties"},
     column_prefix="ref_",
     source_packages=("reference_model", "scenarios"),
     refinements=refinements,

@@ -50,6 +50,8 @@ CAPABILITIES: dict[str, str] = {
     "time, the drive takes the reaction",
     "tip_masses": "a tip body on a boom: tip_mass_kg > 0 or tip_inertia_kgm2 with J_y = J_z (about the boom axis)",
     "asymmetric_tip_inertia": "a tip body whose transverse moments differ (tip_inertia_kgm2 with J_y != J_z)",
+    "varying_properties": "boom density or bending stiffness varying along the material ([booms.distribution] or "
+    "[booms.taper], scenarios/distribution.py)",
 }
 
 
@@ -80,8 +82,17 @@ def required_capabilities(scenario: Scenario) -> frozenset[str]:
         need.add("skew_booms")
     if any(b.tip_v_initial_fraction or b.tip_w_initial_fraction for b in booms):
         need.add("initial_deflection")
-    if any(not b.rigid and b.bending_stiffness_v_Nm2 != b.bending_stiffness_w_Nm2 for b in booms):
+    if any(
+        not b.rigid
+        and (
+            b.bending_stiffness_v_Nm2 != b.bending_stiffness_w_Nm2
+            or (b.distribution is not None and b.distribution.is_anisotropic())
+        )
+        for b in booms
+    ):
         need.add("anisotropic_bending")
+    if any(b.distribution is not None for b in booms):
+        need.add("varying_properties")
     if scenario.hub_drive is not None:
         need.add("driven_hub")
     if any(b.has_tip_body for b in booms):

@@ -30,6 +30,7 @@ from scenarios.criteria import (
     CriteriaSpec,
     Limit,
 )
+from scenarios.distribution import PROPERTIES, MaterialDistribution, read_distribution
 from scenarios.frames import CONVENTION_TEXT, CONVENTIONS, DEFAULT_CONVENTION
 from scenarios.hub_drive import HubDriveSpec
 from scenarios.orbit import KeplerOrbit
@@ -122,6 +123,21 @@ RANGES: dict[str, Range] = {
         -0.15, 0.15, "-", "first-mode coordinate per length, phi_1 of unit mean square: tip 2 q L, as tip_v (+-0.3)"
     ),
     "booms[*].mode1_w_initial_fraction": Range(-0.15, 0.15, "-", "as mode1_v_initial_fraction"),
+    "booms[*].distribution.material_coordinate_m": Range(
+        0.0, 1e4, "m", "per station, from the material tip: 0 first, length_final_m last, non-decreasing"
+    ),
+    "booms[*].distribution.density_kgpm": Range(1e-6, 1e4, "kg/m", "per station: as density_kgpm"),
+    "booms[*].distribution.bending_stiffness_Nm2": Range(1e-3, 1e12, "N m^2", "per station: as the boom key"),
+    "booms[*].distribution.bending_stiffness_v_Nm2": Range(1e-3, 1e12, "N m^2", "per station: as the boom key"),
+    "booms[*].distribution.bending_stiffness_w_Nm2": Range(1e-3, 1e12, "N m^2", "per station: as the boom key"),
+    "booms[*].taper.density_tip_kgpm": Range(1e-6, 1e4, "kg/m", "at the material tip: as density_kgpm"),
+    "booms[*].taper.density_root_kgpm": Range(1e-6, 1e4, "kg/m", "at the material root: as density_kgpm"),
+    "booms[*].taper.bending_stiffness_tip_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].taper.bending_stiffness_root_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].taper.bending_stiffness_v_tip_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].taper.bending_stiffness_v_root_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].taper.bending_stiffness_w_tip_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
+    "booms[*].taper.bending_stiffness_w_root_Nm2": Range(1e-3, 1e12, "N m^2", "as bending_stiffness_Nm2"),
     "booms[*].tip_mass_kg": Range(
         0.0, 1e6, "kg", "none (0) up to a 1000 t end body, still 1e3 x below the 'clamped root' hubs"
     ),
@@ -349,6 +365,37 @@ class BoomSpec:
     #: inertia about its own CM in boom axes (x_i, y_i, z_i)
     tip_mass_kg: float = 0.0
     tip_inertia_kgm2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: properties varying along the material (scenarios/distribution.py; docs/conventions.md "Material coordinate");
+    #: None: uniform. With a distribution, ``density_kgpm`` and the two bending stiffnesses above hold the
+    #: material's length-averages (for estimates); the physics reads :meth:`property_at` and :meth:`material_mass_kg`.
+    distribution: MaterialDistribution | None = None
+
+    @property
+    def is_uniform(self) -> bool:
+        return self.distribution is None
+
+    def property_at(self, sigma_m: Any, prop: str) -> NDArray[np.float64]:
+        """Property ``prop`` (``density_kgpm``, ``bending_stiffness_v_Nm2`` or ``bending_stiffness_w_Nm2``) at the
+        material coordinate ``sigma_m`` (arc length from the material tip; a point at arc length s from O_i at time
+        t has sigma = L_i(t) - s)."""
+        if self.distribution is not None:
+            return self.distribution.at(sigma_m, prop)
+        return np.full(np.shape(sigma_m), float(getattr(self, prop)))
+
+    def material_mass_kg(self, sigma0_m: float, sigma1_m: float) -> float:
+        """Exact mass of the material between two material coordinates (the deployed part at length L: 0 to L)."""
+        if self.distribution is not None:
+            return self.distribution.mass_kg(sigma0_m, sigma1_m)
+        lo, hi = max(0.0, sigma0_m), min(self.length_final_m, sigma1_m)
+        return self.density_kgpm * max(0.0, hi - lo)
+
+    def material_moment_kgm(self, sigma0_m: float, sigma1_m: float, power: int = 1) -> float:
+        """Exact ``int rho(sigma) sigma^power d sigma`` between two material coordinates."""
+        if self.distribution is not None:
+            return self.distribution.integral("density_kgpm", sigma0_m, sigma1_m, power)
+        lo, hi = max(0.0, sigma0_m), min(self.length_final_m, sigma1_m)
+        q = power + 1
+        return self.density_kgpm * max(0.0, hi**q - lo**q) / q
 
     @property
     def has_tip_body(self) -> bool:
@@ -370,7 +417,7 @@ class BoomSpec:
     @property
     def total_mass_kg(self) -> float:
         """Boom material (deployed plus stowed) and the tip body."""
-        return self.density_kgpm * self.total_length_m + self.tip_mass_kg
+        return self.material_mass_kg(0.0, self.total_length_m) + self.tip_mass_kg
 
     def length_m_at(self, t_s: Any) -> Any:
         return self.profile.length_at(t_s)
@@ -388,16 +435,16 @@ class BoomSpec:
         if np.linalg.norm(nz) < 1e-9 * max(1.0, np.linalg.norm(n)):
             raise ScenarioError(f"{t.key('normal')}: zero or parallel to the boom direction")
         ez = nz / np.linalg.norm(nz)
-        rho = t.float("density_kgpm")
+        rho = t.opt_float("density_kgpm")
         EI = t.opt_float("bending_stiffness_Nm2")
         EIv = t.opt_float("bending_stiffness_v_Nm2")
         EIw = t.opt_float("bending_stiffness_w_Nm2")
+        if EI is not None:
+            for k in ("bending_stiffness_v_Nm2", "bending_stiffness_w_Nm2"):
+                if t.has(k):
+                    raise ScenarioError(f"{t.key(k)}: give bending_stiffness_Nm2 or the v/w pair, not both")
         EIv = EIv if EIv is not None else EI
         EIw = EIw if EIw is not None else EI
-        if EIv is None or EIw is None:
-            raise ScenarioError(
-                f"{t.key('bending_stiffness_Nm2')}: required (or both bending_stiffness_v_Nm2 and _w_Nm2)"
-            )
         EA = t.float("axial_stiffness_N", 1.0e6)
         has_table = t.has("deploy_profile_t_s") or t.has("deploy_profile_length_m")
         if has_table:
@@ -460,6 +507,23 @@ class BoomSpec:
         if rigid and (v0 or w0):
             raise ScenarioError(f"{t.key('rigid')}: a rigid boom cannot have an initial tip deflection")
         tip_mass, tip_inertia = _tip_body(t)
+        EI_key = t.key("bending_stiffness_Nm2" if EI is not None else "bending_stiffness_v_Nm2")
+        uniform_keys = {
+            "density_kgpm": t.key("density_kgpm"),
+            "bending_stiffness_v_Nm2": EI_key,
+            "bending_stiffness_w_Nm2": t.key("bending_stiffness_Nm2" if EI is not None else "bending_stiffness_w_Nm2"),
+        }
+        uniform = {"density_kgpm": rho, "bending_stiffness_v_Nm2": EIv, "bending_stiffness_w_Nm2": EIw}
+        distribution = read_distribution(t, Lf, uniform, uniform_keys)
+        if distribution is None:
+            if rho is None:
+                raise ScenarioError(f"{t.key('density_kgpm')}: required (or a [booms.distribution] / [booms.taper])")
+            if EIv is None or EIw is None:
+                raise ScenarioError(
+                    f"{t.key('bending_stiffness_Nm2')}: required (or both bending_stiffness_v_Nm2 and _w_Nm2)"
+                )
+        else:  # the uniform fields hold the material's length-averages (estimates only; models read the distribution)
+            rho, EIv, EIw = (distribution.mean(p) for p in PROPERTIES)
         t.finish()
         return cls(
             name=name,
@@ -480,6 +544,7 @@ class BoomSpec:
             mode1_w_initial_fraction=modes["w"],
             tip_mass_kg=tip_mass,
             tip_inertia_kgm2=tip_inertia,
+            distribution=distribution,
         )
 
 
