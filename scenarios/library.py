@@ -115,11 +115,32 @@ def _set(table: dict[str, Any], key: str, value: Any) -> None:
     table[key] = value
 
 
+#: a boom's sub-tables an override can reach (``booms.1.taper.density_tip_kgpm=0.05``)
+BOOM_SUBTABLES = ("distribution", "taper")
+
+
+def _set_property_table(boom: dict[str, Any], table: str, name: str, value: Any, key: str) -> None:
+    """Set a key of a boom's ``distribution`` or ``taper`` table. A property is given once (docs/scenarios.md), so
+    the boom-level key of the same property and the other table are dropped, as exclusive keys are."""
+    other = BOOM_SUBTABLES[1 - BOOM_SUBTABLES.index(table)]
+    boom.pop(other, None)
+    if name.startswith("density"):
+        boom.pop("density_kgpm", None)
+    elif name.startswith("bending_stiffness"):
+        for k in ("bending_stiffness_Nm2", "bending_stiffness_v_Nm2", "bending_stiffness_w_Nm2"):
+            boom.pop(k, None)
+    sub = boom.setdefault(table, {})
+    if not isinstance(sub, dict):
+        raise ScenarioError(f"--set {key}: {table!r} is not a table")
+    sub[name] = value
+
+
 def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str, Any]]) -> dict[str, Any]:
     """Return a copy of a raw scenario table with dotted-key overrides applied.
 
     ``booms.*.key`` sets every boom, ``booms.2.key`` the second boom (1-based),
-    ``booms.NAME.key`` the boom of that name. Validation happens afterwards,
+    ``booms.NAME.key`` the boom of that name; ``booms.1.taper.density_tip_kgpm`` a key of a boom's ``distribution``
+    or ``taper`` table (dropping the boom-level key of the same property). Validation happens afterwards,
     exactly as for a file. Setting one of two exclusive keys (``output.duration_s``
     and ``output.duration_orbits``, a rate in rad/s and in theta') drops the other.
     """
@@ -135,8 +156,11 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
         if any(not part for part in parts):
             raise ScenarioError(f"--set {_key_text(key)}: empty segment in the dotted key")
         if parts[0] == "booms":
-            if len(parts) != 3:
-                raise ScenarioError(f"--set {key}: boom keys take the form booms.<*|index|name>.<key>")
+            if not (len(parts) == 3 or (len(parts) == 4 and parts[2] in BOOM_SUBTABLES)):
+                raise ScenarioError(
+                    f"--set {key}: boom keys take the form booms.<*|index|name>.<key> or "
+                    f"booms.<*|index|name>.<{'|'.join(BOOM_SUBTABLES)}>.<key>"
+                )
             booms = data.get("booms", [])
             if not isinstance(booms, list) or not all(isinstance(b, dict) for b in booms):
                 raise ScenarioError(f"--set {key}: booms: expected an array of tables [[booms]]")
@@ -153,7 +177,10 @@ def apply_overrides(raw: Mapping[str, Any], overrides: Iterable[str | tuple[str,
                 if not targets:
                     raise ScenarioError(f"--set {key}: no boom named {sel!r}")
             for boom in targets:
-                _set(boom, parts[2], value)
+                if len(parts) == 4:
+                    _set_property_table(boom, parts[2], parts[3], value, key)
+                else:
+                    _set(boom, parts[2], value)
             continue
         node = data
         for part in parts[:-1]:

@@ -439,10 +439,6 @@ class BoomSpec:
         EI = t.opt_float("bending_stiffness_Nm2")
         EIv = t.opt_float("bending_stiffness_v_Nm2")
         EIw = t.opt_float("bending_stiffness_w_Nm2")
-        if EI is not None:
-            for k in ("bending_stiffness_v_Nm2", "bending_stiffness_w_Nm2"):
-                if t.has(k):
-                    raise ScenarioError(f"{t.key(k)}: give bending_stiffness_Nm2 or the v/w pair, not both")
         EIv = EIv if EIv is not None else EI
         EIw = EIw if EIw is not None else EI
         EA = t.float("axial_stiffness_N", 1.0e6)
@@ -507,12 +503,10 @@ class BoomSpec:
         if rigid and (v0 or w0):
             raise ScenarioError(f"{t.key('rigid')}: a rigid boom cannot have an initial tip deflection")
         tip_mass, tip_inertia = _tip_body(t)
-        EI_key = t.key("bending_stiffness_Nm2" if EI is not None else "bending_stiffness_v_Nm2")
-        uniform_keys = {
-            "density_kgpm": t.key("density_kgpm"),
-            "bending_stiffness_v_Nm2": EI_key,
-            "bending_stiffness_w_Nm2": t.key("bending_stiffness_Nm2" if EI is not None else "bending_stiffness_w_Nm2"),
-        }
+        uniform_keys = {"density_kgpm": t.key("density_kgpm")}
+        for d in ("v", "w"):
+            own = f"bending_stiffness_{d}_Nm2"
+            uniform_keys[own] = t.key(own if t.has(own) or EI is None else "bending_stiffness_Nm2")
         uniform = {"density_kgpm": rho, "bending_stiffness_v_Nm2": EIv, "bending_stiffness_w_Nm2": EIw}
         distribution = read_distribution(t, Lf, uniform, uniform_keys)
         if distribution is None:

@@ -153,3 +153,16 @@ def test_a_bad_distribution_exits_2_from_the_cli(capsys, tmp_path, raw):
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith("error: ") and "booms[1].distribution.density_kgpm" in err, err
     assert "Traceback" not in err
+
+
+def test_overrides_reach_the_property_tables():
+    """``--set booms.1.taper.density_tip_kgpm=...`` sets a key of the boom's taper table and drops the boom-level
+    density (a property is given once), so a sweep can vary a taper; a deeper or unknown sub-table is refused."""
+    from scenarios.library import load
+
+    sc = load(BASE, ["booms.1.taper.density_tip_kgpm=0.05", "booms.1.taper.density_root_kgpm=0.02"])
+    assert sc.booms[0].distribution is not None
+    assert sc.booms[0].total_mass_kg == pytest.approx(0.35, rel=1e-14)
+    for bad in ("booms.1.tapers.density_tip_kgpm=0.05", "booms.1.taper.x.y=1"):
+        with pytest.raises(ScenarioError, match="boom keys take the form"):
+            load(BASE, [bad])

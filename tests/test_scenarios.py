@@ -516,6 +516,15 @@ def _every_numeric_key_read() -> set[str]:
         )
         build(["criteria.limits.pitch_rad.reason='r'", *[f"criteria.limits.pitch_rad.{m}=0.1" for m in
               ("max_abs", "rms", "normalized", "peak_rel", "frequency_rel", "phase_rad")]])  # fmt: skip
+        for table, lists in (
+            ("distribution", {"material_coordinate_m": [0.0, 1.0, 1.0, 3.0], "density_kgpm": [1.0, 1.0, 2.0, 2.0],
+                              "bending_stiffness_v_Nm2": [1.0] * 4, "bending_stiffness_w_Nm2": [2.0] * 4}),
+            ("distribution", {"material_coordinate_m": [0.0, 3.0], "bending_stiffness_Nm2": [1.0, 2.0]}),
+            ("taper", {"density_tip_kgpm": 1.0, "density_root_kgpm": 2.0, "bending_stiffness_tip_Nm2": 1.0,
+                       "bending_stiffness_root_Nm2": 2.0}),
+            ("taper", {f"bending_stiffness_{d}_{end}_Nm2": 1.0 for d in "vw" for end in ("tip", "root")}),
+        ):  # fmt: skip
+            build([f"booms.1.{table}.{k}={v!r}" for k, v in lists.items()])
         data = apply_overrides(MINIMAL, [])
         data["booms"][0].pop("deploy_rate_mps")
         data["booms"][0].update(deploy_profile_t_s=[0.0, 4.0], deploy_profile_length_m=[1.0, 3.0])
@@ -577,6 +586,16 @@ def _range_overrides(pattern: str, value) -> tuple[list[str], str]:
         return [f"hub_drive.{k}={v}" for k, v in _HUB_DRIVE[pattern].items()] + [
             f"{target}={_HUB_DRIVE_VALUE[pattern].format(value=repr(value))}"
         ], key
+    if pattern.startswith("booms[*].distribution."):  # one entry of a list, beside the stations of MINIMAL's boom
+        name = pattern.rpartition(".")[2]
+        if name == "material_coordinate_m":
+            mine = f"[{value!r}, 3.0]" if value <= 0.0 else f"[0.0, {value!r}]"
+            return [f"{target}={mine}", "booms.1.distribution.density_kgpm=[1.0, 1.0]"], key
+        return [f"{target}=[{value!r}, {value!r}]", "booms.1.distribution.material_coordinate_m=[0.0, 3.0]"], key
+    if pattern.startswith("booms[*].taper."):  # the end under test and its partner at the other end
+        name = pattern.rpartition(".")[2]
+        partner = name.replace("_tip_", "_root_") if "_tip_" in name else name.replace("_root_", "_tip_")
+        return [f"{target}={value!r}", f"booms.1.taper.{partner}=1.0"], key
     if pattern.startswith("booms[*].deploy_profile"):
         other = "length_m" if pattern.endswith("t_s") else "t_s"
         partner = "[1.0, 3.0]" if other == "length_m" else "[0.0, 1e9]"
