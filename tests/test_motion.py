@@ -221,3 +221,45 @@ def test_booms_below_the_critical_length_leave_no_well():
     long = scenarios.load("gg_roll_impulse_deploying_rigid", [*common, "booms.*.length_final_m=50.0"])
     m = classify(simulate(long), long)
     assert m.kind == BOUNDED and m.evidence["nominal_minimum"]
+
+
+def test_system_inertia_of_tapered_stepped_booms_with_tip_bodies_against_a_point_cloud():
+    """``system_inertia`` (exact material moments, docs/conventions.md "Material coordinate") against a brute-force
+    sum over 20 000 material points per piece of each boom's deployed material (midpoint rule between the
+    stations, each point's density from ``property_at``; exact for the mass of a linear density) plus the
+    stowed point masses at O_i and the tip bodies (point mass at the material tip plus its principal moments in
+    boom axes). Booms (all with tip bodies): a taper, a step at sigma = 7 m that is deployed at t, an offset boom,
+    a skewed boom. The midpoint rule's error in the moments is O(h^2) ~ (L / 2e4)^2 / 24 relative, 1e-9 here, so
+    rtol 1e-8."""
+    sc = scenarios.load(
+        "spin_deploy_flexible_tip_masses",
+        ["booms.1.taper.density_tip_kgpm=0.4", "booms.1.taper.density_root_kgpm=0.1",
+         "booms.3.distribution.material_coordinate_m=[0.0, 7.0, 7.0, 35.0]",
+         "booms.3.distribution.density_kgpm=[0.3, 0.3, 0.05, 0.2]",
+         "booms.2.attach_m=[0.5, 0.2, -0.1]", "booms.4.direction=[0.2, -1.0, 0.3]"],
+    )  # fmt: skip
+    t = float(np.mean([b.profile.t_s[-1] for b in sc.booms])) * 0.4
+    eye = np.eye(3)
+    mass, first, J = sc.hub.mass_kg, np.zeros(3), sc.hub.inertia.copy()
+    n = 20_000
+    for b in sc.booms:
+        a, d, L = np.array(b.attach_m), np.array(b.direction), float(b.length_m_at(t))
+        edges = sorted({0.0, L, *(x for x in (b.distribution.sigma_m if b.distribution else ()) if x < L)})
+        sig = np.concatenate([lo + (np.arange(n) + 0.5) * (hi - lo) / n for lo, hi in zip(edges, edges[1:])])
+        m = np.concatenate([b.property_at(lo + (np.arange(n) + 0.5) * (hi - lo) / n, "density_kgpm") * (hi - lo) / n
+                            for lo, hi in zip(edges, edges[1:])])  # fmt: skip
+        s = L - sig
+        r = a + s[:, None] * d
+        pts = [(m, r), (np.array([b.material_mass_kg(L, b.length_final_m)]), a[None, :])]
+        pts.append((np.array([b.tip_mass_kg]), (a + L * d)[None, :]))
+        for mm, rr in pts:
+            mass += mm.sum()
+            first += mm @ rr
+            J += np.einsum("k,kij->ij", mm, np.einsum("ki,ki->k", rr, rr)[:, None, None] * eye
+                           - np.einsum("ki,kj->kij", rr, rr))  # fmt: skip
+        C = b.axes_B.T
+        J += C @ np.diag(b.tip_inertia_kgm2) @ C.T
+    c = first / mass
+    expected = J - mass * (c @ c * eye - np.outer(c, c))
+    assert mass == pytest.approx(sc.total_mass_kg, rel=1e-12)
+    np.testing.assert_allclose(system_inertia(sc, t), expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())

@@ -92,20 +92,32 @@ class MotionClass:
 
 # --------------------------------------------------------------------------- geometry and energy
 def system_inertia(scenario: Scenario, t_s: float = 0.0) -> NDArray[np.float64]:
-    """Inertia of the whole spacecraft (hub, deployed booms undeformed, stowed point masses) about the system CM
-    at time ``t_s``, hub components [kg m^2]."""
+    """Inertia of the whole spacecraft (hub, deployed booms undeformed, stowed point masses, tip bodies) about the
+    system CM at time ``t_s``, hub components [kg m^2].
+
+    The deployed material of a boom is sigma in [0, L] (docs/conventions.md, "Material coordinate"), at arc length
+    s = L - sigma from O_i: its moments ``int rho s^k ds`` follow from the material moments m_p = int rho sigma^p."""
     mass = scenario.hub.mass_kg
     first = np.zeros(3)
     J = scenario.hub.inertia.copy()
     eye = np.eye(3)
     for b in scenario.booms:
-        a, d, rho = np.array(b.attach_m), np.array(b.direction), b.density_kgpm
+        a, d = np.array(b.attach_m), np.array(b.direction)
         L = float(b.length_m_at(t_s))
-        stowed = rho * (b.length_final_m - L)
-        second = rho * (np.outer(a, a) * L + (np.outer(a, d) + np.outer(d, a)) * L**2 / 2 + np.outer(d, d) * L**3 / 3)
+        m0, m1, m2 = (b.material_moment_kgm(0.0, L, p) for p in range(3))
+        s0, s1, s2 = m0, L * m0 - m1, L * L * m0 - 2.0 * L * m1 + m2  # int rho ds, int rho s ds, int rho s^2 ds
+        stowed = b.material_mass_kg(L, b.length_final_m)
+        second = np.outer(a, a) * s0 + (np.outer(a, d) + np.outer(d, a)) * s1 + np.outer(d, d) * s2
         J += np.trace(second) * eye - second + stowed * (a @ a * eye - np.outer(a, a))
-        mass += rho * L + stowed
-        first += rho * (a * L + d * L**2 / 2) + stowed * a
+        mass += s0 + stowed
+        first += a * s0 + d * s1 + stowed * a
+        if b.has_tip_body:  # a point mass at the material tip plus its own principal moments (boom axes)
+            r = a + L * d
+            J += b.tip_mass_kg * (r @ r * eye - np.outer(r, r))
+            C = b.axes_B.T
+            J += C @ np.diag(b.tip_inertia_kgm2) @ C.T
+            mass += b.tip_mass_kg
+            first += b.tip_mass_kg * r
     c = first / mass
     return J - mass * (c @ c * eye - np.outer(c, c))
 

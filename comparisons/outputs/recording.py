@@ -491,24 +491,28 @@ def _system_cm_B(
 ) -> NDArray[np.float64]:
     """System CM relative to the hub CM, hub axes, from the drawn geometry (drawing only).
 
-    Hub mass at the hub CM, stowed boom mass at the attachment point, deployed mass spread uniformly
-    along the drawn polyline (segment midpoints weighted by segment length), tip bodies at the drawn tip.
+    Hub mass at the hub CM, stowed boom mass at the attachment point, deployed mass spread along the drawn
+    polyline (segment midpoints weighted by segment length and the density of the material there,
+    docs/conventions.md "Material coordinate"), tip bodies at the drawn tip.
     """
     total = scenario.total_mass_kg
     cm = np.zeros((len(rows), 3))
     for i, (boom, strips) in enumerate(zip(scenario.booms, booms), start=1):
         L = df[f"boom{i}_length_m"].to_numpy(dtype=float)[rows]
-        stowed = boom.density_kgpm * np.clip(boom.length_final_m - L, 0.0, None)
+        stowed = np.array([boom.material_mass_kg(x, boom.length_final_m) for x in L])
         cm += stowed[:, None] * np.asarray(boom.attach_m)
         for k, p in enumerate(strips):
+            deployed = boom.material_mass_kg(0.0, float(L[k]))
             if len(p) < 2:
-                cm[k] += boom.density_kgpm * L[k] * (p[0] if len(p) else np.asarray(boom.attach_m))
+                cm[k] += deployed * (p[0] if len(p) else np.asarray(boom.attach_m))
                 continue
             seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
             if seg.sum() <= 0.0:
                 continue
             mid = 0.5 * (p[1:] + p[:-1])
-            cm[k] += boom.density_kgpm * L[k] * (seg @ mid) / seg.sum()
+            s_mid = (np.cumsum(seg) - 0.5 * seg) * (L[k] / seg.sum())  # arc length from O_i, scaled to L
+            w = seg * boom.property_at(L[k] - s_mid, "density_kgpm")
+            cm[k] += deployed * (w @ mid) / w.sum()
         for k, p in enumerate(strips):  # the tip body at the drawn tip
             if boom.tip_mass_kg > 0.0:
                 cm[k] += boom.tip_mass_kg * (p[-1] if len(p) else np.asarray(boom.attach_m))
