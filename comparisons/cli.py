@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from comparisons.core.errors import InputError, interrupt_exit_code, raise_terminated
+from comparisons.core.executor import WORKERS_ENV, default_workers
 from comparisons.core.outdir import check_writable, output_folder
 from comparisons.core.registry import DEFAULT_MODELS
 from comparisons.core.registry import get as get_model
@@ -345,12 +346,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tag", help="only scenarios with this tag (paper, analytic, fig3, ...)")
     p.set_defaults(func=_cmd_list)
 
-    def add_parallel(p: argparse.ArgumentParser, default_workers: int | None) -> None:
-        serial = default_workers == 0
-        p.add_argument("--workers", type=int, default=default_workers,
-                       help="local Dask worker processes, one task per model run (0: serial, here"
-                       + (", the default" if serial else "") + "; default " + ("0" if serial else "one per core")
-                       + ")")  # fmt: skip
+    def add_parallel(p: argparse.ArgumentParser, task: str = "model run") -> None:
+        p.add_argument("--workers", type=int, default=None,
+                       help=f"local Dask worker processes, one task per {task} (0: serial, here; default: "
+                       f"${WORKERS_ENV} if set, else one per core)")  # fmt: skip
         p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT)")
 
     def add_set(p: argparse.ArgumentParser) -> None:
@@ -403,7 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-resume", action="store_true", help="redo scenarios finished in an earlier run")
     p.add_argument("--no-recording", action="store_true", help="skip the .rrd recordings")
     p.add_argument("--quiet", action="store_true")
-    add_parallel(p, default_workers=0)
+    add_parallel(p)
     add_set(p)
     p.set_defaults(func=_cmd_validate)
 
@@ -434,15 +433,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--readings", action="store_true", help="also run the readings study (reference model; needs no stored run)"
     )
-    add_parallel(p, None)
+    add_parallel(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("sweep", help="parametric sweep on Dask with stability maps")
     p.add_argument("spec", help="sweep spec TOML (or the name of one in scenarios/sweeps/)")
     p.add_argument("--out", required=True)
-    p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT)")
-    p.add_argument("--workers", type=int, help="local worker processes (default: one per core; 0: serial)")
+    add_parallel(p, task="case")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_sweep)
 
@@ -467,7 +465,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fraction", type=float, default=0.25, help="own change below fraction x limit: converged")
     p.add_argument("--doc", help="markdown file whose generated converged table to replace")
     p.add_argument("--quiet", action="store_true")
-    add_parallel(p, None)
+    add_parallel(p)
     add_set(p)
     p.set_defaults(func=_cmd_converged)
     return parser
@@ -478,6 +476,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     previous = _install_sigterm()
     try:
+        if getattr(args, "workers", 0) is None:  # the command takes --workers and none was given
+            args.workers = default_workers()
         return args.func(args)
     except (ScenarioError, InputError) as exc:
         print(f"error: {exc}", file=sys.stderr)

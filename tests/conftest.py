@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -9,6 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.optimize import least_squares
+
+# The CLI's --workers defaults to one Dask worker per core; under pytest-xdist that would start a cluster per test
+# on cores the test workers already use, so commands under test run serially unless a test passes --workers (the
+# default itself is tested in tests/test_prefetch.py with the variable removed).
+os.environ.setdefault("XVAL_WORKERS", "0")
 
 
 def fit_sinusoids(t: np.ndarray, y: np.ndarray, n: int) -> np.ndarray:

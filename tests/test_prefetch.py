@@ -25,3 +25,23 @@ def test_prefetch_fills_the_cache_with_the_serial_trajectories(tmp_path):
         serial, _ = run_model(model, sc, None)
         pd.testing.assert_frame_equal(df, serial, check_exact=True)
     assert prefetch(jobs, tmp_path / "cache", workers=2)["cached"] == 2
+
+
+def test_workers_default_to_one_per_core_unless_the_environment_says(monkeypatch, capsys, tmp_path):
+    """``--workers`` left out means one Dask worker per core (issue 14: validate, paper and sweep alike), unless
+    ``$XVAL_WORKERS`` sets the default (this test session sets 0 in conftest); a bad value exits 2 naming the
+    variable before any work."""
+    from comparisons.cli import build_parser, main
+    from comparisons.core.executor import WORKERS_ENV, cores, default_workers
+
+    monkeypatch.delenv(WORKERS_ENV, raising=False)
+    assert default_workers() is None and cores() >= 1
+    for argv in (["validate", "x", "--out", "o"], ["paper", "run"], ["sweep", "s", "--out", "o"]):
+        assert build_parser().parse_args(argv).workers is None  # resolved by main: env, else one per core
+    monkeypatch.setenv(WORKERS_ENV, "3")
+    assert default_workers() == 3
+    monkeypatch.setenv(WORKERS_ENV, "many")
+    out = tmp_path / "never"
+    assert main(["validate", "gg_pitch_impulse_fixed_rigid", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {WORKERS_ENV}: an integer") and not out.exists(), err

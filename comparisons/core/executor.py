@@ -14,6 +14,31 @@ from typing import Any
 
 from comparisons.core.errors import InputError
 
+#: environment variable that sets the default of ``--workers`` (a CI job or a test session sets 0: serial)
+WORKERS_ENV = "XVAL_WORKERS"
+
+
+def cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS tells it, else the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):  # not on Linux
+        return os.cpu_count() or 1
+
+
+def default_workers() -> int | None:
+    """The ``--workers`` default: ``$XVAL_WORKERS`` if set (an integer >= 0), else None (one per core)."""
+    text = os.environ.get(WORKERS_ENV)
+    if text is None or not text.strip():
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        raise InputError(f"{WORKERS_ENV}: an integer from 0 (serial) to 1024, got {text!r}") from None
+    if not 0 <= value <= 1024:
+        raise InputError(f"{WORKERS_ENV}: an integer from 0 (serial) to 1024, got {text!r}")
+    return value
+
 
 def check_workers(workers: Any) -> int | None:
     """``--workers``: None (one per core) or an integer >= 0 (0: serial, in this process)."""
@@ -47,7 +72,7 @@ class Executor:
                 except (OSError, TimeoutError) as exc:
                     raise InputError(f"--scheduler {self.scheduler}: no Dask scheduler answers there ({exc})") from exc
             else:
-                n = self.workers or os.cpu_count() or 1
+                n = self.workers or cores()
                 self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                             dashboard_address=None, silence_logs=40)  # fmt: skip
                 self.client = Client(self.cluster)
