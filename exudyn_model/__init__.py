@@ -7,9 +7,10 @@ imported inside :func:`simulate` (heavy optional dependency).
 under the name ``exudyn``); its options table ``[exudyn]`` is the model's own (``exudyn_model/options.py``).
 """
 
+from exudyn_model.dispatch import simulate
 from exudyn_model.options import ExudynOptions, check_scenario, parse_options
 from exudyn_model.refinements import refinements, switches
-from exudyn_model.simulate import ExudynModelError, simulate
+from exudyn_model.simulate import ExudynModelError
 from scenarios.model_interface import CAPABILITIES, ModelSpec, package_version
 
 __all__ = ["SPEC", "ExudynModelError", "ExudynOptions", "parse_options", "simulate"]
@@ -21,7 +22,10 @@ SPEC = ModelSpec(
     description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha",
     simulate=simulate,
     # Exudyn's ObjectANCFCable has one isotropic bending stiffness: EI_v != EI_w is refused (ExudynModelError)
-    # and the cable node's slope carries no twist, so a tip body's transverse inertia must be axisymmetric
+    # and the cable node's slope carries no twist, so a tip body's transverse inertia must be axisymmetric.
+    # exudyn.element = "beam3d" (ObjectBeamGeometricallyExact, exudyn_model/beam3d.py) takes EI_v != EI_w for
+    # fixed-length booms with gravity off only, so anisotropic_bending stays undeclared (capabilities are static;
+    # docs/exudyn-model.md, "Anisotropic bending")
     capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia"},
     column_prefix="exu_",
     source_packages=("exudyn_model", "scenarios"),

@@ -32,8 +32,17 @@ OPTION_RANGES: dict[str, Range] = {
     "exudyn.axial_stiffness_N": Range(1.0, 1e12, "N", "as booms[*].axial_stiffness_N"),
     "exudyn.newton_relative_tolerance": Range(1e-16, 1e-2, "-", "double precision (1e-16) up to a loose 1 %"),
     "exudyn.newton_absolute_tolerance": Range(1e-16, 1.0, "-", "double precision up to a loose 1 (residual units)"),
+    "exudyn.beam3d_shear_stiffness_N": Range(1.0, 1e12, "N", "as booms[*].axial_stiffness_N"),
+    "exudyn.beam3d_torsional_stiffness_Nm2": Range(1e-3, 1e12, "N m^2", "as booms[*].bending_stiffness_Nm2"),
+    "exudyn.beam3d_radius_of_gyration_m": Range(
+        1e-4, 1.0, "m", "rotary inertia rho r^2 of a 0.1 mm wire up to a 1 m truss; must be > 0 (mass matrix)"
+    ),
+    "exudyn.beam3d_steps_per_bending_period": Range(1.0, 1e5, "-", "as steps_per_bending_period"),
 }
 LINEAR_SOLVERS = ("EigenSparse", "EXUdense")
+#: the boom element: the ANCF cable (isotropic EI, deployment) or the 3D geometrically exact beam (EI_v != EI_w,
+#: fixed-length booms only; exudyn_model/beam3d.py)
+ELEMENTS = ("cable", "beam3d")
 
 #: the largest number of steps the step rule may imply over a run
 MAX_STEPS = 2.0e7
@@ -57,7 +66,11 @@ class ExudynOptions:
     its momentum and angular momentum (``system.restore_momentum``; a rate jump's reaction is the hub's,
     ``system.hub_takes_momentum``); false leaves the split's jump in place, so that conservation across splits is
     measured, not imposed (docs/exudyn-model.md, "What the momentum projection hides"). Either way the jumps are
-    recorded (``model_settings.momentum_events``).
+    recorded (``model_settings.momentum_events``). ``element``: ``"cable"`` (ObjectANCFCable) or ``"beam3d"``
+    (ObjectBeamGeometricallyExact: anisotropic bending, fixed-length booms, gravity off; exudyn_model/beam3d.py),
+    with its section's ``beam3d_shear_stiffness_N`` (GA; None: the EA used), ``beam3d_torsional_stiffness_Nm2``
+    (GJ; None: the larger EI), ``beam3d_radius_of_gyration_m`` (rotary inertia rho r^2 per bending axis) and
+    ``beam3d_steps_per_bending_period`` (its step rule; Newton fails at the cable's 80: docs/exudyn-model.md).
     """
 
     elements_per_boom: int = 8
@@ -72,6 +85,11 @@ class ExudynOptions:
     linear_solver: str = "EigenSparse"
     lobatto_axial_integration: bool = True
     momentum_projection: bool = True
+    element: str = "cable"
+    beam3d_shear_stiffness_N: float | None = None
+    beam3d_torsional_stiffness_Nm2: float | None = None
+    beam3d_radius_of_gyration_m: float = 0.1
+    beam3d_steps_per_bending_period: float = 640.0
 
     def settings(self) -> dict[str, Any]:
         """The options as the plain dict written to ``df.attrs["model_settings"]``."""
@@ -99,6 +117,11 @@ def parse_options(table: Mapping[str, Any]) -> ExudynOptions:
         linear_solver=t.str("linear_solver", d.linear_solver, choices=LINEAR_SOLVERS),
         lobatto_axial_integration=t.bool("lobatto_axial_integration", d.lobatto_axial_integration),
         momentum_projection=t.bool("momentum_projection", d.momentum_projection),
+        element=t.str("element", d.element, choices=ELEMENTS),
+        beam3d_shear_stiffness_N=t.opt_float("beam3d_shear_stiffness_N"),
+        beam3d_torsional_stiffness_Nm2=t.opt_float("beam3d_torsional_stiffness_Nm2"),
+        beam3d_radius_of_gyration_m=t.float("beam3d_radius_of_gyration_m", d.beam3d_radius_of_gyration_m),
+        beam3d_steps_per_bending_period=t.float("beam3d_steps_per_bending_period", d.beam3d_steps_per_bending_period),
     )
     if opts.min_step_s > opts.step_s:
         raise ScenarioError(f"{t.key('min_step_s')}: {opts.min_step_s} s exceeds step_s = {opts.step_s} s")
@@ -126,9 +149,10 @@ def smallest_step_s(scenario: Scenario, options: ExudynOptions) -> float:
     for b in scenario.booms:
         if b.rigid:
             continue
-        EI = min(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)
+        EI = max(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)  # the stiffer plane: the shorter period
         T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / b.density_kgpm))
-        h = min(h, max(options.min_step_s, T1 / options.steps_per_bending_period))
+        per_period = options.beam3d_steps_per_bending_period if options.element == "beam3d" else None
+        h = min(h, max(options.min_step_s, T1 / (per_period or options.steps_per_bending_period)))
     return h
 
 

@@ -59,7 +59,8 @@ def _stiffness(scenario: Scenario) -> tuple[dict[int, float], dict[int, float]]:
         if not math.isclose(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2, rel_tol=1e-12):
             raise ExudynModelError(
                 f"booms[{i + 1}].bending_stiffness_v_Nm2: Exudyn's ObjectANCFCable has one isotropic bending stiffness;"
-                f" v ({b.bending_stiffness_v_Nm2}) and w ({b.bending_stiffness_w_Nm2}) differ"
+                f" v ({b.bending_stiffness_v_Nm2}) and w ({b.bending_stiffness_w_Nm2}) differ (exudyn.element ="
+                " 'beam3d' takes them for fixed-length booms, gravity off)"
             )
         EI[i] = b.bending_stiffness_v_Nm2
         EA[i] = options_of(scenario).axial_stiffness_N or b.axial_stiffness_N

@@ -512,6 +512,8 @@ def _every_numeric_key_read() -> set[str]:
                 "booms.1.bending_stiffness_v_Nm2=1.0",
                 "booms.1.bending_stiffness_w_Nm2=2.0",
                 "exudyn.axial_stiffness_N=1e5",
+                "exudyn.beam3d_shear_stiffness_N=1e5",
+                "exudyn.beam3d_torsional_stiffness_Nm2=10.0",
             ]
         )
         build(["criteria.limits.pitch_rad.reason='r'", *[f"criteria.limits.pitch_rad.{m}=0.1" for m in
