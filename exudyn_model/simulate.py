@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from exudyn_model.deployment import needs_split, split_time_s, step_for_interval
 from exudyn_model.drive import HubDriveJoint, drive_torque_columns, max_drive_rate_radps, restore_linear_momentum
+from exudyn_model.torque import CommandedTorque, max_commanded_rate_radps, torque_breakpoints
 from exudyn_model.gravity import tip_body_loads
 from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
@@ -438,6 +439,11 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     out = scenario.times_s()
     spin = float(np.linalg.norm(initial_omega_B(scenario)))  # once, not per interval
     spin = max(spin, max_drive_rate_radps(scenario))  # a driven hub spins at the drive's rates
+    if scenario.hub_torque is not None:  # a commanded torque may spin the hub up: its largest added rate (a bound)
+        mp = hub_mass_properties(scenario, 0.0)
+        c = mp.com_B
+        J_cm = mp.inertia_ref_B - mp.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
+        spin += max_commanded_rate_radps(scenario, float(np.linalg.eigvalsh(J_cm)[0]))
     return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 
@@ -494,7 +500,10 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     n_steps = 0
     t = 0.0
     T_end = float(out_times[-1])
-    breakpoints = sorted({tb for b in scenario.booms for tb in b.profile.breakpoints_s if 0.0 < tb < T_end})
+    breakpoints = sorted(
+        {tb for b in scenario.booms for tb in b.profile.breakpoints_s if 0.0 < tb < T_end}
+        | torque_breakpoints(scenario, T_end)  # a commanded torque's entries: each segment has one piece of it
+    )
     rates = deployment_at(scenario, 0.0).rates_mps  # the rates the model state moves with
     momentum_events: list[dict[str, float]] = []  # each split / rate jump's momentum change before any projection
 
@@ -573,6 +582,8 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
                 seg = _Segment(scenario, system, meshes, h, out_times, rows, deploying, on_output, t, n)
                 if scenario.hub_drive is not None:
                     drive_joint = seg.drive_joint = HubDriveJoint(system, scenario.hub_drive, A0_drive)
+                if scenario.hub_torque is not None:
+                    CommandedTorque(system, scenario.hub_torque, t, t_seg)
                 system.mbs.SetPreStepUserFunction(seg.prestep)
                 seg.apply_initial_loads(system.mbs, t)
             except exu.ExudynError as exc:

@@ -17,7 +17,9 @@ Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
   ``I_h`` (3, 3), ``flags = [foreshortening, cm_shift]``;
 * tip bodies (doc section 9): ``tip_m[b]`` the tip mass, ``tip_J[b]`` its transverse moment (J_y = J_z) carried
   by the tip slope (its axial moment is in ``I_h``), ``tip_phi``, ``tip_dphi``, ``tip_ddphi`` (1, n) and
-  ``tip_fs`` (1, n, n) the basis at ``xi = 1``.
+  ``tip_fs`` (1, n, n) the basis at ``xi = 1``;
+* the commanded hub torque (doc 4.5) on the current piece of its table, ``tq = [t_ref, tau_ref (3), slope (3)]``:
+  ``tau_B(t) = tau_ref + slope (t - t_ref)`` (zeros without a torque; the caller sets it per cut of the time line).
 """
 
 from __future__ import annotations
@@ -271,7 +273,7 @@ def add_tip_inertia(M, f, fU, H, b, o, J, w, o_hat, ng2, x, v, acc_rest, acc_U, 
 @njit(cache=True)
 def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
              xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-             tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs):  # fmt: skip
+             tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs, tq):  # fmt: skip
     """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4); returns (M, f, fU, H_B, r_c)."""
     nb = n_modes.shape[0]
     n_q = 0
@@ -371,7 +373,8 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     c2 = cross(o_hat, Io)
     for i in range(3):
         H[i] += Iw[i]
-        f[i] += -c1[i] + 3.0 * ng2 * c2[i]
+        # the commanded hub torque (doc 4.5), hub axes, linear on the current piece: tq = [t_ref, tau_ref, slope]
+        f[i] += -c1[i] + 3.0 * ng2 * c2[i] + tq[1 + i] + tq[4 + i] * (t - tq[0])
         for j in range(3):
             M[i, j] += I_h[i, j]
     # point masses fixed in B: hub CM at -r_c, stowed masses at sigma - r_c.
@@ -512,12 +515,12 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
 @njit(cache=True)
 def rhs(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
         xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs):  # fmt: skip
+        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs, tq):  # fmt: skip
     """State derivative ``[q', omega', a', adot']`` (doc 5.1)."""
     M, f, fU, H, r_c = assemble(
         t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
         xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
+        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs, tq,
     )  # fmt: skip
     return state_derivative(y, np.linalg.solve(M, f))
 

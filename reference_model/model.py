@@ -117,6 +117,7 @@ class ReferenceModel:
             np.ascontiguousarray(self.hub_inertia_with_tips()),
             np.array([1.0 if self.opts.foreshortening else 0.0, 1.0 if self.opts.cm_shift else 0.0]),
             *self._tip_arrays(),
+            np.zeros(7),  # the commanded hub torque's piece (set_torque_piece)
         )
 
     def hub_inertia_with_tips(self) -> NDArray[np.float64]:
@@ -141,6 +142,22 @@ class ReferenceModel:
             np.ascontiguousarray(evaluate(B.kind, B.n, one, 2)),
             np.ascontiguousarray(fs1),
         )
+
+    def set_torque_piece(self, t0: float, t1: float) -> None:
+        """Put the piece of the commanded hub torque (``[hub_torque]``) that holds on ``[t0, t1]`` (no torque
+        breakpoint inside) into the kernel's arguments, ends included: an integrator that evaluates f at the end of
+        an interval gets the left limit there, not the next piece's value (doc 4.5)."""
+        spec = self.scenario.hub_torque
+        tq = np.zeros(7)
+        if spec is not None:
+            t_ref, tau, slope = spec.piece_at(0.5 * (t0 + t1))
+            tq[0], tq[1:4], tq[4:7] = t_ref, tau, slope
+        self._args = (*self._args[:-1], tq)
+
+    def torque_B(self, t: float) -> NDArray[np.float64]:
+        """The commanded hub torque of the current piece at t (hub axes; zeros without one)."""
+        tq = self._args[-1]
+        return tq[1:4] + tq[4:7] * (t - tq[0])
 
     def lengths(self, t: float) -> NDArray[np.float64]:
         return np.array([b.spec.profile.length_at(t) for b in self.booms], dtype=float)

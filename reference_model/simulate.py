@@ -201,6 +201,8 @@ def _breakpoints(scenario: Scenario, t_end: float) -> list[float]:
     cuts = {0.0, t_end}
     for boom in scenario.booms:
         cuts.update(t for t in boom.profile.breakpoints_s if 0.0 < t < t_end)
+    if scenario.hub_torque is not None:  # the torque jumps or kinks at its entries (doc 4.5)
+        cuts.update(t for t in scenario.hub_torque.breakpoints_s if 0.0 < t < t_end)
     return sorted(cuts)
 
 
@@ -260,6 +262,7 @@ def _simulate(scenario: Scenario, progress: bool) -> pd.DataFrame:
             if seg_start > 0.0:
                 y = _apply_rate_jump(model, seg_start, y)
             state.h_abs = 0.0  # a new starting step after a rate jump (the Jacobian is kept)
+            model.set_torque_piece(seg_start, seg_end)
             t0 = seg_start
             while t0 < seg_end - 1e-12 * max(1.0, seg_end):
                 t1 = min(seg_end, t0 + chunk)

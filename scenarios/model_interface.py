@@ -48,6 +48,8 @@ CAPABILITIES: dict[str, str] = {
     "anisotropic_bending": "different bending stiffness in the two bending planes of a boom",
     "driven_hub": "a prescribed hub rotation about a hub axis ([hub_drive]): the hub's attitude is a given function of "
     "time, the drive takes the reaction",
+    "commanded_hub_torque": "a commanded torque on the hub, a time table in hub axes ([hub_torque]): body-fixed, "
+    "it turns with the hub",
     "tip_masses": "a tip body on a boom: tip_mass_kg > 0 or tip_inertia_kgm2 with J_y = J_z (about the boom axis)",
     "asymmetric_tip_inertia": "a tip body whose transverse moments differ (tip_inertia_kgm2 with J_y != J_z)",
 }
@@ -84,6 +86,8 @@ def required_capabilities(scenario: Scenario) -> frozenset[str]:
         need.add("anisotropic_bending")
     if scenario.hub_drive is not None:
         need.add("driven_hub")
+    if scenario.hub_torque is not None:
+        need.add("commanded_hub_torque")
     if any(b.has_tip_body for b in booms):
         need.add("tip_masses")
     if any(b.tip_inertia_kgm2[1] != b.tip_inertia_kgm2[2] for b in booms):

@@ -32,6 +32,7 @@ from scenarios.criteria import (
 )
 from scenarios.frames import CONVENTION_TEXT, CONVENTIONS, DEFAULT_CONVENTION
 from scenarios.hub_drive import HubDriveSpec
+from scenarios.hub_torque import HubTorqueSpec
 from scenarios.orbit import KeplerOrbit
 from scenarios.shapes import tip_fraction_from_mode1
 from scenarios.tables import (
@@ -155,6 +156,12 @@ RANGES: dict[str, Range] = {
     "hub_drive.t_s": Range(0.0, 1e9, "s", "per entry: within the longest duration"),
     "hub_drive.angle_rad": Range(-1e5, 1e5, "rad", "per entry: 1.6e4 turns, above the revolutions bound"),
     "hub_drive.rate_radps": Range(-10.0, 10.0, "rad/s", "per entry: as initial.roll_rate_radps"),
+    "hub_torque.t_s": Range(0.0, 1e9, "s", "per entry: within the longest duration"),
+    "hub_torque.torque_x_Nm": Range(
+        -1e9, 1e9, "N m", "per entry: a reaction wheel (mN m) up to the torque that spins a 1e9 kg m^2 hub at 1 rad/s^2"
+    ),
+    "hub_torque.torque_y_Nm": Range(-1e9, 1e9, "N m", "per entry: as torque_x_Nm"),
+    "hub_torque.torque_z_Nm": Range(-1e9, 1e9, "N m", "per entry: as torque_x_Nm"),
 }
 
 #: bounds on what a whole scenario implies (docs/scenarios.md, "Bounds on what a scenario implies")
@@ -174,7 +181,8 @@ IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
      "the built-in models take ~0.5-5 s per orbit; 100 orbits stay below ~10 min"),
     ("angular rate in rad/s", MAX_RATE_RADPS, "each initial rate, also when given in theta'(0)",
      "95 rpm, beyond any spin-stabilised spacecraft with booms"),
-    ("revolutions", MAX_REVOLUTIONS, "duration x (norm of the initial rates + theta'(0)) / 2 pi",
+    ("revolutions", MAX_REVOLUTIONS, "duration x (norm of the initial rates + theta'(0) [+ int |tau| dt / smallest "
+     "hub moment of a [hub_torque]]) / 2 pi",
      "each revolution costs an integrator tens to 250 steps (a spin rule of 250); 1e4 is ~2.5e6 steps"),
     ("perigee radius / boom reach", MIN_ORBIT_RADIUS_PER_BOOM_REACH, "(R + perigee altitude) / largest boom reach",
      "both models neglect orbit-attitude coupling and expand gravity in size / radius"),
@@ -518,7 +526,7 @@ _ANGLES = ("roll", "yaw", "pitch")
 #: (``[NAME]``, validated by the model registered as NAME before it runs: ``docs/models.md``)
 SCHEMA_KEYS = frozenset(
     {"name", "title", "source", "assumptions", "tags", "orbit", "hub", "booms", "attitude", "initial", "output",
-     "criteria", "hub_drive"}
+     "criteria", "hub_drive", "hub_torque"}
 )  # fmt: skip
 #: top-level keys that describe neither the physical problem nor a model: left out of the problem's identity
 NON_PHYSICAL_KEYS = frozenset({"criteria", "title", "assumptions", "tags"})
@@ -657,6 +665,8 @@ class Scenario:
     model_tables: Mapping[str, Mapping[str, Any]] = field(default_factory=dict, repr=False, compare=False)
     #: the prescribed hub rotation ([hub_drive], scenarios/hub_drive.py); None: the hub moves freely
     hub_drive: HubDriveSpec | None = None
+    #: the commanded hub torque ([hub_torque], scenarios/hub_torque.py); None: no torque
+    hub_torque: HubTorqueSpec | None = None
 
     @property
     def total_mass_kg(self) -> float:
@@ -729,6 +739,7 @@ class Scenario:
             )
         output = OutputSpec.from_table(top.table("output"), kepler.period_s)
         hub_drive = _hub_drive(top, data, output)
+        hub_torque = _hub_torque(top, data, output, initial, thetadot0, hub)
         model_tables = {}
         for key in data:
             if key in SCHEMA_KEYS:
@@ -760,6 +771,7 @@ class Scenario:
             attitude=attitude,
             model_tables=model_tables,
             hub_drive=hub_drive,
+            hub_torque=hub_torque,
         )
 
 
@@ -794,6 +806,33 @@ def _hub_drive(top: Table, data: Mapping[str, Any], output: OutputSpec) -> HubDr
             f"{drive.revolutions(output.duration_s):.3g} revolutions, more than {MAX_REVOLUTIONS:g}"
         )
     return drive
+
+
+def _hub_torque(
+    top: Table, data: Mapping[str, Any], output: OutputSpec, initial: InitialSpec, thetadot0: float, hub: HubSpec
+) -> HubTorqueSpec | None:
+    """The ``[hub_torque]`` table (None when absent). Refused with ``[hub_drive]`` (a prescribed rotation takes any
+    torque through its drive). The rate the command can add, ``int |tau| dt / J_min`` with J_min the hub's smallest
+    principal moment (a bound: the booms only add inertia), counts in the revolutions bound (``IMPLIED_BOUNDS``)."""
+    if "hub_torque" not in data:
+        top.used.add("hub_torque")
+        return None
+    if "hub_drive" in data:
+        raise ScenarioError(
+            "hub_torque: a driven hub ([hub_drive]) has its rotation prescribed, the drive takes any torque; give "
+            "either [hub_drive] or [hub_torque], not both"
+        )
+    spec = HubTorqueSpec.from_table(top.table("hub_torque"))
+    j_min = float(np.linalg.eigvalsh(np.asarray(hub.inertia, dtype=float))[0])
+    added = spec.abs_integral_bound_Nms() / j_min
+    spin = math.hypot(initial.roll_rate_radps, initial.yaw_rate_radps, initial.pitch_rate_radps)
+    revolutions = output.duration_s * (spin + thetadot0 + added) / (2.0 * math.pi)
+    if revolutions > MAX_REVOLUTIONS:
+        raise ScenarioError(
+            f"hub_torque.t_s: the command can add up to {added:.4g} rad/s (int |tau| dt / smallest hub moment); over "
+            f"{output.duration_s:g} s that is up to {revolutions:.3g} revolutions, more than {MAX_REVOLUTIONS:g}"
+        )
+    return spec
 
 
 def parse_criteria(t: Table) -> CriteriaSpec:
