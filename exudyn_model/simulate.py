@@ -18,7 +18,6 @@ from numpy.typing import NDArray
 
 from exudyn_model.deployment import needs_split, split_time_s, step_for_interval
 from exudyn_model.drive import HubDriveJoint, drive_torque_columns, max_drive_rate_radps, restore_linear_momentum
-from exudyn_model.torque import CommandedTorque, max_commanded_rate_radps, torque_breakpoints
 from exudyn_model.gravity import tip_body_loads
 from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
@@ -27,6 +26,7 @@ from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_s
 from exudyn_model.options import options_of
 from exudyn_model.outputs import state_row
 from exudyn_model.system import ExudynSystem, HubState, ModelState, hub_takes_momentum, momentum, restore_momentum
+from exudyn_model.torque import CommandedTorque, max_commanded_rate_radps, torque_breakpoints
 from scenarios import trajectory
 from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
 from scenarios.model_interface import ModelFailure, interrupt_cause
