@@ -26,7 +26,7 @@ from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_s
 from exudyn_model.options import options_of
 from exudyn_model.outputs import state_row
 from exudyn_model.system import ExudynSystem, HubState, ModelState, hub_takes_momentum, momentum, restore_momentum
-from exudyn_model.torque import CommandedTorque, max_commanded_rate_radps, torque_breakpoints
+from exudyn_model.torque import CommandedTorque, commanded_rate_estimate_radps, torque_breakpoints
 from scenarios import trajectory
 from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
 from scenarios.model_interface import ModelFailure, interrupt_cause
@@ -439,11 +439,11 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     out = scenario.times_s()
     spin = float(np.linalg.norm(initial_omega_B(scenario)))  # once, not per interval
     spin = max(spin, max_drive_rate_radps(scenario))  # a driven hub spins at the drive's rates
-    if scenario.hub_torque is not None:  # a commanded torque may spin the hub up: its largest added rate (a bound)
+    if scenario.hub_torque is not None:  # a commanded torque may spin the hub up: the rate it adds (an estimate)
         mp = hub_mass_properties(scenario, 0.0)
         c = mp.com_B
         J_cm = mp.inertia_ref_B - mp.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
-        spin += max_commanded_rate_radps(scenario, float(np.linalg.eigvalsh(J_cm)[0]))
+        spin += commanded_rate_estimate_radps(scenario, J_cm)
     return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 

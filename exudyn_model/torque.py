@@ -12,10 +12,10 @@ piece's value, and the first step after it the right limit (exact for the step a
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from scenarios.hub_torque import HubTorqueSpec
 from scenarios.schema import Scenario
@@ -53,10 +53,12 @@ def torque_breakpoints(scenario: Scenario, t_end: float) -> set[float]:
     return {t for t in spec.breakpoints_s if 0.0 < t < t_end}
 
 
-def max_commanded_rate_radps(scenario: Scenario, j_min_kgm2: float) -> float:
-    """The rate the command can add at most, ``int |tau| dt / J_min`` (the step rule's spin estimate; J_min a lower
-    bound of the system's smallest principal moment about its CM), 0 without a torque."""
+def commanded_rate_estimate_radps(scenario: Scenario, J_kgm2: NDArray[np.float64]) -> float:
+    """The rate the command adds, estimated as ``int |J^-1 tau| dt`` with J the inertia of the rigid hub body
+    about its CM (hub, stowed material, rigid booms, tip bodies; the flexible booms only add inertia): exact for a
+    rigid body turned about a principal axis, an estimate otherwise. The step rule's spin estimate (as the initial
+    rate is one: ``deployment.step_for_interval``); 0 without a torque."""
     spec = scenario.hub_torque
-    if spec is None or not j_min_kgm2 > 0.0 or not math.isfinite(j_min_kgm2):
+    if spec is None:
         return 0.0
-    return spec.abs_integral_bound_Nms() / j_min_kgm2
+    return spec.abs_integral_bound_Nms(np.linalg.inv(np.asarray(J_kgm2, dtype=float)))

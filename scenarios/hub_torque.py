@@ -23,7 +23,6 @@ body-fixed, the hub turns, and the integral of the components is no angular impu
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,14 +75,17 @@ class HubTorqueSpec:
         """Times where the torque may jump or kink: every entry after the first (the last one ends the command)."""
         return tuple(self.t_s[1:])
 
-    def abs_integral_bound_Nms(self) -> float:
-        """An upper bound of ``int |tau| dt`` over the whole table (on a linear piece |tau| is at most the larger
-        end value): bounds the angular momentum the command can add."""
+    def abs_integral_bound_Nms(self, weight: NDArray[np.float64] | None = None) -> float:
+        """An upper bound of ``int |W tau| dt`` over the whole table, ``W`` a 3 x 3 matrix (the identity when None;
+        on a linear piece |W tau| is at most the larger end value). With ``W = J^-1`` the rate a rigid body of
+        inertia J gains from a torque about a principal axis; with W = I the angular momentum the command adds at
+        most."""
+        W = np.eye(3) if weight is None else np.asarray(weight, dtype=float)
         total = 0.0
         for k in range(len(self.t_s) - 1):
             h = self.t_s[k + 1] - self.t_s[k]
-            a = math.hypot(*self.torque_Nm[k])
-            b = a if self.interpolation == "step" else math.hypot(*self.torque_Nm[k + 1])
+            a = float(np.linalg.norm(W @ np.array(self.torque_Nm[k])))
+            b = a if self.interpolation == "step" else float(np.linalg.norm(W @ np.array(self.torque_Nm[k + 1])))
             total += h * max(a, b)
         return total
 
