@@ -18,7 +18,7 @@ Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
 * tip bodies (doc section 9): ``tip_m[b]`` the tip mass, ``tip_J[b]`` its transverse moment (J_y = J_z) carried
   by the tip slope (its axial moment is in ``I_h``), ``tip_phi``, ``tip_dphi``, ``tip_ddphi`` (1, n) and
   ``tip_fs`` (1, n, n) the basis at ``xi = 1``;
-* the commanded hub torque (doc 4.5) on the current piece of its table, ``tq = [t_ref, tau_ref (3), slope (3)]``:
+* the commanded hub torque (doc 4.8) on the current piece of its table, ``tq = [t_ref, tau_ref (3), slope (3)]``:
   ``tau_B(t) = tau_ref + slope (t - t_ref)`` (zeros without a torque; the caller sets it per cut of the time line).
 """
 
@@ -373,7 +373,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     c2 = cross(o_hat, Io)
     for i in range(3):
         H[i] += Iw[i]
-        # the commanded hub torque (doc 4.5), hub axes, linear on the current piece: tq = [t_ref, tau_ref, slope]
+        # the commanded hub torque (doc 4.8), hub axes, linear on the current piece: tq = [t_ref, tau_ref, slope]
         f[i] += -c1[i] + 3.0 * ng2 * c2[i] + tq[1 + i] + tq[4 + i] * (t - tq[0])
         for j in range(3):
             M[i, j] += I_h[i, j]

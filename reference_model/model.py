@@ -146,7 +146,7 @@ class ReferenceModel:
     def set_torque_piece(self, t0: float, t1: float) -> None:
         """Put the piece of the commanded hub torque (``[hub_torque]``) that holds on ``[t0, t1]`` (no torque
         breakpoint inside) into the kernel's arguments, ends included: an integrator that evaluates f at the end of
-        an interval gets the left limit there, not the next piece's value (doc 4.5)."""
+        an interval gets the left limit there, not the next piece's value (doc 4.8)."""
         spec = self.scenario.hub_torque
         tq = np.zeros(7)
         if spec is not None:

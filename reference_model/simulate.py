@@ -201,7 +201,7 @@ def _breakpoints(scenario: Scenario, t_end: float) -> list[float]:
     cuts = {0.0, t_end}
     for boom in scenario.booms:
         cuts.update(t for t in boom.profile.breakpoints_s if 0.0 < t < t_end)
-    if scenario.hub_torque is not None:  # the torque jumps or kinks at its entries (doc 4.5)
+    if scenario.hub_torque is not None:  # the torque jumps or kinks at its entries (doc 4.8)
         cuts.update(t for t in scenario.hub_torque.breakpoints_s if 0.0 < t < t_end)
     return sorted(cuts)
 

@@ -206,7 +206,7 @@ def test_library_files_carry_units_in_key_names():
     dimensionless |= {"direction", "normal", "spectral_radius", "steps_per_bending_period", "name", "title", "tags"}
     dimensionless |= {"axis"}  # [hub_drive] axis: a direction, as direction and normal
     units = ("_m", "_kg", "_s", "_deg", "_radps", "_kgm2", "_kgpm", "_Nm2", "_N", "_m3ps2", "_thetadot", "_rad")
-    units += ("_fraction", "_orbits", "_mps", "_m_per_s")
+    units += ("_fraction", "_orbits", "_mps", "_m_per_s", "_Nm")
     # criteria metrics: dimensionless ratios, or in the unit of the channel they bound (docs/comparisons.md)
     dimensionless |= {"normalized", "peak_rel", "frequency_rel", "max_abs", "rms"}
 
@@ -563,6 +563,14 @@ _HUB_DRIVE_VALUE = {
     "hub_drive.angle_rad": "[{value}, 0.0]",
 }
 _LIST_KEYS |= {"booms[*].tip_inertia_kgm2"}
+#: [hub_torque] keys: the whole table (two entries), the value under test as the first entry of its key
+_TORQUE = {"t_s": "[0.0, 1.0]", "torque_x_Nm": "[0.0, 0.0]", "torque_y_Nm": "[0.0, 0.0]", "torque_z_Nm": "[0.0, 0.0]"}
+_HUB_TORQUE_VALUE = {
+    "hub_torque.t_s": "[{value}, 1e9]",
+    "hub_torque.torque_x_Nm": "[{value}, 0.0]",
+    "hub_torque.torque_y_Nm": "[{value}, 0.0]",
+    "hub_torque.torque_z_Nm": "[{value}, 0.0]",
+}
 
 
 def _range_overrides(pattern: str, value) -> tuple[list[str], str]:
@@ -576,6 +584,10 @@ def _range_overrides(pattern: str, value) -> tuple[list[str], str]:
     if pattern in _HUB_DRIVE:  # the key in a [hub_drive] table of the other keys it needs
         return [f"hub_drive.{k}={v}" for k, v in _HUB_DRIVE[pattern].items()] + [
             f"{target}={_HUB_DRIVE_VALUE[pattern].format(value=repr(value))}"
+        ], key
+    if pattern in _HUB_TORQUE_VALUE:  # the key in a whole [hub_torque] table
+        return [f"hub_torque.{k}={v}" for k, v in _TORQUE.items()] + [
+            f"{target}={_HUB_TORQUE_VALUE[pattern].format(value=repr(value))}"
         ], key
     if pattern.startswith("booms[*].deploy_profile"):
         other = "length_m" if pattern.endswith("t_s") else "t_s"
