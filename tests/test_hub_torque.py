@@ -218,6 +218,19 @@ def test_rigid_principal_axis_closed_form(table, model, simulate, rel):
     assert np.abs(H - H[0] - expect).max() < rel * np.abs(expect).max()
 
 
+@pytest.mark.parametrize("table", [LINEAR, STEP], ids=["linear", "step"])
+def test_rigid_closed_form_compiled_radau5(table):
+    """The same closed form with the reference model's compiled Radau IIA (``reference.method = "radau5"``), which
+    gets the torque's piece through the kernel arguments of each cut: to 1e-12 of the rate change (Radau IIA is
+    exact for the quadratic rate of a linear piece; measured 4.9e-16 linear, 3.5e-16 step)."""
+    sc = Scenario.from_dict(_rigid(table, reference={"method": "radau5"}))
+    df = ref_sim.simulate(sc)
+    assert df.attrs["model_settings"]["method_used"] == "radau5"
+    expect = np.array([_table_integral(sc.hub_torque, tk)[2] for tk in df.t_s]) / _jz_system()
+    w = df.omega_z_radps.to_numpy()
+    assert np.abs(w - w[0] - expect).max() < 1e-12 * np.abs(expect).max()
+
+
 # --------------------------------------------------------------------------- flexible, deploying: the H balance
 @pytest.fixture(scope="module")
 def spinup_runs():
