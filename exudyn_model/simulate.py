@@ -26,6 +26,7 @@ from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_s
 from exudyn_model.options import options_of
 from exudyn_model.outputs import state_row
 from exudyn_model.system import ExudynSystem, HubState, ModelState, hub_takes_momentum, momentum, restore_momentum
+from exudyn_model.torque import CommandedTorque, commanded_rate_estimate_radps, torque_breakpoints
 from scenarios import trajectory
 from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
 from scenarios.model_interface import ModelFailure, interrupt_cause
@@ -439,6 +440,11 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     out = scenario.times_s()
     spin = float(np.linalg.norm(initial_omega_B(scenario)))  # once, not per interval
     spin = max(spin, max_drive_rate_radps(scenario))  # a driven hub spins at the drive's rates
+    if scenario.hub_torque is not None:  # a commanded torque may spin the hub up: the rate it adds (an estimate)
+        mp = hub_mass_properties(scenario, 0.0)
+        c = mp.com_B
+        J_cm = mp.inertia_ref_B - mp.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
+        spin += commanded_rate_estimate_radps(scenario, J_cm)
     return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 
@@ -495,7 +501,10 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     n_steps = 0
     t = 0.0
     T_end = float(out_times[-1])
-    breakpoints = sorted({tb for b in scenario.booms for tb in b.profile.breakpoints_s if 0.0 < tb < T_end})
+    breakpoints = sorted(
+        {tb for b in scenario.booms for tb in b.profile.breakpoints_s if 0.0 < tb < T_end}
+        | torque_breakpoints(scenario, T_end)  # a commanded torque's entries: each segment has one piece of it
+    )
     rates = deployment_at(scenario, 0.0).rates_mps  # the rates the model state moves with
     momentum_events: list[dict[str, float]] = []  # each split / rate jump's momentum change before any projection
 
@@ -574,6 +583,8 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
                 seg = _Segment(scenario, system, meshes, h, out_times, rows, deploying, on_output, t, n)
                 if scenario.hub_drive is not None:
                     drive_joint = seg.drive_joint = HubDriveJoint(system, scenario.hub_drive, A0_drive)
+                if scenario.hub_torque is not None:
+                    CommandedTorque(system, scenario.hub_torque, t, t_seg)
                 system.mbs.SetPreStepUserFunction(seg.prestep)
                 seg.apply_initial_loads(system.mbs, t)
             except exu.ExudynError as exc:
