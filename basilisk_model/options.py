@@ -119,5 +119,6 @@ CAPABILITIES = frozenset(
         "skew_booms",
         "initial_deflection",
         "anisotropic_bending",
+        "commanded_hub_torque",
     }
 )

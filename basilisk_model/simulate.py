@@ -32,6 +32,7 @@ from basilisk_model.chain import (
 from basilisk_model.options import CAPABILITIES, BasiliskOptions, parse_options
 from scenarios import trajectory as traj_schema
 from scenarios.frames import angles_from_dcm, dcm_body_from_orbital, euler_rate_matrix, quaternion_from_dcm, skew
+from scenarios.hub_torque import HubTorqueSpec
 from scenarios.model_interface import CAPABILITIES as ALL_CAPABILITIES
 from scenarios.model_interface import ModelFailure, interrupt_cause, required_capabilities
 from scenarios.schema import Scenario
@@ -164,9 +165,27 @@ def make_plan(scenario: Scenario, options: BasiliskOptions) -> Plan:
         if not b.rigid
     ]
     _, omega0 = initial_hub_rates(scenario)
-    step_ns, substeps, w_max = _choose_step(scenario, options, chains, float(np.linalg.norm(omega0)))
+    spin = float(np.linalg.norm(omega0))
+    if scenario.hub_torque is not None:  # the rate a torque can add: about int |tau| / (smallest system moment)
+        spin += scenario.hub_torque.abs_integral_bound_Nms() / float(np.linalg.eigvalsh(_system_inertia(scenario))[0])
+    step_ns, substeps, w_max = _choose_step(scenario, options, chains, spin)
     settings = options.settings() | {"dynamics_step_s": step_ns * 1e-9, "omega_max_radps": w_max}
     return Plan(scenario, options, rigid_hub(scenario), chains, step_ns, substeps, w_max, settings)
+
+
+def _system_inertia(scenario: Scenario) -> NDArray[np.float64]:
+    """The undeformed spacecraft's inertia about its CM (hub, booms as uniform rods at their fixed lengths, tip
+    bodies as points), hub axes: the scale of the rate a commanded torque can add."""
+    eye = np.eye(3)
+    m, first, J = scenario.hub.mass_kg, np.zeros(3), np.array(scenario.hub.inertia, dtype=float)
+    for b in scenario.booms:
+        a, d, L, rho = np.array(b.attach_m), np.array(b.direction), b.length_start_m, b.density_kgpm
+        second = rho * (np.outer(a, a) * L + (np.outer(a, d) + np.outer(d, a)) * L**2 / 2 + np.outer(d, d) * L**3 / 3)
+        J += np.trace(second) * eye - second
+        m += rho * L
+        first += rho * (a * L + d * L**2 / 2)
+    c = first / m
+    return J - m * (c @ c * eye - np.outer(c, c))
 
 
 class _Model:
@@ -269,6 +288,13 @@ class _Model:
         if per_link and plan.chains:
             self.loads = _make_load_module(self)
             self.sim.AddModelToTask(task, self.loads, 10)  # after the spacecraft: state at the step start
+        self.torque = None
+        if sc_spec.hub_torque is not None:  # the commanded couple on the hub, one more effector
+            self.torque_ext = extForceTorque.ExtForceTorque()
+            self.torque_ext.ModelTag = "hubTorqueCommand"
+            sc.addDynamicEffector(self.torque_ext)
+            self.torque = _make_torque_module(self)
+            self.sim.AddModelToTask(task, self.torque, 9)  # after the spacecraft: sets the coming step's torque
         self.sim.InitializeSimulation()
         sc.computeEnergyMomentum(0.0)  # Basilisk computes H after each step; the t = 0 value needs this call
         dm = sc.dynManager
@@ -303,8 +329,51 @@ class _Model:
     def run_to(self, t_ns: int) -> None:
         self.sim.ConfigureStopTime(t_ns)
         self.sim.ExecuteSimulation()
-        if self.loads is not None and self.loads.error is not None:
-            raise self.loads.error
+        for module in (self.loads, self.torque):
+            if module is not None and module.error is not None:
+                raise module.error
+
+
+def step_mean_torque_B(spec: HubTorqueSpec, t0: float, t1: float) -> NDArray[np.float64]:
+    """The mean of the commanded torque's hub-axis components over [t0, t1] (exact for the piecewise-linear or
+    piecewise-constant table: the midpoint rule on each piece between the entries inside the interval)."""
+    cuts = [t0, *(b for b in spec.breakpoints_s if t0 < b < t1), t1]
+    total = np.zeros(3)
+    for a, b in zip(cuts, cuts[1:]):
+        mid = 0.5 * (a + b)
+        t_ref, tau, slope = spec.piece_at(mid)
+        total += (tau + slope * (mid - t_ref)) * (b - a)
+    return total / (t1 - t0)
+
+
+def _make_torque_module(model: _Model) -> Any:
+    """A Python Basilisk module that holds the commanded hub torque (``[hub_torque]``, hub axes: body-fixed) over
+    each dynamics step at the table's exact mean over that step, so the hub-axis impulse of every step is exact and
+    an entry inside a step is integrated, not sampled (``extForceTorque`` holds its torque over the step)."""
+    from Basilisk.architecture import sysModel
+
+    spec = model.plan.scenario.hub_torque
+    h = model.plan.step_ns * 1e-9
+
+    class HubTorqueCommand(sysModel.SysModel):
+        def __init__(self) -> None:
+            super().__init__()
+            self.ModelTag = "hubTorqueCommandTable"
+            self.error: BaseException | None = None
+
+        def Reset(self, CurrentSimNanos: int) -> None:  # noqa: N802 (Basilisk's name)
+            pass
+
+        def UpdateState(self, CurrentSimNanos: int) -> None:  # noqa: N802
+            if self.error is not None:
+                return
+            try:  # the spacecraft has integrated up to CurrentSimNanos: this sets [t, t + h]
+                t = CurrentSimNanos * 1e-9
+                model.torque_ext.extTorquePntB_B = step_mean_torque_B(spec, t, t + h).tolist()
+            except BaseException as exc:  # noqa: BLE001 - re-raised by _Model.run_to (see TidalLinkLoads)
+                self.error = exc
+
+    return HubTorqueCommand()
 
 
 def _make_load_module(model: _Model) -> Any:

@@ -167,8 +167,7 @@ def test_a_bad_torque_table_exits_2_from_the_cli(capsys, tmp_path):
 
 
 def test_commanded_hub_torque_capability():
-    """A [hub_torque] requires `commanded_hub_torque`; the reference and Exudyn models declare it, Basilisk does not
-    (its scenarios are reported not applicable there)."""
+    """A [hub_torque] requires `commanded_hub_torque`; all three built-in models declare it."""
     from basilisk_model.options import CAPABILITIES as BSK
     from exudyn_model import SPEC as EXU
     from reference_model import SPEC as REF
@@ -177,7 +176,7 @@ def test_commanded_hub_torque_capability():
     assert "commanded_hub_torque" in required_capabilities(sc)
     assert "commanded_hub_torque" not in required_capabilities(load("spin_deploy_flexible"))
     assert "commanded_hub_torque" in REF.capabilities and "commanded_hub_torque" in EXU.capabilities
-    assert "commanded_hub_torque" not in BSK
+    assert "commanded_hub_torque" in BSK
 
 
 # --------------------------------------------------------------------------- closed form
@@ -192,6 +191,8 @@ def _simulators():
     sims = [("reference", ref_sim.simulate, 1e-7)]
     if importlib.util.find_spec("exudyn") is not None:
         sims.append(("exudyn", importlib.import_module("exudyn_model.simulate").simulate, 2e-6))
+    if importlib.util.find_spec("Basilisk") is not None:
+        sims.append(("basilisk", importlib.import_module("basilisk_model").simulate, 1e-12))
     return sims
 
 
@@ -205,7 +206,9 @@ def test_rigid_principal_axis_closed_form(table, model, simulate, rel):
     piecewise-polynomial rate cut at every entry: measured 1.4e-8 linear, 4e-15 step); Exudyn 2e-6 at 0.01 s steps
     (``[exudyn] step_s``): generalized-alpha's error is second order in h, mostly its start-up offset at each segment
     (restarted at every entry) against a torque that ramps: measured 2.7e-5, 9.7e-6, 3.1e-7 (linear) and 2.0e-5,
-    5.1e-6, 1.6e-7 (step) at h = 0.083, 0.05, 0.0089 s."""
+    5.1e-6, 1.6e-7 (step) at h = 0.083, 0.05, 0.0089 s. Basilisk 1e-12: it holds each step's exact mean of the table
+    (basilisk_model.simulate.step_mean_torque_B), and about a principal axis RK4 integrates a rate that is linear in
+    that impulse exactly (measured 3e-15)."""
     sc = Scenario.from_dict(_rigid(table, exudyn={"step_s": 0.01}))
     df = simulate(sc)
     t = df.t_s.to_numpy()
@@ -332,3 +335,17 @@ def test_library_torque_tables_read_as_written():
     assert _table_integral(spin, 1e9) == pytest.approx([0.2, 0.0, 8.0])
     assert _table_integral(slew, 1e9) == pytest.approx([0.0, 0.0, 6.0])
     assert read_toml(library_paths()["torque_slew_gravity_gradient"])["hub_torque"]["interpolation"] == "linear"
+
+
+def test_basilisk_step_mean_is_the_exact_table_integral():
+    """``step_mean_torque_B`` times the step is the exact integral of the table over the step, also for steps that
+    hold an entry, a jump or the table's end (against the trapezoids / rectangles of ``_table_integral``, exact for
+    both interpolations: round-off, 1e-13 of the impulse)."""
+    from basilisk_model.simulate import step_mean_torque_B
+
+    for table in (LINEAR, STEP):
+        spec = Scenario.from_dict(_rigid(table)).hub_torque
+        for t0, t1 in ((0.0, 0.3), (1.9, 2.2), (4.5, 7.5), (6.9, 9.0), (8.0, 9.0)):
+            impulse = step_mean_torque_B(spec, t0, t1) * (t1 - t0)
+            exact = _table_integral(spec, t1) - _table_integral(spec, t0)
+            assert np.abs(impulse - exact).max() < 1e-13 * max(1.0, np.abs(exact).max())
