@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from exudyn_model.material import period_properties
 from exudyn_model.mesh import BoomMesh
 from exudyn_model.options import options_of
 from scenarios.schema import Scenario
@@ -53,7 +54,8 @@ def step_for_interval(
     for i, b in enumerate(scenario.booms):
         if b.rigid:
             continue
-        T1 = first_bending_period_s(bending_stiffness[i], b.density_kgpm, float(b.length_m_at(t_s)))
+        EI, rho = period_properties(b, bending_stiffness[i])  # uniform, or the shortest period along the material
+        T1 = first_bending_period_s(EI, rho, float(b.length_m_at(t_s)))
         h = min(h, max(opt.min_step_s, T1 / opt.steps_per_bending_period))
     dt_out = scenario.output.step_s
     m = nice_ceil(int(math.ceil(dt_out / h - 1e-9)))

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from exudyn_model.kinematics import cross
 from exudyn_model.mesh import W_GAUSS, BoomMesh, gauss_shapes
-from scenarios.schema import Scenario
+from scenarios.schema import BoomSpec, Scenario
 
 
 @lru_cache(maxsize=8)
@@ -61,13 +61,28 @@ def rigid_line_loads(
     R: NDArray[np.float64],
     mu: float,
     n_points: int = 8,
+    spec: BoomSpec | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Force and torque about ``ref`` of the tidal field on a straight uniform rod (Gauss quadrature)."""
+    """Force and torque about ``ref`` of the tidal field on a straight uniform rod (Gauss quadrature).
+
+    ``spec``: a boom with properties along the material (``BoomSpec.distribution``): the rod is its deployed
+    material, density rho(sigma = length - s) at arc length s from ``start``, integrated piece by piece between the
+    distribution's stations (exact for its piecewise-linear density up to the field's curvature)."""
     xg, wg = _leggauss(n_points)
-    s = 0.5 * length * (xg + 1.0)
-    r = start + np.outer(s, direction)
-    dF = (0.5 * length * rho * wg)[:, None] * tidal_acceleration(r, R, mu)
-    return dF.sum(axis=0), cross(r - ref, dF).sum(axis=0)
+    if spec is None or spec.distribution is None:
+        s = 0.5 * length * (xg + 1.0)
+        r = start + np.outer(s, direction)
+        dF = (0.5 * length * rho * wg)[:, None] * tidal_acceleration(r, R, mu)
+        return dF.sum(axis=0), cross(r - ref, dF).sum(axis=0)
+    cuts = sorted({0.0, length} | {length - x for x in spec.distribution.breakpoints_m if 0.0 < x < length})
+    F, T = np.zeros(3), np.zeros(3)
+    for s0, s1 in zip(cuts[:-1], cuts[1:], strict=True):
+        s = s0 + 0.5 * (s1 - s0) * (xg + 1.0)
+        r = start + np.outer(s, direction)
+        rho_s = spec.property_at(np.clip(length - s, 0.0, None), "density_kgpm")
+        dF = (0.5 * (s1 - s0) * rho_s * wg)[:, None] * tidal_acceleration(r, R, mu)
+        F, T = F + dF.sum(axis=0), T + cross(r - ref, dF).sum(axis=0)
+    return F, T
 
 
 def point_loads(

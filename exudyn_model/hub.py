@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.kinematics import cross
+from exudyn_model.material import rod_moments, stowed_mass
 from scenarios.schema import BoomSpec, Scenario
 
 
@@ -70,9 +71,9 @@ def _point_inertia(m: float, a: NDArray[np.float64]) -> NDArray[np.float64]:
     return m * ((a @ a) * np.eye(3) - np.outer(a, a))
 
 
-def _rod_inertia(rho: float, a: NDArray[np.float64], e: NDArray[np.float64], L: float) -> NDArray[np.float64]:
-    """Inertia about the origin of a uniform rod r(s) = a + s e, s in [0, L]."""
-    m0, m1, m2 = rho * L, rho * L**2 / 2, rho * L**3 / 3  # int rho s^k ds
+def _rod_inertia(b: BoomSpec, a: NDArray[np.float64], e: NDArray[np.float64], L: float) -> NDArray[np.float64]:
+    """Inertia about the origin of the rod r(s) = a + s e, s in [0, L], of boom b's deployed material."""
+    m0, m1, m2 = rod_moments(b, L)  # int rho s^k ds
     aa = a @ a
     ae = a @ e
     J = (m0 * aa + 2 * m1 * ae + m2) * np.eye(3)
@@ -88,15 +89,16 @@ def hub_mass_properties(scenario: Scenario, when: float | Deployment) -> MassPro
     J = scenario.hub.inertia.copy()
     for b, L in zip(scenario.booms, dep.lengths_m, strict=True):
         a = np.array(b.attach_m)
-        ms = b.density_kgpm * (b.length_final_m - L)  # stowed, a point mass at O_i
+        ms = float(stowed_mass(b, L))  # stowed, a point mass at O_i
         m += ms
         S += ms * a
         J += _point_inertia(ms, a)
         if b.rigid:
             e = np.array(b.direction)
-            m += b.density_kgpm * L
-            S += b.density_kgpm * L * (a + 0.5 * L * e)
-            J += _rod_inertia(b.density_kgpm, a, e, L)
+            m0, m1, _ = rod_moments(b, L)
+            m += m0
+            S += m0 * (a + 0.5 * L * e) if b.distribution is None else m0 * a + m1 * e
+            J += _rod_inertia(b, a, e, L)
         dm, dS, dJ = tip_body_on_hub(b, L)
         m, S, J = m + dm, S + dS, J + dJ
     return MassProperties(m, S, J)
@@ -125,7 +127,7 @@ def rigid_flow_momentum_B(
     """Momentum and angular momentum (about O_0, hub axes) of rigid-boom material sliding out at U relative to hub.
 
     The hub body carries a rigid boom's mass as if fixed to it; the material actually moves outward at U_i, which
-    adds rho L U e_x and, about O_0, rho U int (a + s e) x e ds = rho L U (a x e).
+    adds m U e_x and, about O_0, U int rho (a + s e) x e ds = m U (a x e), m = int rho ds its deployed mass.
     """
     dep = _as_deployment(scenario, when)
     P = np.zeros(3)
@@ -134,8 +136,9 @@ def rigid_flow_momentum_B(
         if not b.rigid or U == 0.0:
             continue
         e = np.array(b.direction)
-        P += b.density_kgpm * L * U * e
-        H += b.density_kgpm * L * U * cross(np.array(b.attach_m), e)
+        m = rod_moments(b, L)[0]
+        P += m * U * e
+        H += m * U * cross(np.array(b.attach_m), e)
         # the tip body slides out with the material's outer end: m_t U e at a + L e, about O_0 m_t U (a x e)
         P += b.tip_mass_kg * U * e
         H += b.tip_mass_kg * U * cross(np.array(b.attach_m), e)

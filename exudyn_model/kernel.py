@@ -143,6 +143,7 @@ def step_loads(
         cc = np.empty((4, 3))
         cr = np.empty((4, 3))
         da = np.empty(3)
+        dvs = np.zeros(3)
         fe = np.empty((4, 3))
         for j in range(root_node.shape[0]):
             U = rates[mesh_boom[j]]
@@ -150,7 +151,10 @@ def step_loads(
                 continue
             rn = root_node[j]
             ln = elem_len[root_elem[j]]
-            rj = rho[mesh_boom[j]]
+            rj = elem_rho[root_elem[j]]  # the root element's mass per length (its material's mean)
+            # mass source of a root element whose mass per length follows its material: q l = (rho_exit - rj) U,
+            # entering with the exit's material velocity v_in = v_0 + U r_0' (0 for a uniform boom)
+            dq = (rho[mesh_boom[j]] - rj) * U
             for c in range(3):
                 cc[0, c] = q[rn, c]
                 cc[1, c] = ln * q[rn, 3 + c]
@@ -175,10 +179,19 @@ def step_loads(
                     c_rate_xi += U * (dN[g, 1] * q[rn, 3 + c] + dN[g, 3] * q[rn + 1, 3 + c])
                     sl_rate = N[g, 1] * qd[rn, 3 + c] + N[g, 3] * qd[rn + 1, 3 + c]
                     da[c] = 2.0 * U * sl_rate + 2.0 * gg * c_rate_xi + gg * gg * r_xixi + dg * r_xi
+                    if dq != 0.0:  # v_mat - v_in at this Gauss point (mesh.root_convective_terms' dv)
+                        v_mat = gg * r_xi + U * (N[g, 1] * q[rn, 3 + c] + N[g, 3] * q[rn + 1, 3 + c])
+                        for k in range(4):
+                            v_mat += N[g, k] * cr[k, c]
+                        dvs[c] = v_mat - qd[rn, c] - U * q[rn, 3 + c]
                 for k in range(4):
                     s = -rj * ln * N[g, k] * w[g]
                     for c in range(3):
                         fe[k, c] += s * da[c]
+                    if dq != 0.0:
+                        s = -dq * N[g, k] * w[g]
+                        for c in range(3):
+                            fe[k, c] += s * dvs[c]
             for c in range(3):
                 nf[rn, c] += fe[0, c]
                 nf[rn, 3 + c] += ln * fe[1, c]

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.gravity import rigid_line_loads
+from exudyn_model.material import element_mass_per_length, exit_density, rod_moments, stowed_mass
 from exudyn_model.mesh import _DDN_GAUSS, _DN_GAUSS, _N_GAUSS, W_GAUSS, XI_GAUSS, BoomMesh
 from scenarios.schema import DeploymentProfile, Scenario
 
@@ -44,7 +45,7 @@ class BoomConstants:
 
     attach: NDArray[np.float64]  # (n_b, 3) O_i in hub axes
     direction: NDArray[np.float64]  # (n_b, 3) e_x,i in hub axes
-    rho: NDArray[np.float64]  # (n_b,)
+    rho: NDArray[np.float64]  # (n_b,) the uniform density (the length-average for a boom with a distribution)
     length_final: NDArray[np.float64]  # (n_b,)
     rigid: NDArray[np.bool_]  # (n_b,)
 
@@ -95,16 +96,21 @@ class SegmentSchedule:
         for i, b in enumerate(sc.booms):
             a = c.attach[i]
             L = self.lengths[:, i]
-            ms = b.density_kgpm * (b.length_final_m - L)
+            ms = stowed_mass(b, L)
             m = m + ms
             S = S + ms[:, None] * a
             J = J + ms[:, None, None] * ((a @ a) * eye - np.outer(a, a))
             if b.rigid:
                 e = c.direction[i]
-                rho = b.density_kgpm
-                m = m + rho * L
-                S = S + (rho * L)[:, None] * (a + (0.5 * L)[:, None] * e)
-                m0, m1, m2 = rho * L, rho * L**2 / 2, rho * L**3 / 3
+                if b.distribution is None:
+                    rho = b.density_kgpm
+                    m = m + rho * L
+                    S = S + (rho * L)[:, None] * (a + (0.5 * L)[:, None] * e)
+                    m0, m1, m2 = rho * L, rho * L**2 / 2, rho * L**3 / 3
+                else:  # hub.rod_moments of the deployed material at every time
+                    m0, m1, m2 = np.array([rod_moments(b, x) for x in L]).T
+                    m = m + m0
+                    S = S + m0[:, None] * a + m1[:, None] * e
                 Jr = (m0 * (a @ a) + 2 * m1 * (a @ e) + m2)[:, None, None] * eye
                 Jr = Jr - (
                     m0[:, None, None] * np.outer(a, a)
@@ -131,6 +137,12 @@ class SegmentSchedule:
         # Exudyn's inertia order [J00, J11, J22, J12, J02, J01]
         self.inertia6 = np.stack((J[:, 0, 0], J[:, 1, 1], J[:, 2, 2], J[:, 1, 2], J[:, 0, 2], J[:, 0, 1]), axis=-1)
         self.stowed = c.rho * (c.length_final - self.lengths)  # (n, n_b) stowed mass at O_i
+        # density of the material at the exit (the mechanism's mass flux rho(L) U), uniform: the boom's density
+        self.exit_rho = np.broadcast_to(c.rho, self.lengths.shape).copy()
+        for i, b in enumerate(sc.booms):
+            if b.distribution is not None:
+                self.stowed[:, i] = stowed_mass(b, self.lengths[:, i])
+                self.exit_rho[:, i] = exit_density(b, self.lengths[:, i])
 
     def lookup(self, t: float, piece_t: float) -> tuple[SegmentSchedule, int]:
         """(table, row) holding the quantities at load time t on the profile piece of ``piece_t``."""
@@ -182,9 +194,8 @@ class StateLoads:
         self.root_node = offsets[:-1]  # stacked index of each mesh's root node
         self.root_elem = np.concatenate(([0], np.cumsum([n - 1 for n in n_nodes])))[:-1].astype(int)
         self.mesh_boom = np.array([m.index for m in meshes], dtype=int)
-        self.elem_rho = np.concatenate(
-            [np.zeros(0)] + [np.full(n - 1, m.spec.density_kgpm) for m, n in zip(meshes, n_nodes, strict=True)]
-        )
+        # every element's mass per length (exudyn_model/material.py); the root elements' follow the deployment
+        self.elem_rho = np.concatenate([np.zeros(0)] + [element_mass_per_length(m.spec, m.lengths) for m in meshes])
         lengths = np.concatenate([np.zeros(0)] + [np.asarray(m.lengths, dtype=float) for m in meshes])
         self.elem_len = lengths
         self.rigid_booms = [i for i, b in enumerate(scenario.booms) if b.rigid]
@@ -192,9 +203,14 @@ class StateLoads:
 
         self._kernel = step_loads
 
-    def set_root_lengths(self, lengths: NDArray[np.float64]) -> None:
-        """The root elements' current lengths (one per mesh)."""
+    def set_root_lengths(
+        self, lengths: NDArray[np.float64], mass_per_length: NDArray[np.float64] | None = None
+    ) -> None:
+        """The root elements' current lengths (one per mesh) and, for booms with a distribution, their mass per
+        length (the material in them changes as they grow)."""
         self.elem_len[self.root_elem] = lengths
+        if mass_per_length is not None:
+            self.elem_rho[self.root_elem] = mass_per_length
 
     def compute(
         self,
@@ -205,6 +221,7 @@ class StateLoads:
         stowed: NDArray[np.float64],
         rates: NDArray[np.float64],
         *,
+        exit_rho: NDArray[np.float64] | None = None,
         mechanism: bool,
         root_inertia: bool,
         gravity: bool,
@@ -214,7 +231,8 @@ class StateLoads:
 
         ``mechanism``: the flexible booms' thrust -rho U^2 e_i at O_i; ``root_inertia``: the sliding root material's
         generalised inertia force; ``gravity``: the tidal loads (hub CM, hub inertia, stowed masses, rigid booms,
-        consistent element loads). R, lengths, stowed, rates: the schedule's row of the load time.
+        consistent element loads). R, lengths, stowed, rates, exit_rho (the density at the exits, default the booms'
+        uniform densities): the schedule's row of the load time.
         """
         c = self.c
         F, T, A, r_h = np.empty(3), np.empty(3), np.empty((3, 3)), np.empty(3)
@@ -222,7 +240,8 @@ class StateLoads:
         self._kernel(
             u, ud, self.hub_ref, self.hub_idx, self.idx, self.qref, self.n0, self.elem_len, self.elem_rho,
             _N_GAUSS, _DN_GAUSS, _DDN_GAUSS, XI_GAUSS, W_GAUSS, R, self.mu, self.hub_mass, self.hub_inertia,
-            c.attach, c.direction, c.rho, c.rigid, stowed, rates, self.root_node, self.root_elem, self.mesh_boom,
+            c.attach, c.direction, c.rho if exit_rho is None else exit_rho, c.rigid, stowed, rates, self.root_node,
+            self.root_elem, self.mesh_boom,
             mechanism, root_inertia, gravity, F, T, nf, A, r_h,
         )  # fmt: skip
         if gravity:
@@ -230,7 +249,14 @@ class StateLoads:
                 L = float(lengths[i])
                 if L > 0.0:
                     dF, dT = rigid_line_loads(
-                        r_h + A @ c.attach[i], A @ c.direction[i], L, float(c.rho[i]), r_h, R, self.mu
+                        r_h + A @ c.attach[i],
+                        A @ c.direction[i],
+                        L,
+                        float(c.rho[i]),
+                        r_h,
+                        R,
+                        self.mu,
+                        spec=self.sc.booms[i],
                     )
                     F, T = F + dF, T + dT
         return F, T, nf, A, r_h

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from exudyn_model.material import element_mass_per_length, node_sigma
 from scenarios.schema import BoomSpec
 from scenarios.shapes import first_mode_shape
 
@@ -171,6 +172,14 @@ class BoomMesh:
         dU = delta_rate_mps
         s = np.concatenate(([0.0], np.cumsum(self.lengths)))
         remaining = (s[-1] - s)[:, None]
+        if self.spec.distribution is not None:
+            # N(s) = -dU m_out(s), m_out the mass outboard of s, so rho dv = d/ds (N r_s) gives
+            # dv = dU [r_s - (m_out / rho) r_ss] (the d/ds (m_out / rho) part of the slope rate is dropped: first
+            # order in the density's gradient); rho at a node: the mean of its elements' masses per length
+            mpl = element_mass_per_length(self.spec, self.lengths)
+            rho_node = np.concatenate(([mpl[0]], 0.5 * (mpl[:-1] + mpl[1:]), [mpl[-1]]))
+            m_out = np.array([self.spec.material_mass_kg(0.0, x) for x in node_sigma(self.lengths)])
+            remaining = (m_out / rho_node)[:, None]
         kappa, dkappa = self.nodal_curvatures()
         qd = self.qd.copy()
         qd[1:, :3] += dU * (self.q[1:, 3:] - remaining[1:] * kappa[1:])
@@ -223,15 +232,33 @@ def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
 
 
 def root_inertia_force(
-    q2: NDArray[np.float64], qd2: NDArray[np.float64], length: float, rho: float, growth_rate_mps: float
+    q2: NDArray[np.float64],
+    qd2: NDArray[np.float64],
+    length: float,
+    rho: float,
+    growth_rate_mps: float,
+    exit_rho: float | None = None,
 ) -> NDArray[np.float64]:
     """Generalised force (2, 6) on the root element's nodes that makes its inertia that of the sliding material.
 
     f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
+
+    ``exit_rho``: the density of the material entering at the exit, when it differs from the element's mass per
+    length ``rho`` (a boom with properties along the material, exudyn_model/material.py). The element's mass per
+    length then follows its material, rho' = (exit_rho - rho) U / l, a mass source q l = (exit_rho - rho) U spread
+    over the element; it is material that left the stowage at the exit with the exit's material velocity
+    v_in = v_0 + U r_0', so it gets -q l sum_g w_g S_g^T (v_mat - v_in)_g (else it would appear with the local
+    velocity and carry momentum the hub never gave it).
     """
-    _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
+    U = growth_rate_mps
+    dv, da = root_convective_terms(q2, qd2, length, U, XI_GAUSS)
     N = _N_GAUSS
     fe = (-rho * length) * (N * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
+    if exit_rho is not None and exit_rho != rho:
+        sc = np.array([1.0, length, 1.0, length])[:, None]
+        v_mat = N @ (sc * qd2.reshape(4, 3)) + dv
+        v_in = qd2[0, :3] + U * q2[0, 3:]
+        fe += (-(exit_rho - rho) * U) * (N * W_GAUSS[:, None]).T @ (v_mat - v_in)
     fe[1::2] *= length  # ... and S = N [1, l, 1, l]: the slope rows carry l
     return fe.reshape(2, 6)
 

@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from exudyn_model.material import period_properties
 from scenarios.schema import Scenario
 from scenarios.shapes import BETA1
 from scenarios.tables import Range, ScenarioError, Table, range_rows_markdown
@@ -126,8 +127,9 @@ def smallest_step_s(scenario: Scenario, options: ExudynOptions) -> float:
     for b in scenario.booms:
         if b.rigid:
             continue
-        EI = min(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)
-        T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / b.density_kgpm))
+        # a boom with properties along the material: its largest EI and smallest density (the shortest period)
+        EI, rho = period_properties(b, min(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2))
+        T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / rho))
         h = min(h, max(options.min_step_s, T1 / options.steps_per_bending_period))
     return h
 

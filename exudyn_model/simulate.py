@@ -22,6 +22,7 @@ from exudyn_model.gravity import tip_body_loads
 from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
 from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
+from exudyn_model.material import exit_density, period_properties, root_properties
 from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B
 from exudyn_model.options import options_of
 from exudyn_model.outputs import state_row
@@ -61,7 +62,14 @@ def _stiffness(scenario: Scenario) -> tuple[dict[int, float], dict[int, float]]:
                 f"booms[{i + 1}].bending_stiffness_v_Nm2: Exudyn's ObjectANCFCable has one isotropic bending stiffness;"
                 f" v ({b.bending_stiffness_v_Nm2}) and w ({b.bending_stiffness_w_Nm2}) differ"
             )
-        EI[i] = b.bending_stiffness_v_Nm2
+        if b.distribution is not None and b.distribution.is_anisotropic():
+            raise ExudynModelError(
+                f"booms[{i + 1}].distribution.bending_stiffness_v_Nm2: Exudyn's ObjectANCFCable has one isotropic "
+                "bending stiffness; v and w differ along the material"
+            )
+        # uniform EI; for a boom with a distribution the largest EI along the material (the step rule's estimate;
+        # the elements get their own material's mean, exudyn_model/material.py)
+        EI[i] = period_properties(b, b.bending_stiffness_v_Nm2)[0]
         EA[i] = options_of(scenario).axial_stiffness_N or b.axial_stiffness_N
     return EA, EI
 
@@ -208,6 +216,12 @@ class _Segment:
         ]
         self.drive_joint: HubDriveJoint | None = None  # a driven hub's joint: its torque joins the output rows
         self.tip_bodies = any(b.has_tip_body for b in scenario.booms)
+        # root elements' masses per length of booms with a distribution (set every step; the others keep theirs)
+        self.root_mpl = (
+            {m.index: float(self.loads.elem_rho[j]) for m, j in zip(meshes, self.loads.root_elem, strict=True)}
+            if any(m.spec.distribution is not None for m in meshes)
+            else {}
+        )
 
     def record_if_output(self, state: ModelState) -> bool:
         """Append the output row if ``state`` is at the next output time; False (and ``failure`` set, the row not
@@ -298,6 +312,7 @@ class _Segment:
             tab.lengths[k],
             tab.stowed[k],
             tab.rates[k],
+            exit_rho=tab.exit_rho[k],
             mechanism=self.deploying and not self.rigid_deploying,
             root_inertia=self.deploying,
             gravity=self.gravity,
@@ -332,9 +347,17 @@ class _Segment:
             if lr != m.lengths[0]:
                 m.lengths[0] = lr
                 mbs.SetObjectParameter(el, "length", lr)
+                if m.spec.distribution is not None:  # the root element's material changes as it grows
+                    mpl, EI = root_properties(m.spec, material, lr)
+                    self.root_mpl[m.index] = mpl
+                    mbs.SetObjectParameter(el, "massPerLength", mpl)
+                    mbs.SetObjectParameter(el, "bendingStiffness", EI)
                 changed = True
         if changed:
-            self.loads.set_root_lengths(np.array([m.lengths[0] for m in self.meshes]))
+            self.loads.set_root_lengths(
+                np.array([m.lengths[0] for m in self.meshes]),
+                np.array([self.root_mpl[m.index] for m in self.meshes]) if self.root_mpl else None,
+            )
         oH = self.sys.oH
         mbs.SetObjectParameter(oH, "mass", float(tab.mass[k]))
         mbs.SetObjectParameter(oH, "inertia", list(tab.inertia6[k]))
@@ -353,10 +376,10 @@ class _Segment:
         A = state.hub.A
         F = np.zeros(3)
         T = np.zeros(3)
-        for b, U in zip(self.sc.booms, dep.rates_mps, strict=True):
+        for b_i, (b, U) in enumerate(zip(self.sc.booms, dep.rates_mps, strict=True)):
             if b.rigid or U == 0.0:
                 continue
-            f = -b.density_kgpm * U * U * (A @ np.array(b.direction))
+            f = -float(exit_density(b, dep.lengths_m[b_i])) * U * U * (A @ np.array(b.direction))
             F += f
             T += cross(A @ np.array(b.attach_m), f)
         if self.rigid_deploying:

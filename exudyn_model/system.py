@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from exudyn_model.hub import Deployment, MassProperties, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross, ep_rates, ep_to_matrix, g_local, matrix_to_ep
+from exudyn_model.material import element_bending_stiffness, element_mass_per_length
 from exudyn_model.mesh import W_GAUSS, XI_GAUSS, BoomMesh, gauss_shapes, root_convective_terms
 from exudyn_model.options import options_of
 from scenarios.schema import Scenario
@@ -73,7 +74,8 @@ def momentum(
         if U != 0.0:
             dv, _ = root_convective_terms(mesh.q[:2], mesh.qd[:2], ls[0], U, XI_GAUSS)
             v[0] = v[0] + dv
-        w = mesh.spec.density_kgpm * np.outer(ls, W_GAUSS)  # (n_el, n_g) masses
+        # (n_el, n_g) masses: each element's mass per length is its material's mean (exudyn_model/material.py)
+        w = element_mass_per_length(mesh.spec, ls)[:, None] * np.outer(ls, W_GAUSS)
         M += w.sum()
         S = S + np.einsum("eg,egc->c", w, r)
         P = P + np.einsum("eg,egc->c", w, v)
@@ -249,12 +251,15 @@ class ExudynSystem:
                 )
                 for k in range(len(mesh.q))
             ]
+            # properties of each element's own material (exudyn_model/material.py; uniform: the boom's values)
+            mpl = element_mass_per_length(b, mesh.lengths)
+            EI_el = element_bending_stiffness(b, mesh.lengths, EI[i])
             els = [
                 mbs.AddObject(
                     ii.ObjectANCFCable(
                         length=mesh.lengths[k],
-                        massPerLength=b.density_kgpm,
-                        bendingStiffness=EI[i],
+                        massPerLength=float(mpl[k]),
+                        bendingStiffness=float(EI_el[k]),
                         axialStiffness=EA[i],
                         nodeNumbers=[nodes[k], nodes[k + 1]],
                         # 2: axial strain by 3-point Lobatto (nodes and midpoint), bending Gauss order 3; avoids the

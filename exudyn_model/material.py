@@ -1,0 +1,101 @@
+"""Boom properties along the material for the Exudyn model (docs/exudyn-model.md, "Properties along the material").
+
+A boom's density and bending stiffness are functions of the material coordinate sigma (arc length from the material
+tip, ``scenarios/distribution.py``). Every node of a boom mesh except the clamped root node is material, so the
+material coordinate of node k is the arc length from it to the tip, ``sigma_k = sum(lengths[k:])``, constant in
+time for k >= 1; element k holds the material [sigma_{k+1}, sigma_k], the root element [sigma_1, L(t)], which grows
+at the exit. Each ObjectANCFCable element has one mass per length and one bending stiffness: it gets
+
+* ``massPerLength`` = (exact mass of its material) / (its length): the element's mass is exact, its first and
+  second moments are those of the uniform element of that mass (error O(rho' l^2) per element);
+* ``bendingStiffness`` = the length-average of EI over its material (exact for a curvature constant over the
+  element; a step of EI inside an element makes an O(l) error of that element's stiffness).
+
+For a uniform boom (``BoomSpec.distribution is None``) every function returns the scenario's values unchanged, so
+the uniform model is the one it was, bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from scenarios.schema import BoomSpec
+
+_RHO = "density_kgpm"
+_EI = "bending_stiffness_v_Nm2"  # the model is isotropic (exudyn_model/simulate.py refuses EI_v != EI_w)
+
+
+def node_sigma(lengths: list[float] | NDArray[np.float64]) -> NDArray[np.float64]:
+    """Material coordinate of every node (root first): the arc length from the node to the tip."""
+    ls = np.asarray(lengths, dtype=float)
+    return np.concatenate((np.cumsum(ls[::-1])[::-1], [0.0]))
+
+
+def element_mass_per_length(spec: BoomSpec, lengths: list[float] | NDArray[np.float64]) -> NDArray[np.float64]:
+    """Mass per length of every element (root first): the exact mass of its material over its length."""
+    n = len(lengths)
+    if spec.distribution is None:
+        return np.full(n, spec.density_kgpm)
+    sg = node_sigma(lengths)
+    return np.array([spec.material_mass_kg(sg[k + 1], sg[k]) / float(lengths[k]) for k in range(n)])
+
+
+def element_bending_stiffness(
+    spec: BoomSpec, lengths: list[float] | NDArray[np.float64], uniform_Nm2: float
+) -> NDArray[np.float64]:
+    """Bending stiffness of every element (root first): the length-average of EI over its material
+    (``uniform_Nm2`` for a uniform boom)."""
+    n = len(lengths)
+    dist = spec.distribution
+    if dist is None:
+        return np.full(n, uniform_Nm2)
+    sg = node_sigma(lengths)
+    return np.array([dist.integral(_EI, sg[k + 1], sg[k]) / float(lengths[k]) for k in range(n)])
+
+
+def root_properties(spec: BoomSpec, material_length_m: float, root_length_m: float) -> tuple[float, float]:
+    """(mass per length, bending stiffness) of the root element [sigma_1, sigma_1 + l] of a boom with a
+    distribution (``material_length_m`` = sigma_1, the material coordinate of node 1)."""
+    dist = spec.distribution
+    assert dist is not None
+    s0, s1 = material_length_m, material_length_m + root_length_m
+    return dist.mass_kg(s0, s1) / root_length_m, dist.integral(_EI, s0, s1) / root_length_m
+
+
+def exit_density(spec: BoomSpec, length_m: NDArray[np.float64] | float) -> NDArray[np.float64]:
+    """Density of the material at the exit O_i when the deployed length is L: rho(sigma = L), the value on the stowed
+    side at a step (right-continuous), the material that emerges next."""
+    return np.asarray(spec.property_at(length_m, _RHO), dtype=float)
+
+
+def stowed_mass(spec: BoomSpec, length_m: NDArray[np.float64] | float) -> NDArray[np.float64]:
+    """Mass of the stowed material L <= sigma <= L_final (a point mass at O_i in the model)."""
+    L = np.asarray(length_m, dtype=float)
+    if spec.distribution is None:
+        return spec.density_kgpm * (spec.length_final_m - L)
+    Lf = spec.length_final_m
+    return np.vectorize(lambda x: spec.material_mass_kg(float(x), Lf), otypes=[float])(L)
+
+
+def rod_moments(spec: BoomSpec, length_m: float) -> tuple[float, float, float]:
+    """int rho s^k ds, k = 0, 1, 2, over the deployed material of length L, s the arc length from O_i
+    (s = L - sigma): the moments of a rigid boom's rod."""
+    L = float(length_m)
+    if spec.distribution is None:
+        rho = spec.density_kgpm
+        return rho * L, rho * L**2 / 2, rho * L**3 / 3
+    M0 = spec.material_moment_kgm(0.0, L, 0)
+    M1 = spec.material_moment_kgm(0.0, L, 1)
+    M2 = spec.material_moment_kgm(0.0, L, 2)
+    return M0, L * M0 - M1, L * L * M0 - 2.0 * L * M1 + M2
+
+
+def period_properties(spec: BoomSpec, bending_stiffness_Nm2: float) -> tuple[float, float]:
+    """(EI, rho) for the first-bending-period estimates of the step rule: conservative (the shortest period),
+    the largest EI and the smallest density over the material; the uniform values for a uniform boom."""
+    dist = spec.distribution
+    if dist is None:
+        return bending_stiffness_Nm2, spec.density_kgpm
+    EI = max(max(dist.bending_stiffness_v_Nm2), max(dist.bending_stiffness_w_Nm2))
+    return EI, min(dist.density_kgpm)
