@@ -11,6 +11,12 @@ at the exit. Each ObjectANCFCable element has one mass per length and one bendin
 * ``bendingStiffness`` = the length-average of EI over its material (exact for a curvature constant over the
   element; a step of EI inside an element makes an O(l) error of that element's stiffness).
 
+Steps of a property (a station given twice) are made element boundaries (:func:`material_nodes`): the mesh's
+material nodes sit at the multiples of the material element length l_e (as for a uniform boom) and at the steps,
+a multiple closer than ``STEP_MERGE_FRACTION`` l_e to a step replaced by it. An element then never holds a step, and
+its properties are the exact ones for piecewise-constant properties (tests/test_exudyn_distribution.py measures
+what a step inside an element costs: first-order convergence instead of fourth).
+
 For a uniform boom (``BoomSpec.distribution is None``) every function returns the scenario's values unchanged, so
 the uniform model is the one it was, bit for bit.
 """
@@ -22,6 +28,9 @@ from numpy.typing import NDArray
 
 from scenarios.schema import BoomSpec
 
+#: a multiple of l_e closer than this fraction of l_e to a step is dropped (the step is the node): elements stay
+#: between 0.3 l_e and 1.3 l_e long
+STEP_MERGE_FRACTION = 0.3
 _RHO = "density_kgpm"
 _EI = "bending_stiffness_v_Nm2"  # the model is isotropic (exudyn_model/simulate.py refuses EI_v != EI_w)
 
@@ -99,3 +108,27 @@ def period_properties(spec: BoomSpec, bending_stiffness_Nm2: float) -> tuple[flo
         return bending_stiffness_Nm2, spec.density_kgpm
     EI = max(max(dist.bending_stiffness_v_Nm2), max(dist.bending_stiffness_w_Nm2))
     return EI, min(dist.density_kgpm)
+
+
+def material_nodes(spec: BoomSpec, element_length_m: float) -> NDArray[np.float64] | None:
+    """Material coordinates of the mesh's material nodes for a boom whose properties have steps (None without
+    steps: the plain multiples of l_e, ``mesh.initial_layout`` and ``BoomMesh.split_root``): the multiples of l_e
+    from the tip, and the steps, a multiple within STEP_MERGE_FRACTION l_e of a step replaced by the step."""
+    dist = spec.distribution
+    if dist is None or not dist.steps_m:
+        return None
+    le = element_length_m
+    n = int(round(spec.length_final_m / le))
+    steps = np.asarray(dist.steps_m, dtype=float)
+    grid = [k * le for k in range(n + 1) if k in (0, n) or np.abs(steps - k * le).min() >= STEP_MERGE_FRACTION * le]
+    return np.array(sorted(set(grid) | set(steps.tolist())))
+
+
+def next_material_node(spec: BoomSpec, element_length_m: float, sigma_m: float) -> float:
+    """Length of the next material element a boom's root element gives off when its outermost material node is
+    at ``sigma_m``: l_e, or up to the next node of :func:`material_nodes`."""
+    nodes = material_nodes(spec, element_length_m)
+    if nodes is None:
+        return element_length_m
+    above = nodes[nodes > sigma_m + 1e-9 * element_length_m]
+    return float(above[0] - sigma_m) if above.size else element_length_m

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from exudyn_model.material import element_mass_per_length, node_sigma
+from exudyn_model.material import element_mass_per_length, material_nodes, next_material_node, node_sigma
 from scenarios.schema import BoomSpec
 from scenarios.shapes import first_mode_shape
 
@@ -127,7 +127,8 @@ class BoomMesh:
         velocity field is unchanged as well.
         """
         l_root = self.lengths[0]
-        la = l_root - self.element_length
+        l_new = self.next_element_length()
+        la = l_root - l_new
         xi = la / l_root
         S = hermite(xi, l_root)
         dS = hermite_dxi(xi, l_root) / l_root
@@ -136,7 +137,14 @@ class BoomMesh:
         qd_new = material_rates(self.q[:2], self.qd[:2], l_root, xi, growth_rate_mps)
         self.q = np.vstack((self.q[:1], q_new, self.q[1:]))
         self.qd = np.vstack((self.qd[:1], qd_new, self.qd[1:]))
-        self.lengths = [la, self.element_length] + self.lengths[1:]
+        self.lengths = [la, l_new] + self.lengths[1:]
+
+    def next_element_length(self) -> float:
+        """Length of the material element the next split gives off: l_e, or, for a boom whose properties have
+        steps, up to the next material node (a step or a multiple of l_e, ``material.material_nodes``)."""
+        if self.spec.distribution is None:
+            return self.element_length
+        return next_material_node(self.spec, self.element_length, self.material_length)
 
     def _nodal_mean(self, values_start: NDArray[np.float64], values_end: NDArray[np.float64]) -> NDArray[np.float64]:
         """Per-node mean of an element quantity given at each element's start and end (ends: the one element)."""
@@ -298,6 +306,12 @@ def initial_layout(spec: BoomSpec, elements_per_boom: int) -> tuple[float, list[
     """
     le = spec.length_final_m / elements_per_boom
     L0 = spec.length_start_m
+    nodes = material_nodes(spec, le)
+    if nodes is not None:  # steps of the properties are nodes (material.material_nodes); the root is >= l_e
+        inner = nodes[nodes <= L0 - le + 1e-9 * le]
+        if inner.size == 0:
+            return le, [L0]
+        return le, [L0 - float(inner[-1])] + [float(x) for x in np.diff(inner)[::-1]]
     n_mat = max(int(np.floor(L0 / le + 1e-9)) - 1, 0)
     root = L0 - n_mat * le
     return le, [root] + [le] * n_mat
