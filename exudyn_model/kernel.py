@@ -46,6 +46,15 @@ def step_loads(
     n0: NDArray,
     elem_len: NDArray,
     elem_rho: NDArray,
+    elem_varying: NDArray,
+    gauss_mass: NDArray,
+    elem_root: NDArray,
+    rq_on: NDArray,
+    rq_xi: NDArray,
+    rq_N: NDArray,
+    rq_dN: NDArray,
+    rq_ddN: NDArray,
+    rq_m: NDArray,
     N: NDArray,
     dN: NDArray,
     ddN: NDArray,
@@ -80,6 +89,12 @@ def step_loads(
     every element (the second is n0 + 1); N, dN, ddN (n_g, 4) the plain Hermite polynomials and derivatives at the
     Gauss points ``xi`` with weights ``w``; per boom ``attach``, ``direction``, ``rho``, ``rigid``, ``stowed`` (mass
     at O_i), ``rates``; per mesh its root node and element and its boom.
+
+    Booms with properties along the material (``exudyn_model/material.py``): ``elem_varying`` marks their elements,
+    whose tidal loads use the material's masses ``gauss_mass`` (n_el, n_g) at the Gauss points; ``rq_on`` marks
+    their root elements, whose sliding-material inertia and tidal loads use the root's own rule: points ``rq_xi``
+    (n_roots, n_r), the plain Hermite polynomials and derivatives there (n_roots, n_r, 4) and the masses ``rq_m``;
+    ``elem_root`` maps an element to its root's row (-1: none).
     """
     n_nodes = idx.shape[0]
     n_g = xi.shape[0]
@@ -143,7 +158,6 @@ def step_loads(
         cc = np.empty((4, 3))
         cr = np.empty((4, 3))
         da = np.empty(3)
-        dvs = np.zeros(3)
         fe = np.empty((4, 3))
         for j in range(root_node.shape[0]):
             U = rates[mesh_boom[j]]
@@ -151,10 +165,7 @@ def step_loads(
                 continue
             rn = root_node[j]
             ln = elem_len[root_elem[j]]
-            rj = elem_rho[root_elem[j]]  # the root element's mass per length (its material's mean)
-            # mass source of a root element whose mass per length follows its material: q l = (rho_exit - rj) U,
-            # entering with the exit's material velocity v_in = v_0 + U r_0' (0 for a uniform boom)
-            dq = (rho[mesh_boom[j]] - rj) * U
+            rj = elem_rho[root_elem[j]]
             for c in range(3):
                 cc[0, c] = q[rn, c]
                 cc[1, c] = ln * q[rn, 3 + c]
@@ -165,33 +176,32 @@ def step_loads(
                 cr[2, c] = qd[rn + 1, c]
                 cr[3, c] = ln * qd[rn + 1, 3 + c]
             fe[:, :] = 0.0
-            for g in range(n_g):
-                gg = (1.0 - xi[g]) * U / ln
-                dg = -2.0 * (1.0 - xi[g]) * U**2 / ln**2
+            # the root element's quadrature: the 5 Gauss points with its uniform mass per length, or, for a boom with
+            # properties along the material, its own composite rule with the material's masses at the points
+            own = rq_on[j]
+            n_q = rq_xi.shape[1] if own else n_g
+            for g in range(n_q):
+                if own:
+                    xg, Ng, dNg, ddNg = rq_xi[j, g], rq_N[j, g], rq_dN[j, g], rq_ddN[j, g]
+                else:
+                    xg, Ng, dNg, ddNg = xi[g], N[g], dN[g], ddN[g]
+                gg = (1.0 - xg) * U / ln
+                dg = -2.0 * (1.0 - xg) * U**2 / ln**2
                 for c in range(3):
                     r_xi = 0.0
                     r_xixi = 0.0
                     c_rate_xi = 0.0
                     for k in range(4):
-                        r_xi += dN[g, k] * cc[k, c]
-                        r_xixi += ddN[g, k] * cc[k, c]
-                        c_rate_xi += dN[g, k] * cr[k, c]
-                    c_rate_xi += U * (dN[g, 1] * q[rn, 3 + c] + dN[g, 3] * q[rn + 1, 3 + c])
-                    sl_rate = N[g, 1] * qd[rn, 3 + c] + N[g, 3] * qd[rn + 1, 3 + c]
+                        r_xi += dNg[k] * cc[k, c]
+                        r_xixi += ddNg[k] * cc[k, c]
+                        c_rate_xi += dNg[k] * cr[k, c]
+                    c_rate_xi += U * (dNg[1] * q[rn, 3 + c] + dNg[3] * q[rn + 1, 3 + c])
+                    sl_rate = Ng[1] * qd[rn, 3 + c] + Ng[3] * qd[rn + 1, 3 + c]
                     da[c] = 2.0 * U * sl_rate + 2.0 * gg * c_rate_xi + gg * gg * r_xixi + dg * r_xi
-                    if dq != 0.0:  # v_mat - v_in at this Gauss point (mesh.root_convective_terms' dv)
-                        v_mat = gg * r_xi + U * (N[g, 1] * q[rn, 3 + c] + N[g, 3] * q[rn + 1, 3 + c])
-                        for k in range(4):
-                            v_mat += N[g, k] * cr[k, c]
-                        dvs[c] = v_mat - qd[rn, c] - U * q[rn, 3 + c]
                 for k in range(4):
-                    s = -rj * ln * N[g, k] * w[g]
+                    s = -rq_m[j, g] * Ng[k] if own else -rj * ln * Ng[k] * w[g]
                     for c in range(3):
                         fe[k, c] += s * da[c]
-                    if dq != 0.0:
-                        s = -dq * N[g, k] * w[g]
-                        for c in range(3):
-                            fe[k, c] += s * dvs[c]
             for c in range(3):
                 nf[rn, c] += fe[0, c]
                 nf[rn, 3 + c] += ln * fe[1, c]
@@ -236,22 +246,28 @@ def step_loads(
         T[1] += x2 * f0 - x0 * f2
         T[2] += x0 * f1 - x1 * f0
     # flexible booms: consistent nodal forces rho l sum_g w_g S_g^T a(r_g), S = N [1, l, 1, l]
+    # (an element of a boom with properties along the material: the material's masses at its quadrature points,
+    # gauss_mass, or the root's own rule rq_*)
     sk = np.empty(4)
     for e in range(n0.shape[0]):
         i0 = n0[e]
         le = elem_len[e]
         wl = elem_rho[e] * le
-        for g in range(n_g):
-            sk[0] = N[g, 0]
-            sk[1] = N[g, 1] * le
-            sk[2] = N[g, 2]
-            sk[3] = N[g, 3] * le
+        jr = elem_root[e]
+        n_q = rq_xi.shape[1] if jr >= 0 else n_g
+        for g in range(n_q):
+            Ng = rq_N[jr, g] if jr >= 0 else N[g]
+            sk[0] = Ng[0]
+            sk[1] = Ng[1] * le
+            sk[2] = Ng[2]
+            sk[3] = Ng[3] * le
             x = sk[0] * q[i0, 0] + sk[1] * q[i0, 3] + sk[2] * q[i0 + 1, 0] + sk[3] * q[i0 + 1, 3]
             y = sk[0] * q[i0, 1] + sk[1] * q[i0, 4] + sk[2] * q[i0 + 1, 1] + sk[3] * q[i0 + 1, 4]
             z = sk[0] * q[i0, 2] + sk[1] * q[i0, 5] + sk[2] * q[i0 + 1, 2] + sk[3] * q[i0 + 1, 5]
             _tidal(x, y, z, R, muR3, mu, a)
+            mg = rq_m[jr, g] if jr >= 0 else (gauss_mass[e, g] if elem_varying[e] else wl * w[g])
             for c in range(3):
-                s = wl * w[g] * a[c]
+                s = mg * a[c]
                 nf[i0, c] += s * sk[0]
                 nf[i0, 3 + c] += s * sk[1]
                 nf[i0 + 1, c] += s * sk[2]

@@ -21,8 +21,26 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.gravity import rigid_line_loads
-from exudyn_model.material import element_mass_per_length, exit_density, rod_moments, stowed_mass
-from exudyn_model.mesh import _DDN_GAUSS, _DN_GAUSS, _N_GAUSS, W_GAUSS, XI_GAUSS, BoomMesh
+from exudyn_model.material import (
+    ROOT_POINTS,
+    element_mass_per_length,
+    element_quadrature,
+    exit_density,
+    node_sigma,
+    rod_moments,
+    stowed_mass,
+)
+from exudyn_model.mesh import (
+    _DDN_GAUSS,
+    _DN_GAUSS,
+    _N_GAUSS,
+    W_GAUSS,
+    XI_GAUSS,
+    BoomMesh,
+    hermite,
+    hermite_dxi,
+    hermite_dxi2,
+)
 from scenarios.schema import DeploymentProfile, Scenario
 
 
@@ -198,10 +216,44 @@ class StateLoads:
         self.elem_rho = np.concatenate([np.zeros(0)] + [element_mass_per_length(m.spec, m.lengths) for m in meshes])
         lengths = np.concatenate([np.zeros(0)] + [np.asarray(m.lengths, dtype=float) for m in meshes])
         self.elem_len = lengths
+        # booms with properties along the material: the material's masses at every element's Gauss points, and the
+        # root elements' own composite rule (set with their length, set_root_quadrature)
+        n_el = lengths.shape[0]
+        self.elem_varying = np.zeros(n_el, dtype=np.bool_)
+        self.gauss_mass = np.zeros((n_el, XI_GAUSS.shape[0]))
+        self.elem_root = np.full(n_el, -1, dtype=np.int64)
+        n_r = len(meshes)
+        self.rq_on = np.zeros(n_r, dtype=np.bool_)
+        self.rq_xi = np.zeros((n_r, ROOT_POINTS))
+        self.rq_N = np.zeros((n_r, ROOT_POINTS, 4))
+        self.rq_dN = np.zeros((n_r, ROOT_POINTS, 4))
+        self.rq_ddN = np.zeros((n_r, ROOT_POINTS, 4))
+        self.rq_m = np.zeros((n_r, ROOT_POINTS))
+        for j, m in enumerate(meshes):
+            if m.spec.distribution is None:
+                continue
+            e0 = int(self.root_elem[j])
+            sg = node_sigma(m.lengths)
+            for k, lk in enumerate(m.lengths):
+                self.elem_varying[e0 + k] = True
+                self.gauss_mass[e0 + k] = element_quadrature(m.spec, float(sg[k + 1]), float(lk))[2]
+            self.rq_on[j] = True
+            self.elem_root[e0] = j
+            self.set_root_quadrature(j, m.material_length, float(m.lengths[0]))
         self.rigid_booms = [i for i, b in enumerate(scenario.booms) if b.rigid]
         from exudyn_model.kernel import step_loads  # numba: imported with the first run, not with the package
 
         self._kernel = step_loads
+
+    def set_root_quadrature(self, j: int, material_length_m: float, root_length_m: float) -> None:
+        """Mesh j's root element (a boom with properties along the material) holds [sigma_1, sigma_1 + l]: its
+        composite rule and the material's masses at its points (``material.element_quadrature``)."""
+        xi, _, m = element_quadrature(self.meshes[j].spec, material_length_m, root_length_m, composite=True)
+        self.rq_xi[j] = xi
+        self.rq_N[j] = hermite(xi, 1.0)
+        self.rq_dN[j] = hermite_dxi(xi, 1.0)
+        self.rq_ddN[j] = hermite_dxi2(xi, 1.0)
+        self.rq_m[j] = m
 
     def set_root_lengths(
         self, lengths: NDArray[np.float64], mass_per_length: NDArray[np.float64] | None = None
@@ -239,6 +291,8 @@ class StateLoads:
         nf = np.empty((self.n_nodes, 6))
         self._kernel(
             u, ud, self.hub_ref, self.hub_idx, self.idx, self.qref, self.n0, self.elem_len, self.elem_rho,
+            self.elem_varying, self.gauss_mass, self.elem_root, self.rq_on, self.rq_xi, self.rq_N, self.rq_dN,
+            self.rq_ddN, self.rq_m,
             _N_GAUSS, _DN_GAUSS, _DDN_GAUSS, XI_GAUSS, W_GAUSS, R, self.mu, self.hub_mass, self.hub_inertia,
             c.attach, c.direction, c.rho if exit_rho is None else exit_rho, c.rigid, stowed, rates, self.root_node,
             self.root_elem, self.mesh_boom,

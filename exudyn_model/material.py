@@ -6,10 +6,17 @@ material coordinate of node k is the arc length from it to the tip, ``sigma_k = 
 time for k >= 1; element k holds the material [sigma_{k+1}, sigma_k], the root element [sigma_1, L(t)], which grows
 at the exit. Each ObjectANCFCable element has one mass per length and one bending stiffness: it gets
 
-* ``massPerLength`` = (exact mass of its material) / (its length): the element's mass is exact, its first and
-  second moments are those of the uniform element of that mass (error O(rho' l^2) per element);
-* ``bendingStiffness`` = the length-average of EI over its material (exact for a curvature constant over the
-  element; a step of EI inside an element makes an O(l) error of that element's stiffness).
+* ``massPerLength`` = (exact mass of its material) / (its length), so the element's mass is exact;
+* ``bendingStiffness`` = the length-average of EI over its material;
+* the rest of its material's inertia, ``int (rho - massPerLength) S^T S ds``, and bending stiffness,
+  ``int (EI - bendingStiffness) S''^T S'' ds``, as a mass and a stiffness matrix on its two nodes (one
+  ``ObjectGenericODE2`` per element, :func:`delta_mass_matrix`, :func:`delta_stiffness_matrix`), so that its
+  matrices are the consistent ones of the material's properties (without them, the cable's uniform element of the
+  right mass has first and second moments off by O(rho' l^3) and the frequencies converge at second order only).
+
+Its momentum, tidal loads and (root element) sliding-material inertia integrate the same density at the element's
+quadrature points (:func:`element_quadrature`). The model's density field is then the material's own, advected
+with it: a split only re-partitions it, so P and H are kept (tests/test_exudyn_distribution.py).
 
 Steps of a property (a station given twice) are made element boundaries (:func:`material_nodes`): the mesh's
 material nodes sit at the multiples of the material element length l_e (as for a uniform boom) and at the steps,
@@ -28,6 +35,11 @@ from numpy.typing import NDArray
 
 from scenarios.schema import BoomSpec
 
+GAUSS_POINTS = 5  # as mesh.GAUSS_POINTS: exact for rho (linear) times the degree-6 mass integrands
+_XG, _WG = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+_XI5, _W5 = 0.5 * (_XG + 1.0), 0.5 * _WG
+#: points of the root element's composite rule: two 5-point rules, split at a step (or kink) inside it
+ROOT_POINTS = 2 * GAUSS_POINTS
 #: a multiple of l_e closer than this fraction of l_e to a step is dropped (the step is the node): elements stay
 #: between 0.3 l_e and 1.3 l_e long
 STEP_MERGE_FRACTION = 0.3
@@ -132,3 +144,69 @@ def next_material_node(spec: BoomSpec, element_length_m: float, sigma_m: float) 
         return element_length_m
     above = nodes[nodes > sigma_m + 1e-9 * element_length_m]
     return float(above[0] - sigma_m) if above.size else element_length_m
+
+
+def element_quadrature(
+    spec: BoomSpec, sigma_out_m: float, length_m: float, composite: bool = False
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Quadrature of an element holding the material [sigma_out, sigma_out + l] (xi = 1 at sigma_out, the outer
+    node; xi = 0 at the inner one): points ``xi``, unit weights ``w`` (sum 1) and masses ``m = rho(sigma(xi)) l w``.
+
+    Plain: the 5-point Gauss rule (exact for a linear density times a polynomial of degree <= 8; material elements
+    never hold a step, ``material_nodes``). ``composite`` (the root element, whose material changes as it grows):
+    two 5-point rules split at the step inside it (the first, if it holds several), else at the first kink inside
+    it, else at xi = 1/2, so that a single step or kink in the root element is integrated exactly.
+    """
+    l = float(length_m)
+    if not composite:
+        xi, w = _XI5.copy(), _W5.copy()
+    else:
+        cut = 0.5
+        dist = spec.distribution
+        if dist is not None:
+            inside = [x for x in dist.steps_m if sigma_out_m < x < sigma_out_m + l] or [
+                x for x in dist.breakpoints_m if sigma_out_m < x < sigma_out_m + l
+            ]
+            if inside:
+                cut = 1.0 - (inside[0] - sigma_out_m) / l
+        xi = np.concatenate((cut * _XI5, cut + (1.0 - cut) * _XI5))
+        w = np.concatenate((cut * _W5, (1.0 - cut) * _W5))
+    sigma = sigma_out_m + (1.0 - xi) * l
+    rho = np.asarray(spec.property_at(sigma, _RHO), dtype=float)
+    return xi, w, rho * l * w
+
+
+def delta_mass_matrix(
+    xi: NDArray[np.float64], w: NDArray[np.float64], m: NDArray[np.float64], mass_per_length: float, length_m: float
+) -> NDArray[np.float64]:
+    """Mass matrix (12, 12) on an element's node coordinates [r0, r0', r1, r1'] that adds to the cable's uniform
+    ``mass_per_length`` the rest of the material's inertia: sum_g (m_g - mass_per_length l w_g) S_g^T S_g with
+    S = [S1, l S2, S3, l S4] (x) I_3 (the cable's Hermite interpolation)."""
+    l = float(length_m)
+    x = xi
+    s = np.stack((1 - 3 * x**2 + 2 * x**3, l * (x - 2 * x**2 + x**3), 3 * x**2 - 2 * x**3, l * (-(x**2) + x**3)), -1)
+    c = m - mass_per_length * l * w
+    return np.kron(np.einsum("g,gi,gj->ij", c, s, s), np.eye(3))
+
+
+def delta_stiffness_matrix(
+    spec: BoomSpec,
+    sigma_out_m: float,
+    length_m: float,
+    xi: NDArray[np.float64],
+    w: NDArray[np.float64],
+    bending_stiffness_Nm2: float,
+) -> NDArray[np.float64]:
+    """Stiffness matrix (12, 12) on an element's node coordinates [r0, r0', r1, r1'] that adds to the cable's uniform
+    ``bending_stiffness_Nm2`` (the material's mean) the rest of the material's bending stiffness: the energy
+    1/2 int (EI - EI_mean) |r''|^2 ds = 1/2 q^T dK q, dK = sum_g (EI_g - EI_mean) l w_g B_g^T B_g, B = S'' (x) I_3.
+
+    |r''| is the curvature of a unit-slope line (the cable's axial strain, ~1e-7, is neglected in this part only);
+    the energy is invariant under translations and rotations of q, so its forces are internal (no net force or
+    moment). Exact for the piecewise-linear EI with the element's quadrature (``element_quadrature``)."""
+    l = float(length_m)
+    x = xi
+    B = np.stack((-6 + 12 * x, l * (-4 + 6 * x), 6 - 12 * x, l * (-2 + 6 * x)), -1) / l**2
+    EI = np.asarray(spec.property_at(sigma_out_m + (1.0 - xi) * l, _EI), dtype=float)
+    c = (EI - bending_stiffness_Nm2) * l * w
+    return np.kron(np.einsum("g,gi,gj->ij", c, B, B), np.eye(3))

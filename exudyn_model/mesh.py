@@ -245,28 +245,21 @@ def root_inertia_force(
     length: float,
     rho: float,
     growth_rate_mps: float,
-    exit_rho: float | None = None,
+    quadrature: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> NDArray[np.float64]:
     """Generalised force (2, 6) on the root element's nodes that makes its inertia that of the sliding material.
 
     f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
-
-    ``exit_rho``: the density of the material entering at the exit, when it differs from the element's mass per
-    length ``rho`` (a boom with properties along the material, exudyn_model/material.py). The element's mass per
-    length then follows its material, rho' = (exit_rho - rho) U / l, a mass source q l = (exit_rho - rho) U spread
-    over the element; it is material that left the stowage at the exit with the exit's material velocity
-    v_in = v_0 + U r_0', so it gets -q l sum_g w_g S_g^T (v_mat - v_in)_g (else it would appear with the local
-    velocity and carry momentum the hub never gave it).
+    ``quadrature`` = (xi, m): a boom with properties along the material, the root element's own points and the
+    material's masses there (``material.element_quadrature``, composite), f = -sum_g m_g S_g^T (a_mat - S q'')_g.
     """
-    U = growth_rate_mps
-    dv, da = root_convective_terms(q2, qd2, length, U, XI_GAUSS)
-    N = _N_GAUSS
-    fe = (-rho * length) * (N * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
-    if exit_rho is not None and exit_rho != rho:
-        sc = np.array([1.0, length, 1.0, length])[:, None]
-        v_mat = N @ (sc * qd2.reshape(4, 3)) + dv
-        v_in = qd2[0, :3] + U * q2[0, 3:]
-        fe += (-(exit_rho - rho) * U) * (N * W_GAUSS[:, None]).T @ (v_mat - v_in)
+    if quadrature is None:
+        _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
+        fe = (-rho * length) * (_N_GAUSS * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
+    else:
+        xi, m = quadrature
+        _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, xi)
+        fe = -(hermite(xi, 1.0) * m[:, None]).T @ da
     fe[1::2] *= length  # ... and S = N [1, l, 1, l]: the slope rows carry l
     return fe.reshape(2, 6)
 

@@ -22,7 +22,14 @@ from exudyn_model.gravity import tip_body_loads
 from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
 from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
-from exudyn_model.material import exit_density, period_properties, root_properties
+from exudyn_model.material import (
+    delta_mass_matrix,
+    delta_stiffness_matrix,
+    element_quadrature,
+    exit_density,
+    period_properties,
+    root_properties,
+)
 from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B
 from exudyn_model.options import options_of
 from exudyn_model.outputs import state_row
@@ -216,6 +223,7 @@ class _Segment:
         ]
         self.drive_joint: HubDriveJoint | None = None  # a driven hub's joint: its torque joins the output rows
         self.tip_bodies = any(b.has_tip_body for b in scenario.booms)
+        self.mesh_row = {m.index: j for j, m in enumerate(meshes)}
         # root elements' masses per length of booms with a distribution (set every step; the others keep theirs)
         self.root_mpl = (
             {m.index: float(self.loads.elem_rho[j]) for m, j in zip(meshes, self.loads.root_elem, strict=True)}
@@ -352,6 +360,15 @@ class _Segment:
                     self.root_mpl[m.index] = mpl
                     mbs.SetObjectParameter(el, "massPerLength", mpl)
                     mbs.SetObjectParameter(el, "bendingStiffness", EI)
+                    xi, w, mq = element_quadrature(m.spec, material, lr, composite=True)
+                    dK = delta_stiffness_matrix(m.spec, material, lr, xi, w, EI)
+                    obj = self.sys.material_mass_objects[m.index][0]
+                    mbs.SetObjectParameter(obj, "massMatrix", delta_mass_matrix(xi, w, mq, mpl, lr))
+                    mbs.SetObjectParameter(obj, "stiffnessMatrix", dK)
+                    mbs.SetObjectParameter(
+                        obj, "forceVector", -dK @ self.sys.boom_qref[self.mesh_row[m.index]][:2].reshape(12)
+                    )
+                    self.loads.set_root_quadrature(self.mesh_row[m.index], material, lr)
                 changed = True
         if changed:
             self.loads.set_root_lengths(

@@ -16,8 +16,15 @@ from numpy.typing import NDArray
 
 from exudyn_model.hub import Deployment, MassProperties, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross, ep_rates, ep_to_matrix, g_local, matrix_to_ep
-from exudyn_model.material import element_bending_stiffness, element_mass_per_length
-from exudyn_model.mesh import W_GAUSS, XI_GAUSS, BoomMesh, gauss_shapes, root_convective_terms
+from exudyn_model.material import (
+    delta_mass_matrix,
+    delta_stiffness_matrix,
+    element_bending_stiffness,
+    element_mass_per_length,
+    element_quadrature,
+    node_sigma,
+)
+from exudyn_model.mesh import W_GAUSS, XI_GAUSS, BoomMesh, gauss_shapes, hermite, root_convective_terms
 from exudyn_model.options import options_of
 from scenarios.schema import Scenario
 
@@ -64,6 +71,13 @@ def momentum(
     P = P + A @ Pf_B
     H = H + cross(hub.r, A @ Pf_B) + A @ Hf_B
     for mesh in state.meshes:
+        if mesh.spec.distribution is not None:
+            dM, dS, dP, dH = _material_momentum(mesh, dep.rates_mps[mesh.index])
+            M, S, P, H = M + dM, S + dS, P + dP, H + dH
+            if mesh.spec.has_tip_body:
+                dM, dS, dP, dH = tip_node_momentum(mesh)
+                M, S, P, H = M + dM, S + dS, P + dP, H + dH
+            continue
         ls = np.asarray(mesh.lengths)
         Sh = gauss_shapes(ls)
         ec = mesh.element_coords()
@@ -74,8 +88,7 @@ def momentum(
         if U != 0.0:
             dv, _ = root_convective_terms(mesh.q[:2], mesh.qd[:2], ls[0], U, XI_GAUSS)
             v[0] = v[0] + dv
-        # (n_el, n_g) masses: each element's mass per length is its material's mean (exudyn_model/material.py)
-        w = element_mass_per_length(mesh.spec, ls)[:, None] * np.outer(ls, W_GAUSS)
+        w = mesh.spec.density_kgpm * np.outer(ls, W_GAUSS)  # (n_el, n_g) masses
         M += w.sum()
         S = S + np.einsum("eg,egc->c", w, r)
         P = P + np.einsum("eg,egc->c", w, v)
@@ -84,6 +97,45 @@ def momentum(
             dM, dS, dP, dH = tip_node_momentum(mesh)
             M, S, P, H = M + dM, S + dS, P + dP, H + dH
     return M, S, P, H
+
+
+def _material_momentum(mesh: BoomMesh, rate_mps: float) -> tuple[float, NDArray, NDArray, NDArray]:
+    """Mass, first moment, momentum and angular momentum about the frame origin of a boom whose properties vary
+    along the material: the material's density at each element's quadrature points (``material.element_quadrature``,
+    the root element's composite rule), the same density as the elements' mass matrices (cable + ObjectGenericODE2)
+    and loads."""
+    sg = node_sigma(mesh.lengths)
+    ec = mesh.element_coords()
+    ev = mesh.element_coords(mesh.qd)
+    M, S, P, H = 0.0, np.zeros(3), np.zeros(3), np.zeros(3)
+    for k, lk in enumerate(mesh.lengths):
+        xi, _, m = element_quadrature(mesh.spec, float(sg[k + 1]), float(lk), composite=k == 0)
+        Sh = hermite(xi, float(lk))  # (n, 4)
+        r = Sh @ ec[k]
+        v = Sh @ ev[k]
+        if k == 0 and rate_mps != 0.0:
+            v = v + root_convective_terms(mesh.q[:2], mesh.qd[:2], float(lk), rate_mps, xi)[0]
+        M += float(m.sum())
+        S = S + m @ r
+        P = P + m @ v
+        H = H + m @ cross(r, v)
+    return M, S, P, H
+
+
+def material_corrections(mesh: BoomMesh, bending_stiffness_Nm2: float) -> list[tuple[NDArray, NDArray]]:
+    """Per element of a boom whose properties vary along the material, the mass and stiffness matrices (12, 12)
+    that add to its cable's uniform mass per length and bending stiffness (the material's means) the rest of its
+    material's inertia and stiffness (``material.delta_mass_matrix``, ``material.delta_stiffness_matrix``)."""
+    sg = node_sigma(mesh.lengths)
+    mpl = element_mass_per_length(mesh.spec, mesh.lengths)
+    EI = element_bending_stiffness(mesh.spec, mesh.lengths, bending_stiffness_Nm2)
+    out = []
+    for k, lk in enumerate(mesh.lengths):
+        xi, w, m = element_quadrature(mesh.spec, float(sg[k + 1]), float(lk), composite=k == 0)
+        dM = delta_mass_matrix(xi, w, m, float(mpl[k]), float(lk))
+        dK = delta_stiffness_matrix(mesh.spec, float(sg[k + 1]), float(lk), xi, w, float(EI[k]))
+        out.append((dM, dK))
+    return out
 
 
 def tip_mass_matrix(mesh: BoomMesh) -> NDArray[np.float64] | None:
@@ -241,6 +293,9 @@ class ExudynSystem:
         self.point_nodes: list[Any] = []
         self.boom_elements: list[list[Any]] = []
         self.boom_qref: list[NDArray[np.float64]] = []
+        #: per boom with properties along the material, its elements' ObjectGenericODE2 (mass and stiffness matrices,
+        #: root first)
+        self.material_mass_objects: dict[int, list[Any]] = {}
         all_nodes = []
         for mesh in state.meshes:
             b = mesh.spec
@@ -269,6 +324,20 @@ class ExudynSystem:
                 )
                 for k in range(mesh.n_elements)
             ]
+            if b.distribution is not None:  # the rest of each element's material inertia and stiffness (material.py)
+                # Exudyn's coordinates are displacements from the reference (this segment's start), so the force of the
+                # stiffness on the reference coordinates is the constant part: -dK (q_ref + u)
+                self.material_mass_objects[i] = [
+                    mbs.AddObject(
+                        ii.ObjectGenericODE2(
+                            nodeNumbers=[nodes[k], nodes[k + 1]],
+                            massMatrix=dM,
+                            stiffnessMatrix=dK,
+                            forceVector=-dK @ mesh.q[k : k + 2].reshape(12),
+                        )
+                    )
+                    for k, (dM, dK) in enumerate(material_corrections(mesh, EI[i]))
+                ]
             self.point_nodes.append(self._add_clamp(ii, mesh, nodes[0], hub))
             self.boom_nodes.append(nodes)
             self.boom_elements.append(els)
