@@ -22,7 +22,7 @@ SPEC = ModelSpec(
     simulate=simulate,
     # Exudyn's ObjectANCFCable has one isotropic bending stiffness: EI_v != EI_w is refused (ExudynModelError)
     # and the cable node's slope carries no twist, so a tip body's transverse inertia must be axisymmetric
-    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia", "varying_properties"},
+    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia"},
     column_prefix="exu_",
     source_packages=("exudyn_model", "scenarios"),
     refinements=refinements,

@@ -474,3 +474,100 @@ def test_uniform_boom_given_as_a_distribution_reproduces_the_uniform_model():
         diffs[c] = float(np.nanmax(np.abs(y - x))) / scale
     worst = max(diffs, key=diffs.get)
     assert diffs[worst] < 1e-9, (worst, diffs[worst])
+
+
+# ---------------------------------------------------------------------------------------------------------- loads
+def test_compiled_loads_equal_the_scalar_formulas_with_distributions():
+    """The per-step kernel (exudyn_model/kernel.py) on booms with properties along the material, against the scalar
+    definitions: tidal element loads sum_g m_g S_g^T a(r_g) with the material's masses at each element's quadrature
+    points (the root's composite rule, here with the step inside it), the sliding root material's inertia
+    (``mesh.root_inertia_force`` with that quadrature) and the mechanism's thrust -rho(L) U^2 e with the density at
+    the exit; and the segment table's hub mass properties and stowed masses against ``hub.hub_mass_properties`` for a
+    tapered rigid boom too. A perturbed state with the orbit at 6 000 km; round-off: 1e-9 relative for the tidal
+    field (a difference of terms 1e5 times larger, as tests/test_exudyn_loads.py), 1e-12 for the rest."""
+    from exudyn_model.gravity import rigid_line_loads, tidal_acceleration
+    from exudyn_model.hub import deployment_at
+    from exudyn_model.kinematics import matrix_to_ep
+    from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
+    from exudyn_model.material import element_quadrature, node_sigma
+    from exudyn_model.mesh import BoomMesh, hermite, root_inertia_force
+
+    data = _raw("spin_deploy_flexible")
+    data["booms"] = [data["booms"][0], data["booms"][2], data["booms"][1]]
+    for b, (table, kind) in zip(data["booms"], [(TAPER, "taper"), (STEP_AT_9, "distribution"), (TAPER, "taper")]):
+        b.update(length_start_m=5.0, length_final_m=15.0)
+        _with_properties(data, b, table, kind)
+    data["booms"][2]["rigid"] = True
+    sc = Scenario.from_dict(data)
+    rng = np.random.default_rng(13)
+    t = 42.0  # L = 9.2 m: the stepped boom's step (sigma = 9) is 0.2 m inside its root element
+    dep = deployment_at(sc, t)
+    meshes = []
+    for i, b in enumerate(sc.booms[:2]):
+        lengths = [dep.lengths_m[i] - 3 * 2.0] + [2.0] * 3
+        s = np.concatenate(([0.0], np.cumsum(lengths)))
+        q = np.hstack((np.outer(s, b.direction), np.tile(b.direction, (5, 1)))) + 1e-3 * rng.normal(size=(5, 6))
+        meshes.append(BoomMesh(i, b, 2.0, q, 1e-2 * rng.normal(size=(5, 6)), lengths))
+    ang = 0.3
+    A = np.array([[np.cos(ang), -np.sin(ang), 0.0], [np.sin(ang), np.cos(ang), 0.0], [0.0, 0.0, 1.0]])
+    r_h = np.array([0.2, -0.1, 0.05])
+    hub_ref = np.concatenate((r_h, matrix_to_ep(A)))
+    hub_idx = np.arange(7)
+    idx = [7 + np.arange(30).reshape(5, 6), 37 + np.arange(30).reshape(5, 6)]
+    u = np.zeros(67)
+    ud = np.zeros(67)
+    for m, ix in zip(meshes, idx, strict=True):
+        ud[ix] = m.qd
+    consts = BoomConstants.of(sc)
+    loads = StateLoads(sc, consts, meshes, hub_ref, hub_idx, idx, [m.q.copy() for m in meshes])
+    tab = SegmentSchedule(sc, consts, t, 0.5, 2)
+    R = tab.R[0]
+    mu = sc.orbit.mu_m3ps2
+    rates = np.array(dep.rates_mps)
+    F, T, nf, _, _ = loads.compute(u, ud, R, tab.lengths[0], tab.stowed[0], rates, exit_rho=tab.exit_rho[0],
+                                   mechanism=True, root_inertia=True, gravity=True)  # fmt: skip
+    # scalar: tidal element loads and root inertia per mesh
+    nf0 = []
+    for m in meshes:
+        sg = node_sigma(m.lengths)
+        ec = m.element_coords()
+        f = np.zeros((5, 6))
+        for k, lk in enumerate(m.lengths):
+            xi, _, mg = element_quadrature(m.spec, float(sg[k + 1]), lk, composite=k == 0)
+            S = hermite(xi, lk)
+            fe = np.einsum("g,gk,gc->kc", mg, S, tidal_acceleration(S @ ec[k], R, mu))
+            f[k, :3] += fe[0]
+            f[k, 3:] += fe[1]
+            f[k + 1, :3] += fe[2]
+            f[k + 1, 3:] += fe[3]
+        xi, _, mg = element_quadrature(m.spec, m.material_length, m.lengths[0], composite=True)
+        f[:2] += root_inertia_force(m.q[:2], m.qd[:2], m.lengths[0], 0.0, rates[m.index], quadrature=(xi, mg))
+        nf0.append(f)
+    nf0 = np.concatenate(nf0)
+    assert np.abs(nf - nf0).max() <= 1e-9 * np.abs(nf0).max()
+    # the stepped boom's root element holds the step: its composite rule is split there
+    m1 = meshes[1]
+    xi, w, _ = element_quadrature(sc.booms[1], m1.material_length, m1.lengths[0], composite=True)
+    cut = 1.0 - (9.0 - m1.material_length) / m1.lengths[0]
+    assert xi[:5].max() < cut < xi[5:].min() and w[:5].sum() == pytest.approx(cut, rel=1e-14)
+    # the hub: its mass properties, the stowed masses and the exit densities
+    mp = hub_mass_properties(sc, t)
+    assert abs(tab.mass[0] / mp.mass - 1.0) < 1e-13
+    np.testing.assert_allclose(tab.com[0], mp.com_B, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(tab.inertia6[0], mp.exudyn_inertia(), rtol=1e-12)
+    for i, b in enumerate(sc.booms):
+        L = dep.lengths_m[i]
+        assert tab.stowed[0, i] == pytest.approx(b.material_mass_kg(L, 15.0), rel=1e-13)
+        assert tab.exit_rho[0, i] == pytest.approx(float(b.property_at(L, "density_kgpm")), rel=1e-14)
+    # the rigid tapered boom's tidal loads: piecewise Gauss against a 4000-point midpoint sum of rho(sigma) a(r)
+    b = sc.booms[2]
+    L = dep.lengths_m[2]
+    start, e = r_h + A @ np.array(b.attach_m), A @ np.array(b.direction)
+    dF, dT = rigid_line_loads(start, e, L, b.density_kgpm, r_h, R, mu, spec=b)
+    s = (np.arange(4000) + 0.5) * L / 4000
+    r = start + np.outer(s, e)
+    dm = b.property_at(L - s, "density_kgpm") * L / 4000
+    fm = dm[:, None] * tidal_acceleration(r, R, mu)
+    Fm, Tm = fm.sum(axis=0), np.cross(r - r_h, fm).sum(axis=0)
+    assert np.abs(dF - Fm).max() < 1e-6 * np.abs(Fm).max()
+    assert np.abs(dT - Tm).max() < 1e-6 * np.abs(Tm).max()
