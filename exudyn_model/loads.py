@@ -23,11 +23,13 @@ from numpy.typing import NDArray
 from exudyn_model.gravity import rigid_line_loads
 from exudyn_model.material import (
     ROOT_POINTS,
+    RootUpdate,
     element_mass_per_length,
     element_quadrature,
     exit_density,
     node_sigma,
     rod_moments,
+    root_update,
     stowed_mass,
 )
 from exudyn_model.mesh import (
@@ -37,9 +39,6 @@ from exudyn_model.mesh import (
     W_GAUSS,
     XI_GAUSS,
     BoomMesh,
-    hermite,
-    hermite_dxi,
-    hermite_dxi2,
 )
 from scenarios.schema import DeploymentProfile, Scenario
 
@@ -245,15 +244,17 @@ class StateLoads:
 
         self._kernel = step_loads
 
-    def set_root_quadrature(self, j: int, material_length_m: float, root_length_m: float) -> None:
+    def set_root_quadrature(
+        self, j: int, material_length_m: float, root_length_m: float, update: RootUpdate | None = None
+    ) -> None:
         """Mesh j's root element (a boom with properties along the material) holds [sigma_1, sigma_1 + l]: its
-        composite rule and the material's masses at its points (``material.element_quadrature``)."""
-        xi, _, m = element_quadrature(self.meshes[j].spec, material_length_m, root_length_m, composite=True)
-        self.rq_xi[j] = xi
-        self.rq_N[j] = hermite(xi, 1.0)
-        self.rq_dN[j] = hermite_dxi(xi, 1.0)
-        self.rq_ddN[j] = hermite_dxi2(xi, 1.0)
-        self.rq_m[j] = m
+        composite rule and the material's masses at its points (``material.root_update``, or ``update``)."""
+        ru = update if update is not None else root_update(self.meshes[j].spec, material_length_m, root_length_m)
+        self.rq_xi[j] = ru.xi
+        self.rq_N[j] = ru.N
+        self.rq_dN[j] = ru.dN
+        self.rq_ddN[j] = ru.ddN
+        self.rq_m[j] = ru.masses
 
     def set_root_lengths(
         self, lengths: NDArray[np.float64], mass_per_length: NDArray[np.float64] | None = None

@@ -30,9 +30,13 @@ the uniform model is the one it was, bit for bit.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import NDArray
 
+from scenarios.distribution import PROPERTIES, MaterialDistribution
 from scenarios.schema import BoomSpec
 
 GAUSS_POINTS = 5  # as mesh.GAUSS_POINTS: exact for rho (linear) times the degree-6 mass integrands
@@ -45,6 +49,73 @@ ROOT_POINTS = 2 * GAUSS_POINTS
 STEP_MERGE_FRACTION = 0.3
 _RHO = "density_kgpm"
 _EI = "bending_stiffness_v_Nm2"  # the model is isotropic (exudyn_model/simulate.py refuses EI_v != EI_w)
+
+
+@dataclass(frozen=True)
+class _Pieces:
+    """A distribution's pieces as arrays (``MaterialDistribution._pieces``) with, per property, the coefficients
+    prop = c0 + c1 sigma on each piece and the cumulative integral at the piece starts: the per-step evaluations
+    of the root element (its properties change every step) without the distribution's Python loops."""
+
+    a: NDArray[np.float64]  # (K,) piece starts
+    f: NDArray[np.float64]  # (P, K, 2) values at the piece ends
+    b: NDArray[np.float64]  # (K,) piece ends
+    c0: NDArray[np.float64]  # (P, K)
+    c1: NDArray[np.float64]  # (P, K)
+    cum: NDArray[np.float64]  # (P, K) int_0^{a_k} prop
+    length: float
+
+
+_PIECES: dict[int, tuple[MaterialDistribution, _Pieces]] = {}
+
+
+def _pieces(dist: MaterialDistribution) -> _Pieces:
+    """The cached :class:`_Pieces` of ``dist`` (by identity: hashing a frozen distribution hashes all its stations,
+    every call; the entry holds the distribution, so its id is not reused)."""
+    hit = _PIECES.get(id(dist))
+    if hit is not None and hit[0] is dist:
+        return hit[1]
+    if len(_PIECES) > 256:
+        _PIECES.clear()
+    pieces = _make_pieces(dist)
+    _PIECES[id(dist)] = (dist, pieces)
+    return pieces
+
+
+def _make_pieces(dist: MaterialDistribution) -> _Pieces:
+    a, b, f = dist._pieces()
+    c1 = (f[:, :, 1] - f[:, :, 0]) / (b - a)
+    c0 = f[:, :, 0] - c1 * a
+    whole = c0 * (b - a) + 0.5 * c1 * (b * b - a * a)
+    cum = np.concatenate((np.zeros((f.shape[0], 1)), np.cumsum(whole, axis=1)[:, :-1]), axis=1)
+    return _Pieces(a, f, b, c0, c1, cum, dist.length_m)
+
+
+def _value(dist: MaterialDistribution, sigma: NDArray[np.float64] | float, prop: str) -> NDArray[np.float64]:
+    """``dist.at(sigma, prop)`` (the same formula: right-continuous, clipped to the material)."""
+    t = _pieces(dist)
+    p = PROPERTIES.index(prop)
+    x = np.minimum(np.maximum(np.asarray(sigma, dtype=float), 0.0), t.length)  # np.clip: 10x the call overhead
+    k = np.minimum(np.maximum(np.searchsorted(t.a, x, side="right") - 1, 0), len(t.a) - 1)
+    return t.f[p, k, 0] + (t.f[p, k, 1] - t.f[p, k, 0]) * ((x - t.a[k]) / (t.b[k] - t.a[k]))
+
+
+def _cumulative(dist: MaterialDistribution, sigma: NDArray[np.float64] | float, prop: str) -> NDArray[np.float64]:
+    """int_0^sigma prop (sigma clipped to the material); differences of it equal ``dist.integral`` to round-off."""
+    t = _pieces(dist)
+    p = PROPERTIES.index(prop)
+    x = np.minimum(np.maximum(np.asarray(sigma, dtype=float), 0.0), t.length)
+    k = np.minimum(np.maximum(np.searchsorted(t.a, x, side="right") - 1, 0), len(t.a) - 1)
+    a = t.a[k]
+    return t.cum[p, k] + t.c0[p, k] * (x - a) + 0.5 * t.c1[p, k] * (x * x - a * a)
+
+
+_EYE3 = np.eye(3)
+
+
+def _times_eye3(m4: NDArray[np.float64]) -> NDArray[np.float64]:
+    """kron(m4, I_3) for a (4, 4) matrix, without np.kron's overhead (it runs every step for the root)."""
+    return (m4[:, None, :, None] * _EYE3[None, :, None, :]).reshape(12, 12)
 
 
 def node_sigma(lengths: list[float] | NDArray[np.float64]) -> NDArray[np.float64]:
@@ -80,14 +151,18 @@ def root_properties(spec: BoomSpec, material_length_m: float, root_length_m: flo
     distribution (``material_length_m`` = sigma_1, the material coordinate of node 1)."""
     dist = spec.distribution
     assert dist is not None
-    s0, s1 = material_length_m, material_length_m + root_length_m
-    return dist.mass_kg(s0, s1) / root_length_m, dist.integral(_EI, s0, s1) / root_length_m
+    s = np.array([material_length_m, material_length_m + root_length_m])
+    m = _cumulative(dist, s, _RHO)
+    ei = _cumulative(dist, s, _EI)
+    return float(m[1] - m[0]) / root_length_m, float(ei[1] - ei[0]) / root_length_m
 
 
 def exit_density(spec: BoomSpec, length_m: NDArray[np.float64] | float) -> NDArray[np.float64]:
     """Density of the material at the exit O_i when the deployed length is L: rho(sigma = L), the value on the stowed
     side at a step (right-continuous), the material that emerges next."""
-    return np.asarray(spec.property_at(length_m, _RHO), dtype=float)
+    if spec.distribution is None:
+        return np.asarray(spec.property_at(length_m, _RHO), dtype=float)
+    return _value(spec.distribution, length_m, _RHO)
 
 
 def stowed_mass(spec: BoomSpec, length_m: NDArray[np.float64] | float) -> NDArray[np.float64]:
@@ -95,8 +170,7 @@ def stowed_mass(spec: BoomSpec, length_m: NDArray[np.float64] | float) -> NDArra
     L = np.asarray(length_m, dtype=float)
     if spec.distribution is None:
         return spec.density_kgpm * (spec.length_final_m - L)
-    Lf = spec.length_final_m
-    return np.vectorize(lambda x: spec.material_mass_kg(float(x), Lf), otypes=[float])(L)
+    return _cumulative(spec.distribution, spec.length_final_m, _RHO) - _cumulative(spec.distribution, L, _RHO)
 
 
 def rod_moments(spec: BoomSpec, length_m: float) -> tuple[float, float, float]:
@@ -158,11 +232,11 @@ def element_quadrature(
     it, else at xi = 1/2, so that a single step or kink in the root element is integrated exactly.
     """
     l = float(length_m)
+    dist = spec.distribution
     if not composite:
         xi, w = _XI5.copy(), _W5.copy()
     else:
         cut = 0.5
-        dist = spec.distribution
         if dist is not None:
             inside = [x for x in dist.steps_m if sigma_out_m < x < sigma_out_m + l] or [
                 x for x in dist.breakpoints_m if sigma_out_m < x < sigma_out_m + l
@@ -172,7 +246,7 @@ def element_quadrature(
         xi = np.concatenate((cut * _XI5, cut + (1.0 - cut) * _XI5))
         w = np.concatenate((cut * _W5, (1.0 - cut) * _W5))
     sigma = sigma_out_m + (1.0 - xi) * l
-    rho = np.asarray(spec.property_at(sigma, _RHO), dtype=float)
+    rho = np.asarray(spec.property_at(sigma, _RHO), dtype=float) if dist is None else _value(dist, sigma, _RHO)
     return xi, w, rho * l * w
 
 
@@ -186,7 +260,7 @@ def delta_mass_matrix(
     x = xi
     s = np.stack((1 - 3 * x**2 + 2 * x**3, l * (x - 2 * x**2 + x**3), 3 * x**2 - 2 * x**3, l * (-(x**2) + x**3)), -1)
     c = m - mass_per_length * l * w
-    return np.kron(np.einsum("g,gi,gj->ij", c, s, s), np.eye(3))
+    return _times_eye3((s * c[:, None]).T @ s)
 
 
 def delta_stiffness_matrix(
@@ -207,6 +281,66 @@ def delta_stiffness_matrix(
     l = float(length_m)
     x = xi
     B = np.stack((-6 + 12 * x, l * (-4 + 6 * x), 6 - 12 * x, l * (-2 + 6 * x)), -1) / l**2
-    EI = np.asarray(spec.property_at(sigma_out_m + (1.0 - xi) * l, _EI), dtype=float)
+    sigma = sigma_out_m + (1.0 - xi) * l
+    dist = spec.distribution
+    EI = np.asarray(spec.property_at(sigma, _EI), dtype=float) if dist is None else _value(dist, sigma, _EI)
     c = (EI - bending_stiffness_Nm2) * l * w
-    return np.kron(np.einsum("g,gi,gj->ij", c, B, B), np.eye(3))
+    return _times_eye3((B * c[:, None]).T @ B)
+
+
+def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The plain cubic Hermite polynomials (l = 1) and their first two xi-derivatives at xi, shape (n, 4) each
+    (``mesh.hermite`` and its derivatives with l = 1)."""
+    x = xi
+    N = np.stack((1 - 3 * x**2 + 2 * x**3, x - 2 * x**2 + x**3, 3 * x**2 - 2 * x**3, -(x**2) + x**3), -1)
+    dN = np.stack((-6 * x + 6 * x**2, 1 - 4 * x + 3 * x**2, 6 * x - 6 * x**2, -2 * x + 3 * x**2), -1)
+    ddN = np.stack((-6 + 12 * x, -4 + 6 * x, 6 - 12 * x, -2 + 6 * x), -1)
+    return N, dN, ddN
+
+
+@lru_cache(maxsize=256)
+def _composite_rule(cut: float) -> tuple[NDArray[np.float64], ...]:
+    xi = np.concatenate((cut * _XI5, cut + (1.0 - cut) * _XI5))
+    w = np.concatenate((cut * _W5, (1.0 - cut) * _W5))
+    return (xi, w, *_plain_hermite(xi))
+
+
+@dataclass(frozen=True)
+class RootUpdate:
+    """Everything a boom's root element [sigma_1, sigma_1 + l] needs each step (its material changes as it grows):
+    the cable's mass per length and EI (the means), the composite rule's points, plain Hermite values and material
+    masses, and the correction matrices of the ObjectGenericODE2."""
+
+    mass_per_length: float
+    bending_stiffness: float
+    xi: NDArray[np.float64]
+    masses: NDArray[np.float64]
+    N: NDArray[np.float64]
+    dN: NDArray[np.float64]
+    ddN: NDArray[np.float64]
+    dM: NDArray[np.float64]
+    dK: NDArray[np.float64]
+
+
+def root_update(spec: BoomSpec, material_length_m: float, root_length_m: float) -> RootUpdate:
+    """:class:`RootUpdate` of a boom with a distribution (the same quantities as :func:`root_properties`,
+    :func:`element_quadrature` with ``composite``, :func:`delta_mass_matrix` and :func:`delta_stiffness_matrix`,
+    in one pass)."""
+    dist = spec.distribution
+    assert dist is not None
+    s1, l = float(material_length_m), float(root_length_m)
+    mpl, EI_mean = root_properties(spec, s1, l)
+    cut = 0.5
+    inside = [x for x in dist.steps_m if s1 < x < s1 + l] or [x for x in dist.breakpoints_m if s1 < x < s1 + l]
+    if inside:
+        cut = 1.0 - (inside[0] - s1) / l
+    xi, w, N, dN, ddN = _composite_rule(cut)
+    sigma = s1 + (1.0 - xi) * l
+    m = _value(dist, sigma, _RHO) * l * w
+    EI = _value(dist, sigma, _EI)
+    scale = np.array([1.0, l, 1.0, l])
+    S = N * scale
+    B = ddN * scale / l**2
+    dM = _times_eye3((S * (m - mpl * l * w)[:, None]).T @ S)
+    dK = _times_eye3((B * ((EI - EI_mean) * l * w)[:, None]).T @ B)
+    return RootUpdate(mpl, EI_mean, xi, m, N, dN, ddN, dM, dK)

@@ -22,14 +22,7 @@ from exudyn_model.gravity import tip_body_loads
 from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
 from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
-from exudyn_model.material import (
-    delta_mass_matrix,
-    delta_stiffness_matrix,
-    element_quadrature,
-    exit_density,
-    period_properties,
-    root_properties,
-)
+from exudyn_model.material import exit_density, period_properties, root_update
 from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B
 from exudyn_model.options import options_of
 from exudyn_model.outputs import state_row
@@ -356,19 +349,16 @@ class _Segment:
                 m.lengths[0] = lr
                 mbs.SetObjectParameter(el, "length", lr)
                 if m.spec.distribution is not None:  # the root element's material changes as it grows
-                    mpl, EI = root_properties(m.spec, material, lr)
-                    self.root_mpl[m.index] = mpl
-                    mbs.SetObjectParameter(el, "massPerLength", mpl)
-                    mbs.SetObjectParameter(el, "bendingStiffness", EI)
-                    xi, w, mq = element_quadrature(m.spec, material, lr, composite=True)
-                    dK = delta_stiffness_matrix(m.spec, material, lr, xi, w, EI)
+                    ru = root_update(m.spec, material, lr)
+                    self.root_mpl[m.index] = ru.mass_per_length
+                    mbs.SetObjectParameter(el, "massPerLength", ru.mass_per_length)
+                    mbs.SetObjectParameter(el, "bendingStiffness", ru.bending_stiffness)
                     obj = self.sys.material_mass_objects[m.index][0]
-                    mbs.SetObjectParameter(obj, "massMatrix", delta_mass_matrix(xi, w, mq, mpl, lr))
-                    mbs.SetObjectParameter(obj, "stiffnessMatrix", dK)
-                    mbs.SetObjectParameter(
-                        obj, "forceVector", -dK @ self.sys.boom_qref[self.mesh_row[m.index]][:2].reshape(12)
-                    )
-                    self.loads.set_root_quadrature(self.mesh_row[m.index], material, lr)
+                    row = self.mesh_row[m.index]
+                    mbs.SetObjectParameter(obj, "massMatrix", ru.dM)
+                    mbs.SetObjectParameter(obj, "stiffnessMatrix", ru.dK)
+                    mbs.SetObjectParameter(obj, "forceVector", -ru.dK @ self.sys.boom_qref[row][:2].reshape(12))
+                    self.loads.set_root_quadrature(row, material, lr, ru)
                 changed = True
         if changed:
             self.loads.set_root_lengths(
