@@ -571,3 +571,31 @@ def test_compiled_loads_equal_the_scalar_formulas_with_distributions():
     Fm, Tm = fm.sum(axis=0), np.cross(r - r_h, fm).sum(axis=0)
     assert np.abs(dF - Fm).max() < 1e-6 * np.abs(Fm).max()
     assert np.abs(dT - Tm).max() < 1e-6 * np.abs(Tm).max()
+
+
+def test_steps_become_material_nodes_through_deployment():
+    """The mesh of a stepped boom deploying 3 -> 20 m (step at sigma = 8 m, l_e = 2.5 m), grown and split as a run
+    does: its material nodes are the multiples of l_e with the one within 0.3 l_e of the step (7.5 m) replaced by
+    the step, once the root has given them off; no material element holds the step; material elements are 0.3 l_e
+    to 1.3 l_e long, the root element l_e to 2.3 l_e; the step is a node from the split after it passes the exit
+    (L >= 8 + l_e) on. Exact bookkeeping: to 1e-9 m."""
+    from exudyn_model.deployment import needs_split
+    from exudyn_model.material import node_sigma
+
+    sc = deploying_one_boom(STEPPED, "distribution")
+    b = sc.booms[0]
+    le = 2.5
+    grid = np.array([0.0, 2.5, 5.0, 8.0, 10.0, 12.5, 15.0, 17.5, 20.0])
+    mesh = initial_state(sc).meshes[0]
+    for L in np.arange(3.0, 20.0 + 1e-9, 0.05):
+        t = (L - b.length_start_m) / 0.1
+        while needs_split(mesh, t):
+            mesh.split_root(0.0)
+        mesh.lengths[0] = L - mesh.material_length
+        sg = node_sigma(mesh.lengths)[1:]  # the material nodes, root side first
+        assert np.abs(sg[:, None] - grid[None, :]).min(axis=1).max() < 1e-9, (L, sg)
+        assert not np.any((sg[1:] < 8.0 - 1e-9) & (sg[:-1] > 8.0 + 1e-9)), (L, sg)  # no material element spans it
+        mat = np.asarray(mesh.lengths[1:])
+        assert mat.size == 0 or (mat.min() > 0.3 * le - 1e-9 and mat.max() < 1.3 * le + 1e-9), (L, mat)
+        assert (mesh.n_elements == 1 and L < 2 * le) or le - 1e-9 < mesh.lengths[0] < 2.3 * le + 1e-9, (L, mesh.lengths)
+        assert (np.abs(sg - 8.0).min() < 1e-9) == (L >= 8.0 + le - 1e-9), (L, sg)
