@@ -26,7 +26,7 @@ SPEC = ModelSpec(
     # exudyn.element = "beam3d" (ObjectBeamGeometricallyExact, exudyn_model/beam3d.py) takes EI_v != EI_w for
     # fixed-length booms with gravity off only, so anisotropic_bending stays undeclared (capabilities are static;
     # docs/exudyn-model.md, "Anisotropic bending")
-    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia", "varying_properties"},
+    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia"},
     column_prefix="exu_",
     source_packages=("exudyn_model", "scenarios"),
     refinements=refinements,

@@ -5,7 +5,8 @@ and a node without twist. ``ObjectBeamGeometricallyExact`` (two ``NodeRigidBodyE
 shear deformable) takes a full ``exudyn.BeamSection``: the diagonal stiffness ``[EA, GA_y, GA_z, GJ, EI_y, EI_z]``
 (local x along the boom), so ``EI_v != EI_w`` is represented (docs/exudyn-model.md, "Anisotropic bending").
 
-Scope (``exudyn.element = "beam3d"``): **fixed-length** flexible booms, gravity off, no tip bodies, no hub drive;
+Scope (``exudyn.element = "beam3d"``): **fixed-length** uniform flexible booms, gravity off, no tip bodies, no hub
+drive or hub torque;
 anything else is refused by :func:`unsupported` with an error naming the field. The element's nodes are rigid-body
 nodes (position and rotation), so the cable's deployment scheme (root element stretched every step, exact Hermite
 splits, the sliding material's convective terms, all on ``[r, r']``) does not carry over; the model's capabilities
@@ -80,10 +81,14 @@ def unsupported(scenario: Scenario) -> str | None:
             )
         if b.has_tip_body:
             return f"booms[{i + 1}].tip_mass_kg: exudyn.element = 'beam3d' has no tip bodies yet"
+        if b.distribution is not None:
+            return f"booms[{i + 1}].distribution: exudyn.element = 'beam3d' takes uniform booms only"
     if scenario.orbit.gravity:
         return "orbit.gravity: exudyn.element = 'beam3d' has no gravity-gradient loads on the boom material yet"
     if scenario.hub_drive is not None:
         return "hub_drive: exudyn.element = 'beam3d' has no driven hub"
+    if scenario.hub_torque is not None:
+        return "hub_torque: exudyn.element = 'beam3d' has no commanded hub torque"
     return None
 
 

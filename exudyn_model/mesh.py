@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from exudyn_model.material import element_mass_per_length, material_nodes, next_material_node, node_sigma
 from scenarios.schema import BoomSpec
 from scenarios.shapes import first_mode_shape
 
@@ -126,7 +127,8 @@ class BoomMesh:
         velocity field is unchanged as well.
         """
         l_root = self.lengths[0]
-        la = l_root - self.element_length
+        l_new = self.next_element_length()
+        la = l_root - l_new
         xi = la / l_root
         S = hermite(xi, l_root)
         dS = hermite_dxi(xi, l_root) / l_root
@@ -135,7 +137,14 @@ class BoomMesh:
         qd_new = material_rates(self.q[:2], self.qd[:2], l_root, xi, growth_rate_mps)
         self.q = np.vstack((self.q[:1], q_new, self.q[1:]))
         self.qd = np.vstack((self.qd[:1], qd_new, self.qd[1:]))
-        self.lengths = [la, self.element_length] + self.lengths[1:]
+        self.lengths = [la, l_new] + self.lengths[1:]
+
+    def next_element_length(self) -> float:
+        """Length of the material element the next split gives off: l_e, or, for a boom whose properties have
+        steps, up to the next material node (a step or a multiple of l_e, ``material.material_nodes``)."""
+        if self.spec.distribution is None:
+            return self.element_length
+        return next_material_node(self.spec, self.element_length, self.material_length)
 
     def _nodal_mean(self, values_start: NDArray[np.float64], values_end: NDArray[np.float64]) -> NDArray[np.float64]:
         """Per-node mean of an element quantity given at each element's start and end (ends: the one element)."""
@@ -171,6 +180,14 @@ class BoomMesh:
         dU = delta_rate_mps
         s = np.concatenate(([0.0], np.cumsum(self.lengths)))
         remaining = (s[-1] - s)[:, None]
+        if self.spec.distribution is not None:
+            # N(s) = -dU m_out(s), m_out the mass outboard of s, so rho dv = d/ds (N r_s) gives
+            # dv = dU [r_s - (m_out / rho) r_ss] (the d/ds (m_out / rho) part of the slope rate is dropped: first
+            # order in the density's gradient); rho at a node: the mean of its elements' masses per length
+            mpl = element_mass_per_length(self.spec, self.lengths)
+            rho_node = np.concatenate(([mpl[0]], 0.5 * (mpl[:-1] + mpl[1:]), [mpl[-1]]))
+            m_out = np.array([self.spec.material_mass_kg(0.0, x) for x in node_sigma(self.lengths)])
+            remaining = (m_out / rho_node)[:, None]
         kappa, dkappa = self.nodal_curvatures()
         qd = self.qd.copy()
         qd[1:, :3] += dU * (self.q[1:, 3:] - remaining[1:] * kappa[1:])
@@ -223,15 +240,26 @@ def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
 
 
 def root_inertia_force(
-    q2: NDArray[np.float64], qd2: NDArray[np.float64], length: float, rho: float, growth_rate_mps: float
+    q2: NDArray[np.float64],
+    qd2: NDArray[np.float64],
+    length: float,
+    rho: float,
+    growth_rate_mps: float,
+    quadrature: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> NDArray[np.float64]:
     """Generalised force (2, 6) on the root element's nodes that makes its inertia that of the sliding material.
 
     f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
+    ``quadrature`` = (xi, m): a boom with properties along the material, the root element's own points and the
+    material's masses there (``material.element_quadrature``, composite), f = -sum_g m_g S_g^T (a_mat - S q'')_g.
     """
-    _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
-    N = _N_GAUSS
-    fe = (-rho * length) * (N * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
+    if quadrature is None:
+        _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
+        fe = (-rho * length) * (_N_GAUSS * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
+    else:
+        xi, m = quadrature
+        _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, xi)
+        fe = -(hermite(xi, 1.0) * m[:, None]).T @ da
     fe[1::2] *= length  # ... and S = N [1, l, 1, l]: the slope rows carry l
     return fe.reshape(2, 6)
 
@@ -271,6 +299,12 @@ def initial_layout(spec: BoomSpec, elements_per_boom: int) -> tuple[float, list[
     """
     le = spec.length_final_m / elements_per_boom
     L0 = spec.length_start_m
+    nodes = material_nodes(spec, le)
+    if nodes is not None:  # steps of the properties are nodes (material.material_nodes); the root is >= l_e
+        inner = nodes[nodes <= L0 - le + 1e-9 * le]
+        if inner.size == 0:
+            return le, [L0]
+        return le, [L0 - float(inner[-1])] + [float(x) for x in np.diff(inner)[::-1]]
     n_mat = max(int(np.floor(L0 / le + 1e-9)) - 1, 0)
     root = L0 - n_mat * le
     return le, [root] + [le] * n_mat

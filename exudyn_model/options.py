@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from exudyn_model.material import period_properties
 from scenarios.schema import Scenario
 from scenarios.shapes import BETA1
 from scenarios.tables import Range, ScenarioError, Table, range_rows_markdown
@@ -149,8 +150,10 @@ def smallest_step_s(scenario: Scenario, options: ExudynOptions) -> float:
     for b in scenario.booms:
         if b.rigid:
             continue
-        EI = max(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)  # the stiffer plane: the shorter period
-        T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / b.density_kgpm))
+        # the stiffer plane, and for a boom with properties along the material its largest EI and smallest density:
+        # the shortest period
+        EI, rho = period_properties(b, max(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2))
+        T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / rho))
         per_period = options.beam3d_steps_per_bending_period if options.element == "beam3d" else None
         h = min(h, max(options.min_step_s, T1 / (per_period or options.steps_per_bending_period)))
     return h

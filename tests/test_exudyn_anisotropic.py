@@ -148,7 +148,8 @@ def test_four_boom_spinning_anisotropic_agrees_with_reference_model(sinusoid_fit
 
 
 def test_beam3d_refuses_what_it_does_not_model():
-    """A deploying boom, gravity or a tip body with element = beam3d: refused before t = 0, naming the field."""
+    """A deploying boom, gravity, a tip body, a boom with a property distribution or a commanded hub torque with
+    element = beam3d: refused before t = 0, naming the field."""
     import exudyn_model
 
     base = ["booms.*.bending_stiffness_v_Nm2=78.5", "booms.*.bending_stiffness_w_Nm2=7.85", 'exudyn.element="beam3d"']
@@ -156,6 +157,12 @@ def test_beam3d_refuses_what_it_does_not_model():
         r"booms\[1\]\.deploy_rate_mps": ["orbit.gravity=false"],
         r"orbit\.gravity": ["booms.*.length_start_m=10.0", "booms.*.length_final_m=10.0"],
     }
+    fixed = ["orbit.gravity=false", "booms.*.length_start_m=10.0", "booms.*.length_final_m=10.0"]
+    cases[r"booms\[1\]\.tip_mass_kg"] = [*fixed, "booms.1.tip_mass_kg=0.5"]
+    cases[r"booms\[2\]\.distribution"] = [*fixed, "booms.2.taper.density_tip_kgpm=0.03",
+                                            "booms.2.taper.density_root_kgpm=0.02"]  # fmt: skip
+    cases[r"hub_torque"] = [*fixed, "hub_torque.t_s=[0.0, 10.0]", "hub_torque.torque_x_Nm=[0.0, 0.0]",
+                            "hub_torque.torque_y_Nm=[0.0, 0.0]", "hub_torque.torque_z_Nm=[1.0, 0.0]"]  # fmt: skip
     for key, extra in cases.items():
         sc = scenarios.load("spin_deploy_flexible", base + extra)
         with pytest.raises(exudyn_model.ExudynModelError, match=key) as info:
