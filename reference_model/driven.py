@@ -21,7 +21,7 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from reference_model.model import ReferenceModel
+from reference_model.model import ReferenceModel, material_step_times
 from scenarios import trajectory as traj_schema
 from scenarios.hub_drive import HubDriveSpec
 from scenarios.schema import Scenario
@@ -96,6 +96,7 @@ def _cuts(scenario: Scenario, drive: HubDriveSpec, t_end: float) -> list[float]:
     cuts = {0.0, t_end}
     for boom in scenario.booms:
         cuts.update(t for t in boom.profile.breakpoints_s if 0.0 < t < t_end)
+        cuts.update(t for t in material_step_times(boom) if 0.0 < t < t_end)  # a material step at the exit
     cuts.update(t for t in drive.breakpoints_s if 0.0 < t < t_end)
     return sorted(cuts)
 

@@ -17,7 +17,11 @@ Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
   ``I_h`` (3, 3), ``flags = [foreshortening, cm_shift]``;
 * tip bodies (doc section 9): ``tip_m[b]`` the tip mass, ``tip_J[b]`` its transverse moment (J_y = J_z) carried
   by the tip slope (its axial moment is in ``I_h``), ``tip_phi``, ``tip_dphi``, ``tip_ddphi`` (1, n) and
-  ``tip_fs`` (1, n, n) the basis at ``xi = 1``.
+  ``tip_fs`` (1, n, n) the basis at ``xi = 1``;
+* properties along the material (doc section 10): ``dist_n[b]`` the number of stations (0: uniform, ``rho[b]`` and
+  ``EI[b]`` hold), ``dist_s[b, :dist_n[b]]`` the stations sigma (m, from the material tip), ``dist_v[b, 0:3, ...]``
+  density, EI_v, EI_w there, ``m_mat[b]`` the material's total mass; ``c_basis`` (3 n + n^2, nc) the Chebyshev
+  coefficients on [0, 1] of phi, phi', phi'' and G (rows) for the split rule.
 """
 
 from __future__ import annotations
@@ -90,9 +94,10 @@ def cross(a, b):
 
 
 @njit(cache=True)
-def boom_points(t, a, adot, b, n_modes, q_off, rho, L_total, sigma, C, prof_t, prof_L, prof_n,
+def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, L_total, sigma, C, prof_t, prof_L, prof_n,
                 xi, wt, phi, dphi, ddphi, fs, foreshortening):  # fmt: skip
-    """Quadrature-point kinematics of boom b in hub axes (doc section 2).
+    """Quadrature-point kinematics of boom b in hub axes (doc section 2); ``rho_pts`` (G,) the density of the
+    material at each point (doc section 10; the boom's ``rho`` at every point for a uniform boom).
 
     Returns W (G,), p, pdot, pddot_rest, pddot_U (G, 3), A (G, 3, 2n), L, U.
     """
@@ -113,7 +118,7 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho, L_total, sigma, C, prof_t, p
     pddUb = np.empty(3)
     for g in range(G):
         x = xi[g]
-        W[g] = rho[b] * L * wt[g]
+        W[g] = rho_pts[g] * L * wt[g]  # (10.1) the mass of the material the point stands for
         xid = U * (1.0 - x) / L  # (2.2) material rate of xi
         xidd = -2.0 * U * U * (1.0 - x) / (L * L)  # (2.3) without the dU/dt part
         xidd_U = (1.0 - x) / L
@@ -269,9 +274,119 @@ def add_tip_inertia(M, f, fU, H, b, o, J, w, o_hat, ng2, x, v, acc_rest, acc_U, 
 
 
 @njit(cache=True)
+def material_value(sigma_m, s, v, K):
+    """Piecewise-linear property ``v`` (K,) at the material coordinate ``sigma_m`` over the stations ``s`` (K,); a
+    repeated station is a step and the value there the root side's (right-continuous, scenarios/distribution.py)."""
+    x = min(max(sigma_m, s[0]), s[K - 1])
+    k = 0
+    while k < K - 2 and s[k + 1] <= x:
+        k += 1
+    return v[k] + (v[k + 1] - v[k]) * (x - s[k]) / (s[k + 1] - s[k])
+
+
+@njit(cache=True)
+def material_integral(sigma1_m, s, v, K):
+    """Exact ``int_0^sigma1 v(sigma) d sigma`` of the piecewise-linear ``v`` (doc 10.3): the deployed mass at
+    ``sigma1 = L`` for the density."""
+    total = 0.0
+    for k in range(K - 1):
+        a, b = s[k], s[k + 1]
+        if b <= a or a >= sigma1_m:
+            continue
+        x = min(b, sigma1_m)
+        vx = v[k] + (v[k + 1] - v[k]) * (x - a) / (b - a)
+        total += 0.5 * (x - a) * (v[k] + vx)
+    return total
+
+
+@njit(cache=True)
+def material_pieces(L, s, K):
+    """Pieces of xi in [0, 1] between the stations of the deployed material, 0 < sigma < L (doc 10.2)."""
+    count = 1
+    last = -1.0
+    for k in range(K):
+        if 0.0 < s[k] < L and s[k] != last:
+            count += 1
+            last = s[k]
+    return count
+
+
+@njit(cache=True)
+def chebyshev_values(x, c):
+    """``sum_j c[r, j] T_j(2 x - 1)`` for every row r of ``c`` (m, nc), by the three-term recurrence."""
+    m, nc = c.shape
+    t = 2.0 * x - 1.0
+    T = np.empty(nc)
+    T[0] = 1.0
+    if nc > 1:
+        T[1] = t
+    for j in range(2, nc):
+        T[j] = 2.0 * t * T[j - 1] - T[j - 2]
+    return c @ T
+
+
+@njit(cache=True)
+def material_rule(L, s, v, K, xi, wt, phi, dphi, ddphi, fs, c_basis):
+    """The quadrature of a boom with properties along its material at deployed length L (doc 10.2).
+
+    The material point at xi has sigma = L (1 - xi). Without a station inside the deployed material the fixed
+    Gauss rule serves (the properties are linear there); otherwise the rule is split at each station's current
+    xi = 1 - sigma_k / L, the fixed rule mapped onto every piece, and the basis evaluated there from its
+    Chebyshev series. Returns the points, weights, phi, phi', phi'', G and the density and both stiffnesses at
+    the points.
+    """
+    P = xi.shape[0]
+    n = phi.shape[1]
+    pieces = material_pieces(L, s, K)
+    Gb = P * pieces
+    if pieces == 1:
+        xq, wq, ph, dph, ddph, fq = xi, wt, phi, dphi, ddphi, fs
+    else:
+        edges = np.empty(pieces + 1)
+        edges[0] = 0.0
+        j = 1
+        last = -1.0
+        for k in range(K - 1, -1, -1):  # stations from the material root down: xi ascending
+            if 0.0 < s[k] < L and s[k] != last:
+                edges[j] = 1.0 - s[k] / L
+                last = s[k]
+                j += 1
+        edges[pieces] = 1.0
+        xq = np.empty(Gb)
+        wq = np.empty(Gb)
+        ph = np.empty((Gb, n))
+        dph = np.empty((Gb, n))
+        ddph = np.empty((Gb, n))
+        fq = np.empty((Gb, n, n))
+        for r in range(pieces):
+            h = edges[r + 1] - edges[r]
+            for g in range(P):
+                i = r * P + g
+                x = edges[r] + h * xi[g]
+                xq[i] = x
+                wq[i] = h * wt[g]
+                vals = chebyshev_values(x, c_basis)  # rows: phi, phi', phi'' (n each), then G (n x n)
+                for k in range(n):
+                    ph[i, k] = vals[k]
+                    dph[i, k] = vals[n + k]
+                    ddph[i, k] = vals[2 * n + k]
+                    for kk in range(n):
+                        fq[i, k, kk] = vals[3 * n + k * n + kk]
+    rho_q = np.empty(Gb)
+    EI_q = np.empty((Gb, 2))
+    for i in range(Gb):
+        sg = L * (1.0 - xq[i])
+        rho_q[i] = material_value(sg, s, v[0], K)
+        EI_q[i, 0] = material_value(sg, s, v[1], K)
+        EI_q[i, 1] = material_value(sg, s, v[2], K)
+    return xq, wq, ph, dph, ddph, fq, rho_q, EI_q
+
+
+@njit(cache=True)
 def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
              xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-             tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs):  # fmt: skip
+             tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
+             dist_n, dist_s, dist_v, m_mat, c_basis):  # fmt: skip
     """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4); returns (M, f, fU, H_B, r_c)."""
     nb = n_modes.shape[0]
     n_q = 0
@@ -299,10 +414,19 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             o_hat[i] = C_BN[i, 0] * oN[0] + C_BN[i, 1] * oN[1] + C_BN[i, 2] * oN[2]
 
     G = xi.shape[0]
-    Gp = G + 1  # point G of each boom is its tip mass (doc 9.1): a material point at xi = 1 of mass tip_m[b]
+    # a boom with properties along its material has its own rule, split at its deployed stations (doc 10.2)
+    G_cap = G
+    for b in range(nb):
+        if dist_n[b] > 0:
+            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+            G_cap = max(G_cap, G * material_pieces(L, dist_s[b], dist_n[b]))
+    Gp = G_cap + 1  # point G_cap of each boom is its tip mass (doc 9.1): a material point at xi = 1 of mass tip_m[b]
     n_max = 0
     for b in range(nb):
         n_max = max(n_max, n_modes[b])
+    nK = max(n_max, 1)
+    Kd = np.zeros((nb, 2, nK, nK))  # (10.4) the stiffness integrals of a boom with a distribution
+    rho_exit = np.zeros(nb)  # density of the material at the exit, sigma = L (10.3)
     Ws = np.zeros((nb, Gp))
     P = np.zeros((nb, Gp, 3))
     PD = np.zeros((nb, Gp, 3))
@@ -312,31 +436,55 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     Ls = np.zeros(nb)
     Us = np.zeros(nb)
     for b in range(nb):
-        W, p, pd, pdd, pddU, A, L, U = boom_points(
-            t, a, adot, b, n_modes, q_off, rho, L_total, sigma, C, prof_t, prof_L, prof_n,
-            xi, wt, phi, dphi, ddphi, fs, foreshortening,
-        )  # fmt: skip
-        Ws[b, :G] = W
-        P[b, :G] = p
-        PD[b, :G] = pd
-        PDD[b, :G] = pdd
-        PDDU[b, :G] = pddU
-        AA[b, :G, :, : 2 * n_modes[b]] = A
+        if dist_n[b] == 0:  # uniform: the fixed rule, the boom's density at every point
+            Gb = G
+            W, p, pd, pdd, pddU, A, L, U = boom_points(
+                t, a, adot, b, n_modes, q_off, np.full(G, rho[b]), L_total, sigma, C, prof_t, prof_L, prof_n,
+                xi, wt, phi, dphi, ddphi, fs, foreshortening,
+            )  # fmt: skip
+            rho_exit[b] = rho[b]
+        else:
+            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+            xq, wq, ph, dph, ddph, fq, rho_q, EI_q = material_rule(
+                L, dist_s[b], dist_v[b], dist_n[b], xi, wt, phi, dphi, ddphi, fs, c_basis
+            )
+            Gb = xq.shape[0]
+            W, p, pd, pdd, pddU, A, L, U = boom_points(
+                t, a, adot, b, n_modes, q_off, rho_q, L_total, sigma, C, prof_t, prof_L, prof_n,
+                xq, wq, ph, dph, ddph, fq, foreshortening,
+            )  # fmt: skip
+            rho_exit[b] = material_value(L, dist_s[b], dist_v[b, 0], dist_n[b])
+            n = n_modes[b]
+            for d in range(2):  # (10.4) K_d = int EI_d(sigma) phi'' phi''^T dxi, over the same rule
+                for k in range(n):
+                    for kk in range(k, n):
+                        kacc = 0.0
+                        for g in range(Gb):
+                            kacc += EI_q[g, d] * ddph[g, k] * ddph[g, kk] * wq[g]
+                        Kd[b, d, k, kk] = kacc
+                        Kd[b, d, kk, k] = kacc
+        Ws[b, :Gb] = W
+        P[b, :Gb] = p
+        PD[b, :Gb] = pd
+        PDD[b, :Gb] = pdd
+        PDDU[b, :Gb] = pddU
+        AA[b, :Gb, :, : 2 * n_modes[b]] = A
         Ls[b] = L
         Us[b] = U
         if tip_m[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
             _, p, pd, pdd, pddU, A, _, _ = boom_points(
-                t, a, adot, b, n_modes, q_off, rho, L_total, sigma, C, prof_t, prof_L, prof_n,
+                t, a, adot, b, n_modes, q_off, np.ones(1), L_total, sigma, C, prof_t, prof_L, prof_n,
                 np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening,
             )  # fmt: skip
-            Ws[b, G] = tip_m[b]
-            P[b, G] = p[0]
-            PD[b, G] = pd[0]
-            PDD[b, G] = pdd[0]
-            PDDU[b, G] = pddU[0]
-            AA[b, G, :, : 2 * n_modes[b]] = A[0]
+            Ws[b, G_cap] = tip_m[b]
+            P[b, G_cap] = p[0]
+            PD[b, G_cap] = pd[0]
+            PDD[b, G_cap] = pdd[0]
+            PDDU[b, G_cap] = pddU[0]
+            AA[b, G_cap, :, : 2 * n_modes[b]] = A[0]
 
-    # system CM and its rates (doc 2.8-2.10); stowed mass rho (L_total - L) at sigma
+    # system CM and its rates (doc 2.8-2.10); stowed mass at sigma: rho (L_total - L) uniform, the material's
+    # total mass less the deployed part's exact integral with a distribution (10.3)
     r_c = np.zeros(3)
     rd_c = np.zeros(3)
     rdd_c = np.zeros(3)
@@ -344,10 +492,13 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     Abar = np.zeros((nb, 3, 2 * n_max))
     m_stow = np.zeros(nb)
     for b in range(nb):
-        m_stow[b] = rho[b] * (L_total[b] - Ls[b])
+        if dist_n[b] == 0:
+            m_stow[b] = rho[b] * (L_total[b] - Ls[b])
+        else:
+            m_stow[b] = max(0.0, m_mat[b] - material_integral(Ls[b], dist_s[b], dist_v[b, 0], dist_n[b]))
         for i in range(3):
             r_c[i] += m_stow[b] * sigma[b, i]
-            rdd_c[i] += rho[b] * Us[b] * Us[b] * C[b, i, 0]  # momentum flux of emerging material
+            rdd_c[i] += rho_exit[b] * Us[b] * Us[b] * C[b, i, 0]  # momentum flux of emerging material
             for g in range(Gp):
                 r_c[i] += Ws[b, g] * P[b, g, i]
                 rd_c[i] += Ws[b, g] * PD[b, g, i]
@@ -402,7 +553,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         n = n_modes[b]
         o = 3 + q_off[b]
         root = sigma[b] - r_c
-        thrust = rho[b] * Us[b] * Us[b] * C[b, :, 0]
+        thrust = rho_exit[b] * Us[b] * Us[b] * C[b, :, 0]
         tq = cross(root, thrust)
         for i in range(3):
             f[i] -= tq[i]  # momentum given to the emerging material (doc 4.4)
@@ -413,6 +564,8 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         cr2 = w0 * rd_c[1] - w1 * rd_c[0]
         for g in range(Gp):
             W = Ws[b, g]
+            if W == 0.0:  # an unused point of the rule (another boom's rule is longer) or no tip mass
+                continue
             x0 = P[b, g, 0] - r_c[0]
             x1 = P[b, g, 1] - r_c[1]
             x2 = P[b, g, 2] - r_c[2]
@@ -503,21 +656,28 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         for d in range(2):
             for k in range(n):
                 s = 0.0
-                for l in range(n):
-                    s += K[k, l] * a[q_off[b] + d * n + l]
-                f[o + d * n + k] -= EI[b, d] * s / L3
+                if dist_n[b] == 0:
+                    for l in range(n):
+                        s += K[k, l] * a[q_off[b] + d * n + l]
+                    f[o + d * n + k] -= EI[b, d] * s / L3
+                else:
+                    for l in range(n):
+                        s += Kd[b, d, k, l] * a[q_off[b] + d * n + l]
+                    f[o + d * n + k] -= s / L3
     return M, f, fU, H, r_c
 
 
 @njit(cache=True)
 def rhs(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
         xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs):  # fmt: skip
+        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
+        dist_n, dist_s, dist_v, m_mat, c_basis):  # fmt: skip
     """State derivative ``[q', omega', a', adot']`` (doc 5.1)."""
     M, f, fU, H, r_c = assemble(
         t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
         xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
         tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
+        dist_n, dist_s, dist_v, m_mat, c_basis,
     )  # fmt: skip
     return state_derivative(y, np.linalg.solve(M, f))
 

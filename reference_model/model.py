@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from reference_model import kernel
 from reference_model.options import options_of
-from reference_model.shapes import ShapeBasis, basis, evaluate, foreshortening_integrals
+from reference_model.shapes import ShapeBasis, basis, chebyshev_basis, evaluate, foreshortening_integrals
 from scenarios.schema import BoomSpec, Scenario
 
 
@@ -117,7 +117,35 @@ class ReferenceModel:
             np.ascontiguousarray(self.hub_inertia_with_tips()),
             np.array([1.0 if self.opts.foreshortening else 0.0, 1.0 if self.opts.cm_shift else 0.0]),
             *self._tip_arrays(),
+            *self._distribution_arrays(),
         )
+
+    def _distribution_arrays(self) -> tuple:
+        """``dist_n, dist_s, dist_v, m_mat, c_basis`` of :func:`kernel.assemble` (doc section
+        10): each boom's stations and property values along its material (0 stations: uniform), its material's
+        total mass, and the basis's Chebyshev series for the rule split at the stations."""
+        nb = len(self.booms)
+        dists = [b.spec.distribution for b in self.booms]
+        k_max = max([len(d.sigma_m) for d in dists if d is not None] + [2])
+        dist_n = np.zeros(nb, dtype=np.int64)
+        dist_s = np.zeros((nb, k_max))
+        dist_v = np.zeros((nb, 3, k_max))
+        m_mat = np.zeros(nb)
+        for b, d in zip(self.booms, dists, strict=True):
+            m_mat[b.index] = b.spec.material_mass_kg(0.0, b.spec.total_length_m)
+            if d is None:
+                continue
+            k = len(d.sigma_m)
+            dist_n[b.index] = k
+            dist_s[b.index, :k] = d.sigma_m
+            dist_v[b.index, :, :k] = np.asarray(d.values, dtype=float)
+        B = self.basis
+        if any(d is not None for d in dists):
+            c_phi, c_dphi, c_ddphi, c_fs = chebyshev_basis(B.kind, B.n)
+            c_basis = np.vstack((c_phi, c_dphi, c_ddphi, c_fs.reshape(B.n * B.n, -1)))
+        else:
+            c_basis = np.zeros((3 * B.n + B.n * B.n, 1))
+        return (dist_n, dist_s, dist_v, m_mat, np.ascontiguousarray(c_basis))
 
     def hub_inertia_with_tips(self) -> NDArray[np.float64]:
         """Hub inertia plus each tip body's axial moment J_x e_x e_x^T (doc 9.3: a boom without torsion turns its
@@ -162,3 +190,17 @@ class ReferenceModel:
         """System angular momentum about the system CM, inertial components (doc eq. 4.1)."""
         _, _, _, H_B, _ = self.assemble(t, y)
         return kernel.dcm_from_quat(np.ascontiguousarray(y[0:4])).T @ H_B
+
+
+def material_step_times(boom: BoomSpec) -> list[float]:
+    """Times at which the deployed length L(t) passes a step station of the boom's material (none when uniform)."""
+    if boom.distribution is None:
+        return []
+    t, L = boom.profile.t_s, boom.profile.length_m
+    out = []
+    for sigma in boom.distribution.steps_m:
+        for k in range(len(t) - 1):
+            lo, hi = sorted((L[k], L[k + 1]))
+            if L[k] != L[k + 1] and lo < sigma < hi:
+                out.append(t[k] + (sigma - L[k]) * (t[k + 1] - t[k]) / (L[k + 1] - L[k]))
+    return out

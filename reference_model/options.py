@@ -101,14 +101,25 @@ def options_of(scenario: Scenario) -> ReferenceOptions:
     return parse_options(scenario.model_table(TABLE))
 
 
+def wave_constant(boom: BoomSpec) -> float:
+    """``sqrt(EI / rho)`` (m^2/s) for the frequency estimates ``omega_n = (beta_n / L)^2 sqrt(EI / rho)``: the stiffer
+    plane of a uniform boom; with properties along the material (docs/reference-model.md, section 10) the largest
+    EI over the smallest density anywhere on the material, so that no estimate falls below the boom's frequencies
+    (a clamped-free beam's frequencies lie between those of the uniform beams with its extreme properties)."""
+    d = boom.distribution
+    if d is None:
+        return math.sqrt(max(boom.bending_stiffness_v_Nm2, boom.bending_stiffness_w_Nm2) / boom.density_kgpm)
+    return math.sqrt(max(*d.bending_stiffness_v_Nm2, *d.bending_stiffness_w_Nm2) / min(d.density_kgpm))
+
+
 def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
     """Oscillation cycles of the boom's highest modelled bending mode over the run: the integral of
-    omega_n(L(t)) = beta_n^2 sqrt(EI / rho) / L(t)^2 (stiffer plane), exact for the piecewise-linear L(t)
-    (the integral of dt / L^2 over a linear segment is dt / (L_a L_b)); 0 for a rigid boom."""
+    omega_n(L(t)) = beta_n^2 sqrt(EI / rho) / L(t)^2 (stiffer plane; :func:`wave_constant`, conservative for
+    properties along the material), exact for the piecewise-linear L(t) (the integral of dt / L^2 over a linear
+    segment is dt / (L_a L_b)); 0 for a rigid boom."""
     if boom.rigid:
         return 0.0
-    EI = max(boom.bending_stiffness_v_Nm2, boom.bending_stiffness_w_Nm2)
-    c = CANTILEVER_BETAS[min(modes, len(CANTILEVER_BETAS)) - 1] ** 2 * math.sqrt(EI / boom.density_kgpm)
+    c = CANTILEVER_BETAS[min(modes, len(CANTILEVER_BETAS)) - 1] ** 2 * wave_constant(boom)
     t, L = boom.profile.t_s, boom.profile.length_m
     T = duration_s
     integral = min(T, t[0]) / L[0] ** 2 + max(0.0, T - t[-1]) / L[-1] ** 2

@@ -138,3 +138,24 @@ def basis(kind: str, n: int, points: int) -> ShapeBasis:
         mass=(wtf[:, None] * pf).T @ pf,
         stiffness=(wtf[:, None] * ddf).T @ ddf,
     )
+
+
+#: Chebyshev coefficients per function on xi in [0, 1]: the eigen basis up to mode 8 (beta = 23.6) is resolved to
+#: round-off by 48 (measured: max error / max value <= 1.4e-14 for phi, phi', phi'' and G)
+CHEBYSHEV_DEGREE = 48
+
+
+@cache
+def chebyshev_basis(kind: str, n: int, degree: int = CHEBYSHEV_DEGREE) -> tuple[NDArray[np.float64], ...]:
+    """Chebyshev coefficients (in ``t = 2 xi - 1``) of phi, phi', phi'' (each (n, degree)) and of the
+    foreshortening integrals G (n, n, degree), for evaluating the basis at quadrature points that move with the
+    deployment (the composite rule split at the material's stations, docs/reference-model.md section 10)."""
+    t = np.cos(np.pi * (np.arange(degree) + 0.5) / degree)
+    xi = 0.5 * (t + 1.0)
+    fits = []
+    for order in (0, 1, 2):
+        vals = evaluate(kind, n, xi, order)  # (degree, n)
+        fits.append(np.ascontiguousarray(np.polynomial.chebyshev.chebfit(t, vals, degree - 1).T))
+    G = foreshortening_integrals(kind, n, xi).reshape(degree, n * n)
+    cG = np.polynomial.chebyshev.chebfit(t, G, degree - 1).T.reshape(n, n, degree)
+    return fits[0], fits[1], fits[2], np.ascontiguousarray(cG)

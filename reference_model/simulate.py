@@ -17,8 +17,8 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from reference_model import integrator
-from reference_model.model import ReferenceModel
-from reference_model.options import options_of
+from reference_model.model import ReferenceModel, material_step_times
+from reference_model.options import options_of, wave_constant
 from reference_model.shapes import drawing_basis
 from scenarios import trajectory as traj_schema
 from scenarios.frames import (
@@ -163,9 +163,8 @@ def stiffness_ratio(scenario: Scenario) -> float:
     for b in scenario.booms:
         if b.rigid:
             continue
-        EI = max(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)
         L = np.array([b.profile.length_at(tk) for tk in t], dtype=float)
-        omega = (beta / L) ** 2 * np.sqrt(EI / b.density_kgpm)
+        omega = (beta / L) ** 2 * wave_constant(b)  # conservative along a varying material (options.wave_constant)
         # exact for piecewise-linear L(t): int (beta/L)^2 dt = beta^2 dt / (L0 L1) per piece
         dt = np.diff(t)
         ratio = max(ratio, float(np.sum(omega[:-1] * L[:-1] / L[1:] * dt)))
@@ -198,9 +197,13 @@ def _compiled_chunk(model: ReferenceModel, t0: float, y0, t1: float, t_eval, rto
 
 
 def _breakpoints(scenario: Scenario, t_end: float) -> list[float]:
+    """Where the right-hand side jumps: the deployment breakpoints (the rate jumps), and the times at which a step
+    of a boom's material reaches the exit (the momentum flux rho(L) U^2 of the emerging material jumps there,
+    docs/reference-model.md 10.3)."""
     cuts = {0.0, t_end}
     for boom in scenario.booms:
         cuts.update(t for t in boom.profile.breakpoints_s if 0.0 < t < t_end)
+        cuts.update(t for t in material_step_times(boom) if 0.0 < t < t_end)
     return sorted(cuts)
 
 
