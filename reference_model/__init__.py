@@ -20,8 +20,8 @@ SPEC = ModelSpec(
     description="assumed modes (cantilever eigenfunctions of s/L(t)), Kane's equations, numba; LSODA or Radau IIA",
     simulate=simulate,
     # the tip body's transverse inertia is carried by the tip slope alone (docs/reference-model.md, section 9),
-    # which represents J_y = J_z only
-    capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia", "varying_properties"},
+    # which represents J_y = J_z only; properties along the material: section 10
+    capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia"},
     column_prefix="ref_",
     source_packages=("reference_model", "scenarios"),
     refinements=refinements,

@@ -105,7 +105,8 @@ def wave_constant(boom: BoomSpec) -> float:
     """``sqrt(EI / rho)`` (m^2/s) for the frequency estimates ``omega_n = (beta_n / L)^2 sqrt(EI / rho)``: the stiffer
     plane of a uniform boom; with properties along the material (docs/reference-model.md, section 10) the largest
     EI over the smallest density anywhere on the material, so that no estimate falls below the boom's frequencies
-    (a clamped-free beam's frequencies lie between those of the uniform beams with its extreme properties)."""
+    (min-max principle: the Rayleigh quotient int EI v''^2 / int rho v^2 is at most max EI / min rho times the
+    uniform beam's for every v, and so is each eigenvalue)."""
     d = boom.distribution
     if d is None:
         return math.sqrt(max(boom.bending_stiffness_v_Nm2, boom.bending_stiffness_w_Nm2) / boom.density_kgpm)
