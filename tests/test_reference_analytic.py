@@ -207,7 +207,12 @@ def linear_frequencies(sc: scenarios.Scenario) -> np.ndarray:
         jac[:, k] = (model.rhs(0.0, y0 + dy) - model.rhs(0.0, y0 - dy)) / (2 * h)
     lam = np.linalg.eigvals(jac)
     w = np.sort(np.abs(lam.imag[lam.imag > 1e-6]))
-    return w
+    # the v and w directions share each frequency: take each once, as the mean of its copies. The copies differ by
+    # the central-difference Jacobian's noise (measured up to 1.7e-6 relative with the 8-term monomial basis, and
+    # changing with h), so they are grouped within 1e-5 relative (the frequencies are a factor > 9 apart), not by
+    # rounding, which splits a pair that straddles a rounding step
+    groups = np.split(w, np.nonzero(np.diff(w) > 1e-5 * w[1:])[0] + 1)
+    return np.array([g.mean() for g in groups])
 
 
 def test_cantilever_frequencies_converge_with_modes():
@@ -228,15 +233,13 @@ def test_cantilever_frequencies_converge_with_modes():
             ["reference.shape_functions='polynomial'", f"reference.modes_per_direction={n}",
              "booms.1.tip_v_initial_fraction=0.0", "booms.1.tip_w_initial_fraction=0.0"],
         )  # fmt: skip
-        w = linear_frequencies(sc)
-        # v and w directions share the frequencies: take each once
-        w = np.unique(np.round(w, 9))[:2]
+        w = linear_frequencies(sc)[:2]
         assert np.all(w >= exact * (1 - 1e-9)), "Rayleigh-Ritz frequencies are upper bounds"
         errors.append(w / exact - 1)
     errors = np.array(errors)
     assert np.all(np.diff(errors[:, 0]) < 0) and np.all(np.diff(errors[:, 1]) < 0)
     assert errors[-1, 0] < 1e-6 and errors[-1, 1] < 1e-3
-    w_eig = np.unique(np.round(linear_frequencies(base), 9))[:2]
+    w_eig = linear_frequencies(base)[:2]
     np.testing.assert_allclose(w_eig, exact, rtol=1e-6)
 
 

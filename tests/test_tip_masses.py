@@ -67,7 +67,13 @@ def linear_frequencies(sc: scenarios.Scenario) -> np.ndarray:
         dy[k] = h
         jac[:, k] = (model.rhs(0.0, y0 + dy) - model.rhs(0.0, y0 - dy)) / (2 * h)
     lam = np.linalg.eigvals(jac)
-    return np.sort(np.abs(lam.imag[lam.imag > 1e-6]))
+    w = np.sort(np.abs(lam.imag[lam.imag > 1e-6]))
+    # the v and w directions share each frequency: take each once, as the mean of its copies. The copies differ by
+    # the central-difference Jacobian's noise (measured up to 1.7e-6 relative with the 8-term monomial basis, and
+    # changing with h), so they are grouped within 1e-5 relative (the frequencies are a factor > 9 apart), not by
+    # rounding, which splits a pair that straddles a rounding step
+    groups = np.split(w, np.nonzero(np.diff(w) > 1e-5 * w[1:])[0] + 1)
+    return np.array([g.mean() for g in groups])
 
 
 def _tip_overrides(mu: float, j: float) -> list[str]:
@@ -104,7 +110,8 @@ def test_reference_tip_mass_frequencies(mu: float, j: float):
     difference Jacobian, as tests/test_reference_analytic.py) against the closed-form equation.
 
     The polynomial basis xi^2..xi^9 can meet the tip's natural conditions: measured 8e-9 .. 8e-7 relative for the
-    first two frequencies; tolerance 3e-6 (the difference Jacobian's floor is ~1e-7). The clamped-free
+    first two frequencies; tolerance 3e-6 (the difference Jacobian's floor: its v and w copies of one frequency differ
+    by up to 1.7e-6, measured, and their mean is compared). The clamped-free
     eigenfunctions stay admissible but have phi'' = phi''' = 0 at the tip, so they converge from above and slowly:
     measured with 8 modes 2.6e-5 / 3.2e-4 (tip mass) and 8.4e-5 / 2.0e-2 (with rotary inertia); asserted are
     the upper bound (to the 1e-6 Jacobian noise), the monotone decrease from 2 to 4 to 8 modes, and at 8 modes
@@ -112,11 +119,11 @@ def test_reference_tip_mass_frequencies(mu: float, j: float):
     """
     exact = exact_frequencies(mu, j)
     poly = _cantilever(mu, j, ("reference.shape_functions='polynomial'", "reference.modes_per_direction=8"))
-    w = np.unique(np.round(linear_frequencies(poly), 9))[:2]
+    w = linear_frequencies(poly)[:2]
     np.testing.assert_allclose(w, exact, rtol=3e-6)
     errors = []
     for n in (2, 4, 8):
-        w = np.unique(np.round(linear_frequencies(_cantilever(mu, j, (f"reference.modes_per_direction={n}",))), 9))
+        w = linear_frequencies(_cantilever(mu, j, (f"reference.modes_per_direction={n}",)))
         errors.append(w[:2] / exact - 1.0)
     errors = np.array(errors)
     assert np.all(errors > -1e-6), "Rayleigh-Ritz frequencies are upper bounds"
