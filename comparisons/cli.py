@@ -122,6 +122,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             use_cache=not args.no_cache,
             resume=not args.no_resume,
             recording=not args.no_recording,
+            plots=not args.no_plots,
             progress=not args.quiet,
             workers=args.workers,
             scheduler=args.scheduler,
@@ -158,7 +159,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     sc = load(name, args.set)
     with output_folder(Path(args.out), log=_stderr) as out:
         try:
-            result = compare_frames(sc, a, b, out, recording=not args.no_recording)
+            result = compare_frames(sc, a, b, out, recording=not args.no_recording, plots=not args.no_plots)
         except AlignmentError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
@@ -401,6 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-cache", action="store_true", help="rerun models even if a cached trajectory matches")
     p.add_argument("--no-resume", action="store_true", help="redo scenarios finished in an earlier run")
     p.add_argument("--no-recording", action="store_true", help="skip the .rrd recordings")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots (the verdicts are the same)")
     p.add_argument("--quiet", action="store_true")
     add_parallel(p)
     add_set(p)
@@ -415,6 +417,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.add_argument("--title")
     p.add_argument("--no-recording", action="store_true")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     add_set(p)
     p.set_defaults(func=_cmd_compare)
 

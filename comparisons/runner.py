@@ -254,6 +254,7 @@ def validate_scenarios(
     use_cache: bool = True,
     resume: bool = True,
     recording: bool = True,
+    plots: bool = True,
     progress: bool = True,
     log: Callable[[str], None] = print,
     workers: int | None = 0,
@@ -270,9 +271,19 @@ def validate_scenarios(
     out_dir = Path(out_dir)
     cache = out_dir / "cache" if use_cache else None
     plans = [_plan(sc, out_dir, models, resume, log) for sc in scenarios]
+    writes = _Writes(recording, plots)
     if workers == 0 and not scheduler:
-        return _validate_serially(plans, out_dir, cache, recording, progress, log)
-    return _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, scheduler)
+        return _validate_serially(plans, out_dir, cache, writes, progress, log)
+    return _validate_on_dask(plans, out_dir, cache, writes, progress, log, workers, scheduler)
+
+
+@dataclass(frozen=True)
+class _Writes:
+    """Which optional artifacts a validation writes: the .rrd recordings and the PNG plots (the verdicts, metrics,
+    trajectories and reports are always written)."""
+
+    recording: bool = True
+    plots: bool = True
 
 
 @dataclass
@@ -315,7 +326,7 @@ def _plan(sc: Scenario, out_dir: Path, models: tuple[str, ...], resume: bool, lo
     return plan
 
 
-def _validate_serially(plans, out_dir, cache, recording, progress, log) -> list[ScenarioResult]:
+def _validate_serially(plans, out_dir, cache, writes, progress, log) -> list[ScenarioResult]:
     results: list[ScenarioResult] = []
     bar = _bar(progress, sum(len(p.pairs) for p in plans), "pair")
     for plan in plans:
@@ -329,7 +340,7 @@ def _validate_serially(plans, out_dir, cache, recording, progress, log) -> list[
                 continue
             how = "from cache" if plan.cached[model] else f"ran in {time.perf_counter() - t0:.1f} s"
             log(f"{plan.scenario.name}: {model} {how}")
-        results += _judge(plan, out_dir, recording, log)
+        results += _judge(plan, out_dir, writes, log)
         if bar is not None:
             bar.update(len(plan.pairs))
     if bar is not None:
@@ -416,7 +427,7 @@ def prefetch(
     return counts
 
 
-def _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, scheduler) -> list[ScenarioResult]:
+def _validate_on_dask(plans, out_dir, cache, writes, progress, log, workers, scheduler) -> list[ScenarioResult]:
     from comparisons.core.executor import Executor
 
     tasks: list[tuple[str, Scenario]] = []
@@ -433,7 +444,7 @@ def _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, 
                 waiting[k].add(model)
                 tasks.append((model, plan.scenario))
         if not waiting[k]:
-            judged[k] = _judge(plan, out_dir, recording, log)
+            judged[k] = _judge(plan, out_dir, writes, log)
     index = {id(p.scenario): k for k, p in enumerate(plans)}
     bar = _bar(progress, len(tasks), "model run")
     try:
@@ -451,7 +462,7 @@ def _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, 
                     log(f"{sc.name}: {model} FAILED: {out['error']}")
                 waiting[k].discard(model)
                 if not waiting[k]:
-                    judged[k] = _judge(plan, out_dir, recording, log)
+                    judged[k] = _judge(plan, out_dir, writes, log)
                 if bar is not None:
                     bar.update(1)
                     bar.set_postfix_str(f"{len(judged)}/{len(plans)} scenarios judged")
@@ -461,7 +472,7 @@ def _validate_on_dask(plans, out_dir, cache, recording, progress, log, workers, 
     return [r for k in range(len(plans)) for r in judged[k]]
 
 
-def _judge(plan: _Plan, out_dir: Path, recording: bool, log: Callable[[str], None]) -> list[ScenarioResult]:
+def _judge(plan: _Plan, out_dir: Path, writes: _Writes, log: Callable[[str], None]) -> list[ScenarioResult]:
     """Every pair of a scenario whose model runs are done: compared, failed or not applicable; written at once."""
     sc, reference = plan.scenario, plan.reference
     fresh: dict[str, ScenarioResult] = {}
@@ -472,13 +483,14 @@ def _judge(plan: _Plan, out_dir: Path, recording: bool, log: Callable[[str], Non
             result = _not_applicable_result(sc, (reference, model), lacking)
         elif reference in plan.failures or model in plan.failures:
             pair_failures = {m: plan.failures[m] for m in (reference, model) if m in plan.failures}
-            result = _failure_result(sc, out_dir, (reference, model), plan.frames, pair_failures, plots=True)
+            result = _failure_result(sc, out_dir, (reference, model), plan.frames, pair_failures, plots=writes.plots)
         else:
             try:
                 others = {m: df for m, df in plan.frames.items() if m not in (reference, model)}
                 rrd = f"{sc.name}.vs-{file_label(model)}.rrd" if many else None
                 result = compare_frames(sc, plan.frames[reference], plan.frames[model], out_dir,
-                                        recording=recording, others=others, recording_name=rrd)  # fmt: skip
+                                        recording=writes.recording, plots=writes.plots, others=others,
+                                        recording_name=rrd)  # fmt: skip
                 result.cached = {m: plan.cached[m] for m in (reference, model)}
             except (AlignmentError, schema.TrajectoryError) as exc:
                 log(f"{sc.name}: ERROR {exc}")

@@ -240,6 +240,24 @@ def test_validate_resumes_finished_scenarios(tmp_path, capsys):
     }
 
 
+def test_validate_without_plots_writes_the_same_verdicts(tmp_path, capsys):
+    """``--no-plots`` (CI, where nobody looks at PNGs) writes no PNG and no image into the report, and the same
+    checks and metrics as a run with plots: the plots are outputs of the judgement, never inputs to it."""
+    common = ["gg_pitch_impulse_fixed_rigid", "--models", "reference,reference", "--no-recording", "--quiet",
+              "--set", "output.duration_s=2000"]  # fmt: skip
+    docs = {}
+    for tag, extra in (("plots", []), ("none", ["--no-plots"])):
+        out = tmp_path / tag
+        assert main(["validate", *common, "--out", str(out), *extra]) == 0
+        pngs = sorted(p.name for p in out.rglob("*.png"))
+        assert (pngs == []) == (tag == "none"), pngs
+        assert ("data:image/png" in (out / "report.html").read_text()) == (tag == "plots")
+        doc = json.loads((out / "metrics.json").read_text())["scenarios"]
+        docs[tag] = {n: (r["checks"], r["metrics"], r["verdict"]) for n, r in doc.items()}
+    capsys.readouterr()
+    assert docs["plots"] == docs["none"]
+
+
 def test_validate_bad_input_exits_2_before_running(tmp_path, capsys):
     """Bad input (unknown suite, unknown key) exits 2 naming it, and nothing is written."""
     assert main(["validate", "--suite", "nope", "--out", str(tmp_path / "x")]) == 2

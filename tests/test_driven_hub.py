@@ -266,9 +266,8 @@ def test_literature_suite_validates_at_coarse_setting(tmp_path):
     from scenarios.suites import suite
 
     out = tmp_path / "literature"
-    rc = main(
-        ["validate", "--suite", "literature-coarse", "--out", str(out), "--no-recording", "--quiet", "--workers", "0"]
-    )
+    args = ["--out", str(out), "--no-recording", "--no-plots", "--quiet", "--workers", "0"]
+    rc = main(["validate", "--suite", "literature-coarse", *args])
     results = json.loads((out / "metrics.json").read_text())["scenarios"]
     assert set(results) == {e.name for e in suite("literature-coarse")}
     failed = {n: (r["verdict"], r["worst_channel"], r["error"]) for n, r in results.items() if r["verdict"] != "pass"}

@@ -124,14 +124,16 @@ def test_paper_suite_validates_at_coarse_setting(tmp_path):
     free-vibration cases of Figs. 7-8 over two bending periods (suite ``paper-coarse``, on 2 local Dask workers).
     This is the CI check of the whole paper suite: the deployment phase with its splits, the roll-impulse
     transients and the spinning cases' de-spin are all inside the window. The criteria are each scenario's own
-    (their reasons are in the TOMLs); nothing is relaxed for the coarse run."""
+    (their reasons are in the TOMLs); nothing is relaxed for the coarse run. The verdicts are what is judged, so
+    the PNG plots are not drawn (``--no-plots``; tests/test_comparisons.py shows they do not change a verdict)."""
     pytest.importorskip("exudyn")
     import json
 
     from comparisons.cli import main
 
     out = tmp_path / "coarse"
-    rc = main(["validate", "--suite", "paper-coarse", "--out", str(out), "--no-recording", "--quiet", "--workers", "2"])
+    args = ["--out", str(out), "--no-recording", "--no-plots", "--quiet", "--workers", "2"]
+    rc = main(["validate", "--suite", "paper-coarse", *args])
     metrics = json.loads((out / "metrics.json").read_text())
     results = metrics["scenarios"]
     assert set(results) == {s.name for s in scenarios.list_library() if "paper" in s.tags}
