@@ -166,7 +166,9 @@ def test_series_names_carry_units(static: dict[str, dict]) -> None:
 
 
 def test_hub_pose_in_orbital_frame(temporal: dict[str, pd.DataFrame]) -> None:
-    """The hub transform rotates hub axes into O: mat3x3 = C_BO.T with C_BO from the logged angles.
+    """The hub transform rotates hub axes into O: mat3x3 = C_BO.T with C_BO from the logged angles, read in the
+    scenario's convention (docs/conventions.md; the default convention differs at second order in the angles,
+    ~1e-6 here, the size of the tolerance: the test compared with it and failed by 1.0008e-6).
 
     Tolerance: Mat3x3 is float32 in rerun (entries <= 1, so 1e-6 absolute). The translation (hub CM
     relative to the system CM) is ~0 here: both booms are identical and attached at the hub CM, so the
@@ -178,7 +180,8 @@ def test_hub_pose_in_orbital_frame(temporal: dict[str, pd.DataFrame]) -> None:
         rows = geometry_frame_indices(len(df))
         np.testing.assert_array_equal(got["t_s"].to_numpy(), df["t_s"].to_numpy()[rows])
         for k, r in enumerate(rows):
-            C_BO = dcm_body_from_orbital(*(df[c].iloc[r] for c in ("roll_rad", "yaw_rad", "pitch_rad")))
+            angles = (df[c].iloc[r] for c in ("roll_rad", "yaw_rad", "pitch_rad"))
+            C_BO = dcm_body_from_orbital(*angles, sc.attitude.convention)  # the scenario's angle convention
             mat = np.asarray(got["Transform3D:mat3x3"].iloc[k][0]).reshape(3, 3).T  # stored column-major
             np.testing.assert_allclose(mat, C_BO.T, rtol=0, atol=1e-6)
             assert np.linalg.norm(got["Transform3D:translation"].iloc[k][0]) < 1e-3
