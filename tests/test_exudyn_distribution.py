@@ -142,9 +142,9 @@ def test_truth_solver_reproduces_uniform_closed_form():
 
 
 # ---------------------------------------------------------------------------------------------------------- Exudyn
-def exudyn_frequencies(sc: Scenario) -> np.ndarray:
-    """Bending frequencies [rad/s] of the Exudyn model's boom on its hub held fixed (tests/test_exudyn_clamp.py):
-    the constrained eigenvalues, each frequency twice (bending in y_i and z_i), null modes dropped."""
+def held_hub_system(sc: Scenario):
+    """The Exudyn model of ``sc`` at rest with its hub held (position and Euler parameters 1..3 fixed to ground, as
+    tests/test_exudyn_clamp.py): (state, system), not yet assembled."""
     import exudyn.itemInterface as ii
 
     state = initial_state(sc)
@@ -155,11 +155,18 @@ def exudyn_frequencies(sc: Scenario) -> np.ndarray:
     EA, EI = _stiffness(sc)
     system = ExudynSystem(sc, state, EA, EI)
     mbs = system.mbs
-    nG = mbs.AddNode(ii.NodePointGround())
-    mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
+    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
     for c in (0, 1, 2, 4, 5, 6):
         mc = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=system.nH, coordinate=c))
-        mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[mG, mc]))
+        mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[ground, mc]))
+    return state, system
+
+
+def exudyn_frequencies(sc: Scenario) -> np.ndarray:
+    """Bending frequencies [rad/s] of the Exudyn model's boom on its hub held fixed (tests/test_exudyn_clamp.py):
+    the constrained eigenvalues, each frequency twice (bending in y_i and z_i), null modes dropped."""
+    _, system = held_hub_system(sc)
+    mbs = system.mbs
     mbs.Assemble()
     omega2, _ = mbs.ComputeODE2Eigenvalues(useAbsoluteValues=True)
     omega = np.sqrt(np.sort(np.abs(np.asarray(omega2))))
@@ -238,19 +245,8 @@ def test_static_tip_load_on_a_tapered_boom():
     data.setdefault("exudyn", {})["elements_per_boom"] = 8
     sc = Scenario.from_dict(data)
     b = sc.booms[0]
-    state = initial_state(sc)
-    state.hub.omega_N[:] = 0.0
-    state.hub.v[:] = 0.0
-    for m in state.meshes:
-        m.qd[:] = 0.0
-    EA, EI = _stiffness(sc)
-    system = ExudynSystem(sc, state, EA, EI)
+    state, system = held_hub_system(sc)
     mbs = system.mbs
-    nG = mbs.AddNode(ii.NodePointGround())
-    mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
-    for c in (0, 1, 2, 4, 5, 6):
-        mc = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=system.nH, coordinate=c))
-        mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[mG, mc]))
     flex = quad(lambda x: (L10 - x) ** 2 / float(b.property_at(L10 - x, "bending_stiffness_v_Nm2")), 0.0, L10,
                 epsabs=0.0, epsrel=1e-13)[0]  # fmt: skip
     delta = 1e-3 * L10
