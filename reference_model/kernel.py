@@ -545,10 +545,10 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         wxr = cross(w, r)
         acc = cross(w, wxr)
         gr = ng2 * (3.0 * ro * o_hat - r)
-        tq = cross(r, acc - gr)
+        moment = cross(r, acc - gr)
         hv = cross(r, wxr - rd_c)
         for i in range(3):
-            f[i] -= m * tq[i]
+            f[i] -= m * moment[i]
             H[i] += m * hv[i]
             for j in range(3):
                 M[i, j] += m * ((rr if i == j else 0.0) - r[i] * r[j])
@@ -558,9 +558,9 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         o = 3 + q_off[b]
         root = sigma[b] - r_c
         thrust = rho_exit[b] * Us[b] * Us[b] * C[b, :, 0]
-        tq = cross(root, thrust)
+        moment = cross(root, thrust)
         for i in range(3):
-            f[i] -= tq[i]  # momentum given to the emerging material (doc 4.4)
+            f[i] -= moment[i]  # momentum given to the emerging material (doc 4.4)
         AtW_sum = np.zeros((3, 2 * n))
         w0, w1, w2 = w[0], w[1], w[2]
         cr0 = w1 * rd_c[2] - w2 * rd_c[1]
