@@ -61,7 +61,10 @@ class ExudynOptions:
     rule; ``steps_per_bending_period``: deployment-phase rule h <= T1(L) / this; ``steps_per_revolution``: spin rule
     h <= 2 pi / (this |omega_BN(0)|); ``spectral_radius``: generalized-alpha numerical damping (rho_inf);
     ``axial_stiffness_N``: EA used for every flexible boom (None: the boom's own EA); ``newton_*_tolerance``: the
-    Newton iteration's; ``linear_solver``: Exudyn LinearSolverType (EigenSparse or EXUdense);
+    Newton iteration's; ``modified_newton``: one Jacobian per step, reused by that step's iterations (Exudyn's
+    ``useModifiedNewton`` with ``modifiedNewtonJacUpdatePerStep``; false: full Newton, a Jacobian per iteration; at
+    the default 1e-8 N it is faster and more accurate than full Newton at 1e-7: docs/exudyn-model.md, "Modified
+    Newton at a tighter tolerance"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or EXUdense);
     ``lobatto_axial_integration``: ANCF useReducedOrderIntegration = 2 (else 0, full Gauss);
     ``momentum_projection``: after each element split, give the whole model the rigid velocity change that restores
     its momentum and angular momentum (``system.restore_momentum``; a rate jump's reaction is the hub's,
@@ -82,7 +85,8 @@ class ExudynOptions:
     spectral_radius: float = 0.6
     axial_stiffness_N: float | None = 1.0e5
     newton_relative_tolerance: float = 1e-10
-    newton_absolute_tolerance: float = 1e-7
+    newton_absolute_tolerance: float = 1e-8
+    modified_newton: bool = True
     linear_solver: str = "EigenSparse"
     lobatto_axial_integration: bool = True
     momentum_projection: bool = True
@@ -115,6 +119,7 @@ def parse_options(table: Mapping[str, Any]) -> ExudynOptions:
         axial_stiffness_N=ea,
         newton_relative_tolerance=t.float("newton_relative_tolerance", d.newton_relative_tolerance),
         newton_absolute_tolerance=t.float("newton_absolute_tolerance", d.newton_absolute_tolerance),
+        modified_newton=t.bool("modified_newton", d.modified_newton),
         linear_solver=t.str("linear_solver", d.linear_solver, choices=LINEAR_SOLVERS),
         lobatto_axial_integration=t.bool("lobatto_axial_integration", d.lobatto_axial_integration),
         momentum_projection=t.bool("momentum_projection", d.momentum_projection),

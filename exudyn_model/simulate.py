@@ -35,8 +35,9 @@ from scenarios.schema import Scenario
 
 #: a tip deflection beyond this fraction of the boom's deployed length is taken as a diverged solution
 DEFLECTION_LIMIT_FRACTION = 0.5
-#: the hub's Newton absolute tolerance per unit of its gyroscopic generalised force J_max |omega|^2 (about 60 times the
-#: round-off floor of its Euler-parameter equations, measured 1.6e-16 J omega^2; docs/exudyn-model.md, Tolerances)
+#: Newton's absolute tolerance per unit of the largest generalised force in its residual, the hub's gyroscopic
+#: J_max |omega|^2 or the cable's EA (about 60 times the round-off floor, measured 1.6e-16 J omega^2;
+#: newton_absolute_tolerance)
 NEWTON_HUB_TOLERANCE_PER_FORCE = 1.0e-14
 
 #: the prefix of this model's extra trajectory columns (``exudyn_model/outputs.py``, ``ModelSpec.column_prefix``)
@@ -127,22 +128,27 @@ def initial_state(scenario: Scenario) -> ModelState:
 
 
 def newton_absolute_tolerance(scenario: Scenario) -> tuple[float, float]:
-    """Newton's absolute tolerance for this model [N] and the hub's gyroscopic generalised force it is scaled by [N].
+    """Newton's absolute tolerance for this model [N] and the generalised force it is scaled by [N].
 
     Exudyn's Newton iteration stops when ``|r| <= relativeTolerance |r_0|`` or ``|r| <= absoluteTolerance``, ``r``
     the whole residual vector (the ODE2 residual ``M a - f + C_q^T lambda`` in generalised forces and the constraint
     equations, one L2 norm) and ``r_0`` its value at the predicted start of the step (Exudyn's
     ``CSolverBase::Newton`` and ``CSolverImplicitSecondOrderTimeInt::ComputeNewtonResidual``). The norm cannot fall
-    below round-off, ~1e-16 times the largest terms in it. For a spinning hub those are the gyroscopic terms of its
-    Euler-parameter equations, ``F = J_max |omega_BN(0)|^2`` (J_max the largest principal inertia of the hub body
-    about O_0; the initial rate is the estimate, as for the spin rule): the residual stalled at 1.5e-7 to 2e-7 N,
-    1.6e-16 F, for J = 1e9 kg m^2 at 1.1 rad/s, above the default 1e-7 N, and Newton failed. The tolerance is
-    ``max(newton_absolute_tolerance, 1e-14 F)``: about 60 floors, the configured value for every library scenario
-    (F <= 7 N there), never tighter than configured.
+    below round-off, ~1e-16 times the largest terms in it. Two such terms are known:
+
+    * for a spinning hub, the gyroscopic terms of its Euler-parameter equations, ``F = J_max |omega_BN(0)|^2``
+      (J_max the largest principal inertia of the hub body about O_0; the initial rate is the estimate, as for the
+      spin rule): the residual stalled at 1.5e-7 to 2e-7 N, 1.6e-16 F, for J = 1e9 kg m^2 at 1.1 rad/s;
+    * the cable's axial force ``EA eps r'``, whose strain ``eps`` is a difference of O(1) numbers: ``F = EA`` (the
+      largest EA used): at EA = 1e7 N (the literature cases) the residual stalled between 3e-8 and 5e-8 N.
+
+    The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both: about 60 floors, never tighter than
+    configured; the configured 1e-8 N for every library scenario but the EA = 1e7 N literature cases (1e-7 N).
     """
     J = float(np.linalg.eigvalsh(hub_mass_properties(scenario, 0.0).inertia_ref_B).max())
     w = float(np.linalg.norm(initial_omega_B(scenario)))
-    F = J * w * w
+    EA, _ = _stiffness(scenario)
+    F = max(J * w * w, max(EA.values(), default=0.0))
     return max(options_of(scenario).newton_absolute_tolerance, NEWTON_HUB_TOLERANCE_PER_FORCE * F), F
 
 
@@ -511,9 +517,11 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     KeyboardInterrupt or SystemExit, also one raised while Exudyn is solving, propagates unchanged.
     """
     import exudyn as exu
+    import exudyn.solver as exu_solver
 
     wall0 = time.perf_counter()
     opt = options_of(scenario)
+    alloc_warning = exu_solver.solverCheckMemoryAllocationsThreshold
     EA, EI = _stiffness(scenario)
     out_times = scenario.times_s()
     if len(out_times) < 2:
@@ -552,7 +560,7 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
                 "step_max_s": float(h_plan.max()),
                 "axial_stiffness_used_N": {f"boom{i + 1}": v for i, v in EA.items()},
                 "newton_absolute_tolerance_used": abs_tol,
-                "newton_hub_gyroscopic_force_N": F_char,
+                "newton_residual_force_scale_N": F_char,
                 "momentum_events": list(momentum_events),
             }
         )
@@ -627,7 +635,10 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
             ti.verboseMode = 0
             ti.adaptiveStep = False  # a reduced step would leave the output grid; fail loudly instead
             ti.generalizedAlpha.spectralRadius = opt.spectral_radius
-            ti.newton.useModifiedNewton = False  # modified Newton needs ~7 iterations per step here, full Newton 2
+            # one Jacobian per step, its iterations reusing it (docs/exudyn-model.md, "Modified Newton at a tighter
+            # tolerance"); kept across steps it needs ~8 iterations, slower than full Newton
+            ti.newton.useModifiedNewton = opt.modified_newton
+            ti.newton.modifiedNewtonJacUpdatePerStep = opt.modified_newton
             ti.newton.relativeTolerance = opt.newton_relative_tolerance
             ti.newton.absoluteTolerance = abs_tol
             ti.reuseConstantMassMatrix = not deploying  # else a changed element length is silently ignored
@@ -636,9 +647,16 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
             sims.linearSolver.reuseAnalyzedPattern = True  # same sparsity pattern every step of a segment
             solver_exc: Exception | None = None
             try:
+                # Exudyn warns of "memory allocations in every time step" when they outnumber its Newton iterations,
+                # as they do with one Jacobian per step: the loads the pre-step function sets every step, known and
+                # harmless (docs/exudyn-model.md, "Modified Newton at a tighter tolerance"). Its public threshold
+                # (exudyn.solver.solverCheckMemoryAllocationsThreshold) is raised for the call only
+                exu_solver.solverCheckMemoryAllocationsThreshold = math.inf if opt.modified_newton else alloc_warning
                 system.mbs.SolveDynamic(sims, showHints=False)
             except Exception as exc:  # noqa: BLE001 - Exudyn raises its own SolverError / ModelError / RuntimeError
                 solver_exc = exc
+            finally:
+                exu_solver.solverCheckMemoryAllocationsThreshold = alloc_warning
             # what the pre-step function recorded comes first: it is why the solver stopped
             if seg.interrupt is not None:
                 raise seg.interrupt

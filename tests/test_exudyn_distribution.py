@@ -394,9 +394,12 @@ STEP_AT_9 = {
 }
 
 
-def spinning_two_booms(tables: list[tuple[dict | None, str]], projection: bool, duration_s: float = 120.0) -> Scenario:
+def spinning_two_booms(
+    tables: list[tuple[dict | None, str]], projection: bool, duration_s: float = 120.0, exudyn: dict | None = None
+) -> Scenario:
     """spin_deploy_flexible (0.1 rad/s) with two opposite booms deploying 5 -> 15 m at 0.1 m/s (stopping at 100 s),
-    gravity off, 8 elements; boom properties from ``tables``; ``exudyn.momentum_projection`` as given."""
+    gravity off, 8 elements; boom properties from ``tables``; ``exudyn.momentum_projection`` as given, and the
+    further ``[exudyn]`` options ``exudyn``."""
     data = _raw("spin_deploy_flexible")
     data["booms"] = [data["booms"][0], data["booms"][2]]
     for b, (table, kind) in zip(data["booms"], tables, strict=True):
@@ -404,7 +407,7 @@ def spinning_two_booms(tables: list[tuple[dict | None, str]], projection: bool, 
         _with_properties(data, b, table, kind)
     data["orbit"]["gravity"] = False
     data["output"] = {"duration_s": duration_s, "step_s": 2.0}
-    data["exudyn"] = {"elements_per_boom": 8, "momentum_projection": projection}
+    data["exudyn"] = {"elements_per_boom": 8, "momentum_projection": projection, **(exudyn or {})}
     return Scenario.from_dict(data)
 
 
@@ -455,8 +458,13 @@ def test_uniform_boom_given_as_a_distribution_reproduces_the_uniform_model():
 
     rho, EI = 0.023024, 7.85
     table = {"material_coordinate_m": [0.0, 6.0, 15.0], "density_kgpm": [rho] * 3, "bending_stiffness_Nm2": [EI] * 3}
-    uniform = simulate(spinning_two_booms([(None, ""), (None, "")], True, duration_s=60.0))
-    dist = simulate(spinning_two_booms([(table, "distribution"), (table, "distribution")], True, duration_s=60.0))
+    runs = []
+    for tables in ([(None, ""), (None, "")], [(table, "distribution"), (table, "distribution")]):
+        sc = spinning_two_booms(tables, True, duration_s=60.0, exudyn={"modified_newton": False})
+        # full Newton: it converges far past its tolerance, so two equal systems agree to round-off; the modified
+        # Newton's stopping point inside the tolerance moves with round-off in the Jacobian (3e-8 of a channel's range)
+        runs.append(simulate(sc))
+    uniform, dist = runs
     cm = float(np.abs(uniform.exu_cm_offset_m - dist.exu_cm_offset_m).max())
     assert cm < 1e-12, cm  # the symmetric pair's CM stays at the origin to round-off (~1e-16 m; measured 1e-14)
     diffs = {}

@@ -14,24 +14,45 @@ pytestmark = pytest.mark.exudyn
 
 
 def test_newton_failure_names_the_time():
-    """An unreachable Newton tolerance (below the residual floor ~3e-15 EA) must fail loudly, naming the time, with
-    ``t_s`` and the rows computed before it (docs/trajectory.md, "Model failures")."""
+    """A step far beyond what the step rule allows (one 50 s step per spin revolution and per bending period of a
+    spinning deployment at 2 rad/s: 16 rad of hub rotation in one step) leaves Newton without convergence: the
+    model must fail loudly, naming the time, with ``t_s`` and the rows computed before it (docs/trajectory.md,
+    "Model failures")."""
     sc = scenarios.load(
-        "gg_pitch_impulse_fixed_flexible",
+        "spin_deploy_flexible",
         overrides=[
-            "output.duration_s=100.0",
-            "exudyn.newton_absolute_tolerance=1e-16",
-            "exudyn.newton_relative_tolerance=1e-16",
+            "output.duration_s=400.0",
+            "output.step_s=50.0",
+            "initial.pitch_rate_radps=2.0",
+            "exudyn.steps_per_revolution=1",
+            "exudyn.steps_per_bending_period=1",
+            "exudyn.step_s=50.0",
+            "exudyn.min_step_s=50.0",
         ],
     )
     with pytest.raises(ExudynModelError, match=r"Newton failure at t = \d") as info:
         simulate(sc)
     err = info.value
-    assert isinstance(err.t_s, float) and 0.0 < err.t_s <= 100.0
+    assert isinstance(err.t_s, float) and 0.0 < err.t_s <= 400.0
     assert f"at t = {err.t_s:.6g} s" in str(err)
     # the pre-step function records t = 0 before the first step, so some row exists
     assert err.partial is not None and err.partial.t_s.iloc[-1] < err.t_s
     assert err.partial.attrs["model"] == "exudyn"
+
+
+def test_unreachable_newton_tolerance_is_raised_to_the_residual_floor():
+    """A Newton tolerance below round-off (1e-16 N, under the floor ~3e-15 EA of the cable's axial force) is not
+    taken as asked, which would fail every step: the model uses 1e-14 EA (EA = 1e5 N here: 1e-9 N; exudyn_model.
+    simulate.newton_absolute_tolerance), reports it, and runs."""
+    sc = scenarios.load(
+        "gg_pitch_impulse_fixed_flexible",
+        ["output.duration_s=100.0", "exudyn.newton_absolute_tolerance=1e-16", "exudyn.newton_relative_tolerance=1e-16"],
+    )
+    df = simulate(sc)
+    settings = df.attrs["model_settings"]
+    assert settings["newton_residual_force_scale_N"] == pytest.approx(1e5)
+    assert settings["newton_absolute_tolerance_used"] == pytest.approx(1e-9)
+    assert df.t_s.iloc[-1] == pytest.approx(100.0)
 
 
 def test_anisotropic_bending_is_rejected():

@@ -320,7 +320,7 @@ def test_exudyn_heavy_spinning_hub_runs_and_agrees_with_reference():
     1e-7 N tolerance); with the tolerance 1e-14 J omega^2 it runs, and agrees with the reference model:
 
     * spin rate to 1e-5 relative: measured 4.4e-6, generalized-alpha's error on the hub rotation at 250 steps per
-      revolution (the same for a 1e6 kg m^2 hub, whose tolerance is the fixed 1e-7 N);
+      revolution (the same for a 1e6 kg m^2 hub, whose tolerance is 1.2e-8 N, just above the configured 1e-8 N);
     * tip deflection to 5e-3 m (5e-4 L): measured 3.6e-3 m, the whip the spin step leaves on the boom (9.4e-4 m at
       1000 steps per revolution; the reference model's is 4e-6 m);
     * against the 1e6 kg m^2 hub (both hubs practically infinite for this boom) to 2e-5 m in tip deflection
@@ -331,13 +331,15 @@ def test_exudyn_heavy_spinning_hub_runs_and_agrees_with_reference():
     exu = S.simulate(sc)
     ref = reference_model.simulate(sc)
     settings = exu.attrs["model_settings"]
-    F = settings["newton_hub_gyroscopic_force_N"]
+    F = settings["newton_residual_force_scale_N"]
     assert F == pytest.approx(1e9 * 1.1**2, rel=1e-3)  # J omega_BN^2, omega_BN = 1.1 rad/s + theta'
     assert settings["newton_absolute_tolerance_used"] == pytest.approx(1e-14 * F)
     np.testing.assert_allclose(exu.omega_z_radps, ref.omega_z_radps, rtol=1e-5, atol=0)
     np.testing.assert_allclose(exu.boom1_tip_v_m, ref.boom1_tip_v_m, rtol=0, atol=5e-3)
     light = S.simulate(_big_hub(1e6, 1.1, 20.0))
-    assert light.attrs["model_settings"]["newton_absolute_tolerance_used"] == pytest.approx(1e-7)
+    light_settings = light.attrs["model_settings"]
+    assert light_settings["newton_residual_force_scale_N"] == pytest.approx(1e6 * 1.1**2, rel=1e-3)  # > EA = 1e5 N
+    assert light_settings["newton_absolute_tolerance_used"] == pytest.approx(1e-14 * 1e6 * 1.1**2, rel=1e-3)
     np.testing.assert_allclose(exu.boom1_tip_v_m, light.boom1_tip_v_m, rtol=0, atol=2e-5)
 
 
