@@ -80,6 +80,9 @@ def test_exudyn_options_validated():
         ("exudyn.min_step_s=10.0", "exudyn.min_step_s"),
         ('exudyn.linear_solver="Pardiso"', "exudyn.linear_solver"),
         ("exudyn.colour=3", "exudyn.colour"),
+        ("exudyn.modified_newton=1", "exudyn.modified_newton"),  # a number is not a boolean
+        ('exudyn.modified_newton="yes"', "exudyn.modified_newton"),
+        ("exudyn.modified_newton=nan", "exudyn.modified_newton"),
     ):
         with pytest.raises(ScenarioError, match=key):
             options_of(scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=[override]))
