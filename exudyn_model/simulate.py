@@ -36,9 +36,9 @@ from scenarios.schema import Scenario
 #: a tip deflection beyond this fraction of the boom's deployed length is taken as a diverged solution
 DEFLECTION_LIMIT_FRACTION = 0.5
 #: Newton's absolute tolerance per unit of the largest generalised force in its residual, the hub's gyroscopic
-#: J_max |omega|^2 or the cable's EA (about 60 times the round-off floor, measured 1.6e-16 J omega^2;
-#: newton_absolute_tolerance)
-NEWTON_HUB_TOLERANCE_PER_FORCE = 1.0e-14
+#: J_max |omega|^2 or the cable's EA (about 60 round-off floors of the hub terms, measured 1.6e-16 J omega^2, and 3
+#: of the axial ones, ~3e-15 EA; newton_absolute_tolerance)
+NEWTON_TOLERANCE_PER_FORCE = 1.0e-14
 
 #: the prefix of this model's extra trajectory columns (``exudyn_model/outputs.py``, ``ModelSpec.column_prefix``)
 EXTRA_PREFIX = "exu_"
@@ -127,7 +127,7 @@ def initial_state(scenario: Scenario) -> ModelState:
     return state
 
 
-def newton_absolute_tolerance(scenario: Scenario) -> tuple[float, float]:
+def newton_absolute_tolerance(scenario: Scenario, EA: dict[int, float]) -> tuple[float, float]:
     """Newton's absolute tolerance for this model [N] and the generalised force it is scaled by [N].
 
     Exudyn's Newton iteration stops when ``|r| <= relativeTolerance |r_0|`` or ``|r| <= absoluteTolerance``, ``r``
@@ -142,14 +142,14 @@ def newton_absolute_tolerance(scenario: Scenario) -> tuple[float, float]:
     * the cable's axial force ``EA eps r'``, whose strain ``eps`` is a difference of O(1) numbers: ``F = EA`` (the
       largest EA used): at EA = 1e7 N (the literature cases) the residual stalled between 3e-8 and 5e-8 N.
 
-    The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both: about 60 floors, never tighter than
+    The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both (``EA``: the axial stiffness used per
+    flexible boom, :func:`_stiffness`): about 60 floors of the hub terms and 3 of the axial ones, never tighter than
     configured; the configured 1e-8 N for every library scenario but the EA = 1e7 N literature cases (1e-7 N).
     """
     J = float(np.linalg.eigvalsh(hub_mass_properties(scenario, 0.0).inertia_ref_B).max())
     w = float(np.linalg.norm(initial_omega_B(scenario)))
-    EA, _ = _stiffness(scenario)
     F = max(J * w * w, max(EA.values(), default=0.0))
-    return max(options_of(scenario).newton_absolute_tolerance, NEWTON_HUB_TOLERANCE_PER_FORCE * F), F
+    return max(options_of(scenario).newton_absolute_tolerance, NEWTON_TOLERANCE_PER_FORCE * F), F
 
 
 def divergence(scenario: Scenario, row: dict[str, float]) -> str | None:
@@ -527,7 +527,7 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     if len(out_times) < 2:
         raise ExudynModelError("output grid needs at least two times")
     h_plan = _plan(scenario, EI)
-    abs_tol, F_char = newton_absolute_tolerance(scenario)
+    abs_tol, F_char = newton_absolute_tolerance(scenario, EA)
     dt_out = scenario.output.step_s
     state = initial_state(scenario)
     A0_drive = state.hub.A.copy()  # a driven hub turns from its attitude at t = 0

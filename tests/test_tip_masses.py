@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.optimize import brentq
+from test_reference_analytic import linear_frequencies  # the same linearisation, each frequency once
 
 import scenarios
 from reference_model import simulate as reference_simulate
@@ -52,28 +53,6 @@ def exact_frequencies(mu: float, j: float, count: int = 2) -> np.ndarray:
     v = frequency_equation(xs, mu, j)
     roots = [brentq(frequency_equation, xs[k], xs[k + 1], args=(mu, j)) for k in np.nonzero(np.diff(np.sign(v)))[0]]
     return np.array(roots[:count]) ** 2 * np.sqrt(EI / (RHO * L**4))
-
-
-def linear_frequencies(sc: scenarios.Scenario) -> np.ndarray:
-    """Natural frequencies (rad/s) of the reference model linearised about its initial state (central differences;
-    the same as tests/test_reference_analytic.py)."""
-    model = ReferenceModel(sc)
-    y0 = initial_state(model)
-    n = model.n_y
-    jac = np.empty((n, n))
-    for k in range(n):
-        h = 1e-7 * max(1.0, abs(y0[k]))
-        dy = np.zeros(n)
-        dy[k] = h
-        jac[:, k] = (model.rhs(0.0, y0 + dy) - model.rhs(0.0, y0 - dy)) / (2 * h)
-    lam = np.linalg.eigvals(jac)
-    w = np.sort(np.abs(lam.imag[lam.imag > 1e-6]))
-    # the v and w directions share each frequency: take each once, as the mean of its copies. The copies differ by
-    # the central-difference Jacobian's noise (measured up to 1.7e-6 relative with the 8-term monomial basis, and
-    # changing with h), so they are grouped within 1e-5 relative (the frequencies are a factor > 9 apart), not by
-    # rounding, which splits a pair that straddles a rounding step
-    groups = np.split(w, np.nonzero(np.diff(w) > 1e-5 * w[1:])[0] + 1)
-    return np.array([g.mean() for g in groups])
 
 
 def _tip_overrides(mu: float, j: float) -> list[str]:
