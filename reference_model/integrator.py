@@ -21,7 +21,7 @@ Method (Hairer & Wanner, *Solving ODEs II*, section IV.8, code RADAU5; the step 
   the end of the interval is always a step point.
 
 The integrator works on any compiled right-hand side ``model_rhs(t, y, args) -> ydot`` (a numba function taking a
-tuple of arrays); :func:`model_rhs` adapts :func:`reference_model.kernel.rhs`. One call integrates one interval
+tuple of arrays); :func:`model_rhs` is the reference model's (:func:`reference_model.kernel.assemble` and a solve). One call integrates one interval
 without discontinuities (the caller cuts the time line at deployment breakpoints and applies the rate jumps,
 ``reference_model/simulate.py``); the Jacobian and the step size are handed back for the next interval.
 """
@@ -258,13 +258,58 @@ def lu_solve(LU, piv, b):
 
 
 @njit(cache=True)
+def spd_solve(A, b):
+    """Solve ``A x = b`` for a symmetric positive definite ``A`` (a mass matrix) by Cholesky, A overwritten: half
+    the work of LU and backward stable without pivoting, also when the hub's inertia is 1e12 times a modal mass
+    (the clamped-root test cases), where unscaled partial pivoting loses digits. A pivot that is not positive
+    (rounding on a singular matrix) falls back to :func:`lu_factor` on A restored from its untouched upper triangle
+    and diagonal."""
+    n = A.shape[0]
+    diag = np.empty(n)
+    for j in range(n):
+        diag[j] = A[j, j]
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        if not s > 0.0:
+            for i in range(n):
+                A[i, i] = diag[i]
+                for k in range(i + 1, n):
+                    A[k, i] = A[i, k]
+            LU, piv = lu_factor(A)
+            return lu_solve(LU, piv, b)
+        d = math.sqrt(s)
+        A[j, j] = d
+        inv = 1.0 / d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s * inv
+    x = b.copy()
+    for i in range(n):  # L z = b
+        s = x[i]
+        for k in range(i):
+            s -= A[i, k] * x[k]
+        x[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):  # L^T x = z
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * x[k]
+        x[i] = s / A[i, i]
+    return x
+
+
+@njit(cache=True)
 def model_rhs(t, y, args):
-    """The reference model's state derivative, as :func:`reference_model.kernel.rhs` (doc 5.1) with its arrays as
-    one tuple; ``M udot = f`` is solved by :func:`lu_factor` instead of LAPACK, which lets numba cache the compiled
-    integrator (a LAPACK pointer is a dynamic global) and keeps BLAS threads out of the step loop."""
+    """The reference model's state derivative (doc 5.1), its arrays as one tuple (``ReferenceModel._args``).
+
+    ``M udot = f`` is solved by :func:`spd_solve` instead of LAPACK, which lets numba cache the compiled integrator
+    (a LAPACK pointer is a dynamic global) and keeps BLAS threads out of the step loop; LSODA calls it too
+    (``ReferenceModel.rhs``), so both integrators integrate the same function."""
     M, f, fU, H, r_c = kernel.assemble(t, y, *args)
-    LU, piv = lu_factor(M)
-    return kernel.state_derivative(y, lu_solve(LU, piv, f))
+    return kernel.state_derivative(y, spd_solve(M, f))
 
 
 @njit(cache=True)
@@ -513,3 +558,30 @@ def integrate(
     state.jacobian = J
     state.add(counters)
     return int(status), Y[:n_out], float(t), y
+
+
+def _drop_caches_compiled_against_another_kernel() -> None:
+    """numba keys a cached function on the stamp of its own source file only, and :func:`model_rhs` compiles
+    ``kernel.assemble`` into itself (and so into :func:`radau5`, :func:`fd_jacobian`, ...). After an edit of
+    ``kernel.py`` their cache would keep running the old kernel while LSODA, which calls the kernel directly, runs
+    the new one. The kernel source's hash is kept beside the cache; when it differs, this module's cache entries
+    are flushed and recompiled on first use (once, ~30 s)."""
+    from hashlib import sha256
+    from pathlib import Path
+
+    digest = sha256(Path(kernel.__file__).read_bytes()).hexdigest()
+    cached = [f for f in globals().values() if getattr(f, "_cache", None) is not None and hasattr(f, "py_func")]
+    if not cached:  # numba absent: nothing is compiled
+        return
+    try:
+        stamp = Path(cached[0]._cache.cache_path) / "integrator.kernel.sha256"
+        if stamp.is_file() and stamp.read_text() == digest:
+            return
+        for f in cached:
+            f._cache.flush()
+        stamp.write_text(digest)
+    except OSError:  # a read-only cache directory: numba then caches nothing there either
+        pass
+
+
+_drop_caches_compiled_against_another_kernel()

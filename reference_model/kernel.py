@@ -97,22 +97,21 @@ def cross(a, b):
 
 
 @njit(cache=True)
-def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, L_total, sigma, C, prof_t, prof_L, prof_n,
-                xi, wt, phi, dphi, ddphi, fs, foreshortening):  # fmt: skip
-    """Quadrature-point kinematics of boom b in hub axes (doc section 2); ``rho_pts`` (G,) the density of the
-    material at each point (doc section 10; the boom's ``rho`` at every point for a uniform boom).
+def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L, prof_n,
+                xi, wt, phi, dphi, ddphi, fs, foreshortening, row, W, p, pd, pdd, pddU, Ax):  # fmt: skip
+    """Quadrature-point kinematics of boom b (doc section 2), written into rows ``row ..`` of the caller's arrays;
+    ``rho_pts`` (G,) the density of the material at each point (doc section 10; the boom's ``rho`` at every point
+    for a uniform boom).
 
-    Returns W (G,), p, pdot, pddot_rest, pddot_U (G, 3), A (G, 3, 2n), L, U.
+    Fills W (mass the point stands for), p, pdot, pddot_rest, pddot_U (hub axes) and ``Ax``, the partial
+    velocities of the point's velocity along the boom axis e_x with respect to the modal rates (2.7), boom axes.
+    The other two components of the partial velocities are the shape functions themselves (e_y for the v
+    coordinates, e_z for the w ones), which the caller takes from ``phi``; keeping the partial velocities in boom
+    axes lets the caller's sums use that sparsity. Returns L, U.
     """
     G = xi.shape[0]
     n = n_modes[b]
     L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
-    W = np.empty(G)
-    p = np.empty((G, 3))
-    pd = np.empty((G, 3))
-    pdd = np.empty((G, 3))
-    pddU = np.empty((G, 3))
-    A = np.zeros((G, 3, 2 * n))
     Cb = C[b]
     o = q_off[b]
     pb = np.empty(3)
@@ -120,8 +119,9 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, L_total, sigma, C, prof_
     pddb = np.empty(3)
     pddUb = np.empty(3)
     for g in range(G):
+        r = row + g
         x = xi[g]
-        W[g] = rho_pts[g] * L * wt[g]  # (10.1) the mass of the material the point stands for
+        W[r] = rho_pts[g] * L * wt[g]  # (10.1) the mass of the material the point stands for
         xid = U * (1.0 - x) / L  # (2.2) material rate of xi
         xidd = -2.0 * U * U * (1.0 - x) / (L * L)  # (2.3) without the dU/dt part
         xidd_U = (1.0 - x) / L
@@ -150,7 +150,6 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, L_total, sigma, C, prof_
                 f2 += ddphi[g, k] * ak
                 r0 += phi[g, k] * rk
                 r1 += dphi[g, k] * rk
-                A[g, 1 + d, d * n + k] = phi[g, k]
             pb[1 + d] = f0  # (2.4)
             pdb[1 + d] = r0 + xid * f1
             pddb[1 + d] = 2.0 * xid * r1 + xid * xid * f2 + xidd * f1
@@ -163,7 +162,7 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, L_total, sigma, C, prof_
                         adGad += adot[base + j] * fs[g, j, k] * adot[base + k]
                     S += a[base + j] * Ga
                     GA += Ga * adot[base + j]
-                    A[g, 0, d * n + j] = -Ga / L  # (2.7) d(pdot_x)/d(adot)
+                    Ax[r, d * n + j] = -Ga / L  # (2.7) d(pdot_x)/d(adot)
                 S1 += f1 * f1
                 S1d += f1 * r1
                 S2 += 2.0 * f2 * f1
@@ -179,20 +178,11 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, L_total, sigma, C, prof_
             pddb[0] -= cdd * S + 2.0 * cd * DS + c * DDS
             pddUb[0] -= cdd_U * S + c * xidd_U * S1
         for i in range(3):
-            p[g, i] = sigma[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
-            pd[g, i] = Cb[i, 0] * pdb[0] + Cb[i, 1] * pdb[1] + Cb[i, 2] * pdb[2]
-            pdd[g, i] = Cb[i, 0] * pddb[0] + Cb[i, 1] * pddb[1] + Cb[i, 2] * pddb[2]
-            pddU[g, i] = Cb[i, 0] * pddUb[0] + Cb[i, 1] * pddUb[1] + Cb[i, 2] * pddUb[2]
-    # partial velocities to hub axes
-    Ah = np.zeros((G, 3, 2 * n))
-    for g in range(G):
-        for i in range(3):
-            for m in range(2 * n):
-                acc = 0.0
-                for j in range(3):
-                    acc += Cb[i, j] * A[g, j, m]
-                Ah[g, i, m] = acc
-    return W, p, pd, pdd, pddU, Ah, L, U
+            p[r, i] = sigma[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
+            pd[r, i] = Cb[i, 0] * pdb[0] + Cb[i, 1] * pdb[1] + Cb[i, 2] * pdb[2]
+            pdd[r, i] = Cb[i, 0] * pddb[0] + Cb[i, 1] * pddb[1] + Cb[i, 2] * pddb[2]
+            pddU[r, i] = Cb[i, 0] * pddUb[0] + Cb[i, 1] * pddUb[1] + Cb[i, 2] * pddUb[2]
+    return L, U
 
 
 @njit(cache=True)
@@ -430,21 +420,28 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     nK = max(n_max, 1)
     Kd = np.zeros((nb, 2, nK, nK))  # (10.4) the stiffness integrals of a boom with a distribution
     rho_exit = np.zeros(nb)  # density of the material at the exit, sigma = L (10.3)
+    # per boom and point: mass, position, velocity and acceleration parts (hub axes), the axial partial velocities
+    # Ax (boom axes) and the shape functions PH (the transverse partial velocities; doc 2.7)
     Ws = np.zeros((nb, Gp))
     P = np.zeros((nb, Gp, 3))
     PD = np.zeros((nb, Gp, 3))
     PDD = np.zeros((nb, Gp, 3))
     PDDU = np.zeros((nb, Gp, 3))
-    AA = np.zeros((nb, Gp, 3, 2 * n_max))
+    AX = np.zeros((nb, Gp, 2 * n_max))
+    PH = np.zeros((nb, Gp, nK))
     Ls = np.zeros(nb)
     Us = np.zeros(nb)
+    rho_uniform = np.empty(G)
     for b in range(nb):
+        n = n_modes[b]
         if dist_n[b] == 0:  # uniform: the fixed rule, the boom's density at every point
             Gb = G
-            W, p, pd, pdd, pddU, A, L, U = boom_points(
-                t, a, adot, b, n_modes, q_off, np.full(G, rho[b]), L_total, sigma, C, prof_t, prof_L, prof_n,
-                xi, wt, phi, dphi, ddphi, fs, foreshortening,
+            rho_uniform[:] = rho[b]
+            L, U = boom_points(
+                t, a, adot, b, n_modes, q_off, rho_uniform, sigma, C, prof_t, prof_L, prof_n,
+                xi, wt, phi, dphi, ddphi, fs, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
+            PH[b, :G, :n] = phi[:, :n]
             rho_exit[b] = rho[b]
         else:
             L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
@@ -452,12 +449,12 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
                 L, dist_s[b], dist_v[b], dist_n[b], xi, wt, phi, dphi, ddphi, fs, c_basis
             )
             Gb = xq.shape[0]
-            W, p, pd, pdd, pddU, A, L, U = boom_points(
-                t, a, adot, b, n_modes, q_off, rho_q, L_total, sigma, C, prof_t, prof_L, prof_n,
-                xq, wq, ph, dph, ddph, fq, foreshortening,
+            L, U = boom_points(
+                t, a, adot, b, n_modes, q_off, rho_q, sigma, C, prof_t, prof_L, prof_n,
+                xq, wq, ph, dph, ddph, fq, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
+            PH[b, :Gb, :n] = ph[:, :n]
             rho_exit[b] = material_value(L, dist_s[b], dist_v[b, 0], dist_n[b])
-            n = n_modes[b]
             for d in range(2):  # (10.4) K_d = int EI_d(sigma) phi'' phi''^T dxi, over the same rule
                 for k in range(n):
                     for kk in range(k, n):
@@ -466,49 +463,55 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
                             kacc += EI_q[g, d] * ddph[g, k] * ddph[g, kk] * wq[g]
                         Kd[b, d, k, kk] = kacc
                         Kd[b, d, kk, k] = kacc
-        Ws[b, :Gb] = W
-        P[b, :Gb] = p
-        PD[b, :Gb] = pd
-        PDD[b, :Gb] = pdd
-        PDDU[b, :Gb] = pddU
-        AA[b, :Gb, :, : 2 * n_modes[b]] = A
         Ls[b] = L
         Us[b] = U
         if tip_m[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
-            _, p, pd, pdd, pddU, A, _, _ = boom_points(
-                t, a, adot, b, n_modes, q_off, np.ones(1), L_total, sigma, C, prof_t, prof_L, prof_n,
-                np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening,
+            boom_points(
+                t, a, adot, b, n_modes, q_off, np.ones(1), sigma, C, prof_t, prof_L, prof_n,
+                np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening, G_cap,
+                Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
             Ws[b, G_cap] = tip_m[b]
-            P[b, G_cap] = p[0]
-            PD[b, G_cap] = pd[0]
-            PDD[b, G_cap] = pdd[0]
-            PDDU[b, G_cap] = pddU[0]
-            AA[b, G_cap, :, : 2 * n_modes[b]] = A[0]
+            PH[b, G_cap, :n] = tip_phi[0, :n]
 
     # system CM and its rates (doc 2.8-2.10); stowed mass at sigma: rho (L_total - L) uniform, the material's
-    # total mass less the deployed part's exact integral with a distribution (10.3)
+    # total mass less the deployed part's exact integral with a distribution (10.3). AtW[b] = sum_g W_g A_g, the
+    # mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z: phi).
     r_c = np.zeros(3)
     rd_c = np.zeros(3)
     rdd_c = np.zeros(3)
     rdd_cU = np.zeros((nb, 3))
-    Abar = np.zeros((nb, 3, 2 * n_max))
+    AtW = np.zeros((nb, 3, 2 * n_max))
     m_stow = np.zeros(nb)
+    sWAx = np.zeros(2 * n_max)
+    sWph = np.zeros(nK)
     for b in range(nb):
+        n = n_modes[b]
+        Cb = C[b]
         if dist_n[b] == 0:
             m_stow[b] = rho[b] * (L_total[b] - Ls[b])
         else:
             m_stow[b] = max(0.0, m_mat[b] - material_integral(Ls[b], dist_s[b], dist_v[b, 0], dist_n[b]))
+        sWAx[:] = 0.0
+        sWph[:] = 0.0
+        for g in range(Gp):
+            W = Ws[b, g]
+            for i in range(3):
+                r_c[i] += W * P[b, g, i]
+                rd_c[i] += W * PD[b, g, i]
+                rdd_c[i] += W * PDD[b, g, i]
+                rdd_cU[b, i] += W * PDDU[b, g, i]
+            for m in range(2 * n):
+                sWAx[m] += W * AX[b, g, m]
+            for k in range(n):
+                sWph[k] += W * PH[b, g, k]
         for i in range(3):
             r_c[i] += m_stow[b] * sigma[b, i]
-            rdd_c[i] += rho_exit[b] * Us[b] * Us[b] * C[b, i, 0]  # momentum flux of emerging material
-            for g in range(Gp):
-                r_c[i] += Ws[b, g] * P[b, g, i]
-                rd_c[i] += Ws[b, g] * PD[b, g, i]
-                rdd_c[i] += Ws[b, g] * PDD[b, g, i]
-                rdd_cU[b, i] += Ws[b, g] * PDDU[b, g, i] * cm / M_tot
-                for m in range(2 * n_modes[b]):
-                    Abar[b, i, m] += Ws[b, g] * AA[b, g, i, m] * cm / M_tot
+            rdd_c[i] += rho_exit[b] * Us[b] * Us[b] * Cb[i, 0]  # momentum flux of emerging material
+            rdd_cU[b, i] *= cm / M_tot
+            for m in range(2 * n):
+                d = m // n
+                AtW[b, i, m] = Cb[i, 0] * sWAx[m] + Cb[i, 1 + d] * sWph[m - d * n]
     r_c *= cm / M_tot
     rd_c *= cm / M_tot
     rdd_c *= cm / M_tot
@@ -553,15 +556,34 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             for j in range(3):
                 M[i, j] += m * ((rr if i == j else 0.0) - r[i] * r[j])
 
+    # per-boom sums over the points of the elastic rows (4.6), boom axes: with the partial velocity of modal rate m
+    # A_m = (Ax_m, phi_k, 0) for v (m = k) and (Ax_m, 0, phi_k) for w (m = n + k), every sum over A_m splits into
+    # an axial part (over Ax) and a transverse part (over phi); the axial parts vanish without foreshortening.
+    Sx = np.zeros((3, 2 * n_max))  # sum W x_b,j Ax_m
+    Sph = np.zeros((3, nK))  # sum W x_b,j phi_k
+    Fx = np.zeros(2 * n_max)  # sum W e_b,x Ax_m
+    Fph = np.zeros((2, nK))  # sum W e_b,(y, z) phi_k
+    Ux = np.zeros(2 * n_max)
+    Uph = np.zeros((2, nK))
+    Mxx = np.zeros((2 * n_max, 2 * n_max))  # sum W Ax_m Ax_l (upper triangle)
+    Mpp = np.zeros((nK, nK))  # sum W phi_k phi_l (upper triangle)
     for b in range(nb):
         n = n_modes[b]
         o = 3 + q_off[b]
+        Cb = C[b]
         root = sigma[b] - r_c
-        thrust = rho_exit[b] * Us[b] * Us[b] * C[b, :, 0]
+        thrust = rho_exit[b] * Us[b] * Us[b] * Cb[:, 0]
         moment = cross(root, thrust)
         for i in range(3):
             f[i] -= moment[i]  # momentum given to the emerging material (doc 4.4)
-        AtW_sum = np.zeros((3, 2 * n))
+        Sx[:] = 0.0
+        Sph[:] = 0.0
+        Fx[:] = 0.0
+        Fph[:] = 0.0
+        Ux[:] = 0.0
+        Uph[:] = 0.0
+        Mxx[:] = 0.0
+        Mpp[:] = 0.0
         w0, w1, w2 = w[0], w[1], w[2]
         cr0 = w1 * rd_c[2] - w2 * rd_c[1]
         cr1 = w2 * rd_c[0] - w0 * rd_c[2]
@@ -615,27 +637,60 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             e0 -= 2.0 * cr0 + rdd_c[0]
             e1 -= 2.0 * cr1 + rdd_c[1]
             e2 -= 2.0 * cr2 + rdd_c[2]
-            for m in range(2 * n):
-                A0, A1, A2 = AA[b, g, 0, m], AA[b, g, 1, m], AA[b, g, 2, m]
-                c0 = x1 * A2 - x2 * A1
-                c1 = x2 * A0 - x0 * A2
-                c2 = x0 * A1 - x1 * A0
-                M[0, o + m] += W * c0
-                M[1, o + m] += W * c1
-                M[2, o + m] += W * c2
-                M[o + m, 0] += W * c0
-                M[o + m, 1] += W * c1
-                M[o + m, 2] += W * c2
-                f[o + m] -= W * (A0 * e0 + A1 * e1 + A2 * e2)
-                fU[o + m, b] -= W * (A0 * u0 + A1 * u1 + A2 * u2)
-                AtW_sum[0, m] += W * A0
-                AtW_sum[1, m] += W * A1
-                AtW_sum[2, m] += W * A2
-                for l in range(m, 2 * n):
-                    val = W * (A0 * AA[b, g, 0, l] + A1 * AA[b, g, 1, l] + A2 * AA[b, g, 2, l])
-                    M[o + m, o + l] += val
-                    if l != m:
-                        M[o + l, o + m] += val
+            # r', the acceleration and its dU/dt coefficient in boom axes, times W
+            xb0 = W * (Cb[0, 0] * x0 + Cb[1, 0] * x1 + Cb[2, 0] * x2)
+            xb1 = W * (Cb[0, 1] * x0 + Cb[1, 1] * x1 + Cb[2, 1] * x2)
+            xb2 = W * (Cb[0, 2] * x0 + Cb[1, 2] * x1 + Cb[2, 2] * x2)
+            eb0 = W * (Cb[0, 0] * e0 + Cb[1, 0] * e1 + Cb[2, 0] * e2)
+            eb1 = W * (Cb[0, 1] * e0 + Cb[1, 1] * e1 + Cb[2, 1] * e2)
+            eb2 = W * (Cb[0, 2] * e0 + Cb[1, 2] * e1 + Cb[2, 2] * e2)
+            ub0 = W * (Cb[0, 0] * u0 + Cb[1, 0] * u1 + Cb[2, 0] * u2)
+            ub1 = W * (Cb[0, 1] * u0 + Cb[1, 1] * u1 + Cb[2, 1] * u2)
+            ub2 = W * (Cb[0, 2] * u0 + Cb[1, 2] * u1 + Cb[2, 2] * u2)
+            for k in range(n):
+                ph = PH[b, g, k]
+                Sph[0, k] += xb0 * ph
+                Sph[1, k] += xb1 * ph
+                Sph[2, k] += xb2 * ph
+                Fph[0, k] += eb1 * ph
+                Fph[1, k] += eb2 * ph
+                Uph[0, k] += ub1 * ph
+                Uph[1, k] += ub2 * ph
+                Wph = W * ph
+                for kk in range(k, n):
+                    Mpp[k, kk] += Wph * PH[b, g, kk]
+            if foreshortening:
+                for m in range(2 * n):
+                    ax = AX[b, g, m]
+                    Sx[0, m] += xb0 * ax
+                    Sx[1, m] += xb1 * ax
+                    Sx[2, m] += xb2 * ax
+                    Fx[m] += eb0 * ax
+                    Ux[m] += ub0 * ax
+                    Wax = W * ax
+                    for l in range(m, 2 * n):
+                        Mxx[m, l] += Wax * AX[b, g, l]
+        for m in range(2 * n):
+            d = m // n
+            k = m - d * n
+            # sum W r' x A_m in boom axes (the hub-axes cross product is C_b times it: C_b is a rotation)
+            if d == 0:  # A_m = (Ax, phi, 0)
+                c0, c1, c2 = -Sph[2, k], Sx[2, m], Sph[0, k] - Sx[1, m]
+            else:  # A_m = (Ax, 0, phi)
+                c0, c1, c2 = Sph[1, k], Sx[2, m] - Sph[0, k], -Sx[1, m]
+            for i in range(3):
+                ci = Cb[i, 0] * c0 + Cb[i, 1] * c1 + Cb[i, 2] * c2
+                M[i, o + m] += ci
+                M[o + m, i] += ci
+            f[o + m] -= Fx[m] + Fph[d, k]
+            fU[o + m, b] -= Ux[m] + Uph[d, k]
+            for l in range(m, 2 * n):
+                val = Mxx[m, l]
+                if l // n == d:
+                    val += Mpp[k, l - d * n]
+                M[o + m, o + l] += val
+                if l != m:
+                    M[o + l, o + m] += val
         if tip_J[b] > 0.0:  # the tip body's transverse moment on the tip slope (doc 9.3)
             x_t, v_t, a_t, aU_t, A_t = tip_slope(
                 t, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, tip_dphi, foreshortening
@@ -649,13 +704,13 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
                 oj = 3 + q_off[bj]
                 s = 0.0
                 for i in range(3):
-                    s += AtW_sum[i, m] * rdd_cU[bj, i]
+                    s += AtW[b, i, m] * rdd_cU[bj, i]
                 fU[o + m, bj] += s
                 for l in range(2 * n_modes[bj]):
                     s = 0.0
                     for i in range(3):
-                        s += AtW_sum[i, m] * Abar[bj, i, l]
-                    M[o + m, oj + l] -= s
+                        s += AtW[b, i, m] * AtW[bj, i, l]
+                    M[o + m, oj + l] -= s * cm / M_tot
         L3 = Ls[b] ** 3
         for d in range(2):
             for k in range(n):
@@ -669,21 +724,6 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
                         s += Kd[b, d, k, l] * a[q_off[b] + d * n + l]
                     f[o + d * n + k] -= s / L3
     return M, f, fU, H, r_c
-
-
-@njit(cache=True)
-def rhs(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
-        xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
-        dist_n, dist_s, dist_v, m_mat, c_basis, tq):  # fmt: skip
-    """State derivative ``[q', omega', a', adot']`` (doc 5.1)."""
-    M, f, fU, H, r_c = assemble(
-        t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
-        xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-        tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
-        dist_n, dist_s, dist_v, m_mat, c_basis, tq,
-    )  # fmt: skip
-    return state_derivative(y, np.linalg.solve(M, f))
 
 
 @njit(cache=True)

@@ -152,3 +152,47 @@ def test_auto_method_follows_stiffness_ratio():
         assert resolve_method(sc) == expected
     explicit = scenarios.load("analytic_spin_deploy_stiff", ["reference.method=BDF"])
     assert resolve_method(explicit) == "BDF"
+
+
+def test_cache_compiled_against_another_kernel_is_flushed(monkeypatch, tmp_path):
+    """numba keys a cached function on its own file only, and model_rhs / radau5 compile kernel.py into themselves:
+    a stale kernel hash beside the cache makes the import-time guard flush every cached function of the integrator
+    and record the current hash; a current hash flushes nothing (flushes are recorded here, not done, so the test
+    does not force a recompilation)."""
+    import hashlib
+    from pathlib import Path
+
+    from reference_model import kernel
+
+    cached = [f for f in vars(integrator).values() if getattr(f, "_cache", None) is not None and hasattr(f, "py_func")]
+    assert {integrator.radau5, integrator.model_rhs, integrator.fd_jacobian} <= set(cached)
+    flushed = []
+    for f in cached:
+        monkeypatch.setattr(f, "_cache", type("Cache", (), {"cache_path": str(tmp_path),
+                                                              "flush": lambda self, f=f: flushed.append(f)})())  # fmt: skip
+    stamp = tmp_path / "integrator.kernel.sha256"
+    stamp.write_text("a kernel of another day")
+    integrator._drop_caches_compiled_against_another_kernel()
+    assert set(flushed) == set(cached)
+    assert stamp.read_text() == hashlib.sha256(Path(kernel.__file__).read_bytes()).hexdigest()
+    flushed.clear()
+    integrator._drop_caches_compiled_against_another_kernel()
+    assert flushed == []
+
+
+def test_spd_solve_against_lapack_and_on_a_matrix_that_is_not_positive_definite():
+    """The mass-matrix solve (Cholesky) against LAPACK on a random SPD matrix spanning 12 decades of scale (the
+    clamped-root cases: hub 1e12 kg m^2, modal masses ~0.1 kg), relative residual 1e-14 (backward stability: a few
+    eps times the condition of the scaled matrix); a symmetric indefinite matrix takes the LU fallback and still
+    solves (residual 1e-12)."""
+    rng = np.random.default_rng(3)
+    n = 35
+    B = rng.standard_normal((n, n))
+    D = np.diag(10.0 ** rng.uniform(-1, 11, n))
+    A = np.sqrt(D) @ (B @ B.T + n * np.eye(n)) @ np.sqrt(D)
+    b = rng.standard_normal(n)
+    x = integrator.spd_solve(A.copy(), b)
+    assert np.linalg.norm(A @ x - b) <= 1e-14 * np.linalg.norm(A) * np.linalg.norm(x)
+    S = B + B.T  # symmetric, indefinite
+    x = integrator.spd_solve(S.copy(), b)
+    np.testing.assert_allclose(S @ x, b, atol=1e-12 * np.abs(b).max() * np.linalg.cond(S))
