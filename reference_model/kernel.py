@@ -534,25 +534,37 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             M[i, j] += I_h[i, j]
     # point masses fixed in B: hub CM at -r_c, stowed masses at sigma - r_c.
     # Terms in the CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2).
+    r = np.empty(3)
     for pm in range(nb + 1):
         if pm == 0:
             m = m_h
-            r = -r_c
+            for i in range(3):
+                r[i] = -r_c[i]
         else:
             m = m_stow[pm - 1]
-            r = sigma[pm - 1] - r_c
+            for i in range(3):
+                r[i] = sigma[pm - 1, i] - r_c[i]
         if m == 0.0:
             continue
-        rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-        ro = r[0] * o_hat[0] + r[1] * o_hat[1] + r[2] * o_hat[2]
-        wxr = cross(w, r)
-        acc = cross(w, wxr)
-        gr = ng2 * (3.0 * ro * o_hat - r)
-        moment = cross(r, acc - gr)
-        hv = cross(r, wxr - rd_c)
+        r0, r1, r2 = r[0], r[1], r[2]
+        rr = r0 * r0 + r1 * r1 + r2 * r2
+        ro = r0 * o_hat[0] + r1 * o_hat[1] + r2 * o_hat[2]
+        # omega x r, then e = omega x (omega x r) - g (the tidal acceleration g = ng2 (3 (r.o) o - r)) and
+        # s = omega x r - rdot_c: the moment r x e and the angular momentum r x s of the point mass
+        q0 = w[1] * r2 - w[2] * r1
+        q1 = w[2] * r0 - w[0] * r2
+        q2 = w[0] * r1 - w[1] * r0
+        e0 = w[1] * q2 - w[2] * q1 - ng2 * (3.0 * ro * o_hat[0] - r0)
+        e1 = w[2] * q0 - w[0] * q2 - ng2 * (3.0 * ro * o_hat[1] - r1)
+        e2 = w[0] * q1 - w[1] * q0 - ng2 * (3.0 * ro * o_hat[2] - r2)
+        s0, s1, s2 = q0 - rd_c[0], q1 - rd_c[1], q2 - rd_c[2]
+        f[0] -= m * (r1 * e2 - r2 * e1)
+        f[1] -= m * (r2 * e0 - r0 * e2)
+        f[2] -= m * (r0 * e1 - r1 * e0)
+        H[0] += m * (r1 * s2 - r2 * s1)
+        H[1] += m * (r2 * s0 - r0 * s2)
+        H[2] += m * (r0 * s1 - r1 * s0)
         for i in range(3):
-            f[i] -= m * moment[i]
-            H[i] += m * hv[i]
             for j in range(3):
                 M[i, j] += m * ((rr if i == j else 0.0) - r[i] * r[j])
 
@@ -571,11 +583,12 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         n = n_modes[b]
         o = 3 + q_off[b]
         Cb = C[b]
-        root = sigma[b] - r_c
-        thrust = rho_exit[b] * Us[b] * Us[b] * Cb[:, 0]
-        moment = cross(root, thrust)
-        for i in range(3):
-            f[i] -= moment[i]  # momentum given to the emerging material (doc 4.4)
+        # momentum given to the emerging material (doc 4.4): (sigma - r_c) x rho U^2 e_x
+        th = rho_exit[b] * Us[b] * Us[b]
+        x0, x1, x2 = sigma[b, 0] - r_c[0], sigma[b, 1] - r_c[1], sigma[b, 2] - r_c[2]
+        f[0] -= th * (x1 * Cb[2, 0] - x2 * Cb[1, 0])
+        f[1] -= th * (x2 * Cb[0, 0] - x0 * Cb[2, 0])
+        f[2] -= th * (x0 * Cb[1, 0] - x1 * Cb[0, 0])
         Sx[:] = 0.0
         Sph[:] = 0.0
         Fx[:] = 0.0
