@@ -21,9 +21,10 @@ Method (Hairer & Wanner, *Solving ODEs II*, section IV.8, code RADAU5; the step 
   the end of the interval is always a step point.
 
 The integrator works on any compiled right-hand side ``model_rhs(t, y, args) -> ydot`` (a numba function taking a
-tuple of arrays); :func:`model_rhs` is the reference model's (:func:`reference_model.kernel.assemble` and a solve). One call integrates one interval
-without discontinuities (the caller cuts the time line at deployment breakpoints and applies the rate jumps,
-``reference_model/simulate.py``); the Jacobian and the step size are handed back for the next interval.
+tuple of arrays); :func:`model_rhs` is the reference model's (:func:`reference_model.kernel.assemble` and a solve).
+One call integrates one interval without discontinuities (the caller cuts the time line at deployment breakpoints
+and applies the rate jumps, ``reference_model/simulate.py``); the Jacobian and the step size are handed back for
+the next interval.
 """
 
 from __future__ import annotations

@@ -167,9 +167,18 @@ def test_cache_compiled_against_another_kernel_is_flushed(monkeypatch, tmp_path)
     cached = [f for f in vars(integrator).values() if getattr(f, "_cache", None) is not None and hasattr(f, "py_func")]
     assert {integrator.radau5, integrator.model_rhs, integrator.fd_jacobian} <= set(cached)
     flushed = []
+
+    class RecordingCache:
+        cache_path = str(tmp_path)
+
+        def __init__(self, owner):
+            self.owner = owner
+
+        def flush(self):
+            flushed.append(self.owner)
+
     for f in cached:
-        monkeypatch.setattr(f, "_cache", type("Cache", (), {"cache_path": str(tmp_path),
-                                                              "flush": lambda self, f=f: flushed.append(f)})())  # fmt: skip
+        monkeypatch.setattr(f, "_cache", RecordingCache(f))
     stamp = tmp_path / "integrator.kernel.sha256"
     stamp.write_text("a kernel of another day")
     integrator._drop_caches_compiled_against_another_kernel()

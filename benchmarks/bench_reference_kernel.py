@@ -1,0 +1,124 @@
+"""The reference model's compiled right-hand side and whole runs, this tree against a previous revision in the same run.
+
+Figures, each the best of ``--repeat`` fresh processes, the two trees alternated so that both see the same machine
+load:
+
+* microseconds per right-hand-side call (``integrator.model_rhs``, called in a compiled loop, so no Python dispatch)
+  for the four-boom spinning deployment (4 modes per direction, 24 quadrature points per boom) at t = 10 s;
+* CPU seconds of ``simulate`` on the cases below (compilation / cache load excluded by a warm-up run).
+
+``--against REV``: the previous implementation, the git revision REV of this repository (``git archive`` into a
+temporary folder, run with that tree first on PYTHONPATH; its numba cache is compiled there first, which is not
+timed). Both trees have ``integrator.model_rhs``, the right-hand side radau5 calls; LSODA calls each tree's own.
+
+    python benchmarks/bench_reference_kernel.py [--against REV] [--repeat K] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from machine import describe  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+#: the previous implementation: the last commit before the boom-axes kernel and the Cholesky solve
+PREVIOUS = "37bd692"
+RHS_CASE = "spin_deploy_flexible"
+CASES = {
+    "spin_flexible_300s_LSODA": ("spin_deploy_flexible", ["output.duration_s=300", 'reference.method="LSODA"']),
+    "spin_flexible_300s_radau5": ("spin_deploy_flexible", ["output.duration_s=300", 'reference.method="radau5"']),
+    "gg_deploying_orbit": ("gg_pitch_impulse_deploying_flexible", []),
+}
+
+
+def worker() -> None:
+    """One process: the right-hand side's cost and each case's time; prints a JSON line."""
+    import numpy as np
+    from numba import njit
+
+    import scenarios
+    from reference_model import integrator, simulate
+    from reference_model.model import ReferenceModel
+    from reference_model.simulate import initial_state
+
+    @njit
+    def calls(t, y, args, n):
+        s = 0.0
+        for i in range(n):
+            s += integrator.model_rhs(t + i * 1e-9, y, args)[4]
+        return s
+
+    model = ReferenceModel(scenarios.load(RHS_CASE))
+    y = np.ascontiguousarray(initial_state(model))
+    calls(10.0, y, model._args, 10)
+    n = 20000
+    t0 = time.perf_counter()
+    calls(10.0, y, model._args, n)
+    out = {"rhs_us": (time.perf_counter() - t0) / n * 1e6}
+    for key, (name, overrides) in CASES.items():
+        sc = scenarios.load(name, overrides)
+        simulate(scenarios.load(name, [*overrides, "output.duration_s=20"]))  # compilation / cache load
+        c0 = time.process_time()
+        df = simulate(sc)
+        out[key] = {"cpu_s": time.process_time() - c0, "simulated_s": float(df.t_s.iloc[-1]), "scenario": name,
+                    "overrides": overrides}  # fmt: skip
+    print(json.dumps(out))
+
+
+def run(tree: Path) -> dict:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tree), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker"], cwd=tree, env=env,
+                          capture_output=True, text=True)  # fmt: skip
+    if proc.returncode != 0:
+        raise RuntimeError(f"reference kernel benchmark in {tree} failed:\n{proc.stderr[-2000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def best(runs: list[dict]) -> dict:
+    out = {"rhs_us": min(r["rhs_us"] for r in runs)}
+    for key in CASES:
+        out[key] = dict(runs[0][key], cpu_s=min(r[key]["cpu_s"] for r in runs))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--against", default=PREVIOUS, help="git revision of the previous implementation")
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--json", action="store_true", help="print one JSON document of the figures at the end")
+    args = ap.parse_args()
+    if args.worker:
+        worker()
+        return
+    print(f"machine: {describe()}")
+    with tempfile.TemporaryDirectory() as tmp:
+        prev = Path(tmp) / "previous"
+        prev.mkdir()
+        archive = subprocess.run(["git", "archive", args.against], cwd=ROOT, capture_output=True, check=True)
+        subprocess.run(["tar", "-x", "-C", str(prev)], input=archive.stdout, check=True)
+        now, before = [], []
+        for _ in range(args.repeat):  # alternate, so both see the same machine load
+            now.append(run(ROOT))
+            before.append(run(prev))
+    b_now, b_prev = best(now), best(before)
+    print(f"right-hand side, {RHS_CASE} (4 booms, 4 modes): {b_now['rhs_us']:.1f} us per call, "
+          f"{args.against}: {b_prev['rhs_us']:.1f} us ({b_prev['rhs_us'] / b_now['rhs_us']:.2f}x)")  # fmt: skip
+    for key in CASES:
+        a, b = b_now[key], b_prev[key]
+        print(f"{key} ({a['simulated_s']:.0f} s simulated): {a['cpu_s']:.2f} s cpu, {args.against}: "
+              f"{b['cpu_s']:.2f} s ({b['cpu_s'] / a['cpu_s']:.2f}x)")  # fmt: skip
+    if args.json:
+        print(json.dumps({"machine": describe(), "against": args.against, "now": b_now, "previous": b_prev}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
