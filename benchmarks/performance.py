@@ -6,7 +6,8 @@ run, the ratio, and the machine).
     python benchmarks/performance.py --render   # only rewrite the table from the stored results
 
 The benchmarks (each also usable alone): ``bench_reference_methods.py`` (the reference model's compiled Radau IIA
-against LSODA), ``bench_exudyn.py`` (the Exudyn model against its previous implementation and against the
+against LSODA), ``bench_reference_kernel.py`` (the reference model's right-hand side and runs against its previous
+implementation), ``bench_exudyn.py`` (the Exudyn model against its previous implementation and against the
 reference model), ``bench_validate.py`` (a suite serially and on Dask). ``tests/test_readme.py`` holds the README's
 table to :func:`render` of the stored results.
 """
@@ -29,6 +30,7 @@ END = "<!-- performance:end -->"
 RUNS = {
     "reference_methods": ["bench_reference_methods.py", "--json", "--cases", "gg_deploying_orbit",
                           "spin_flexible_100s", "spin_stiff_EI1e4_100s"],
+    "reference_kernel": ["bench_reference_kernel.py", "--json", "--repeat", "2"],
     "exudyn": ["bench_exudyn.py", "--json", "--repeat", "1"],
     "validate": ["bench_validate.py", "--json", "--suite", "quick", "--workers", "2"],
 }  # fmt: skip
@@ -55,6 +57,10 @@ def _x(a: float, b: float) -> str:
     return f"{a / b:.2f}x"
 
 
+def _case(scenario: str, overrides: list[str]) -> str:
+    return " ".join([f"`{scenario}`", *overrides])
+
+
 def render(results: dict) -> str:
     """The Markdown table: what was measured, the figure, its baseline in the same run, the ratio."""
     rows = ["| benchmark | figure | baseline measured in the same run | ratio |", "|---|---|---|---|"]
@@ -63,10 +69,28 @@ def render(results: dict) -> str:
     machines.append(ref["machine"])
     for r in ref["results"]:
         rows.append(
-            f"| reference model, `{r['scenario']}` {' '.join(r['overrides'])} ({r['simulated_s']:.0f} s simulated; "
+            f"| reference model, {_case(r['scenario'], r['overrides'])} ({r['simulated_s']:.0f} s simulated; "
             f"`auto` picks {r['auto_picks']}) | radau5 {r['radau5_s']:.2f} s | LSODA {r['LSODA_s']:.2f} s | "
             f"radau5 / LSODA {r['radau5_over_LSODA']:.2f} |"
         )
+    if "reference_kernel" in results:
+        k = results["reference_kernel"]
+        machines.append(k["machine"])
+        now, prev, rev = k["now"], k["previous"], k["against"]
+        rows.append(
+            f"| reference model, one right-hand-side call (4 booms, 4 modes, 24 points each) | {now['rhs_us']:.1f} us "
+            f"| previous implementation ({rev}): {prev['rhs_us']:.1f} us | "
+            f"speed-up {_x(prev['rhs_us'], now['rhs_us'])} |"
+        )
+        for key, r in now.items():
+            if key == "rhs_us":
+                continue
+            p = prev[key]
+            rows.append(
+                f"| reference model, {_case(r['scenario'], r['overrides'])} ({r['simulated_s']:.0f} s simulated) "
+                f"| {r['cpu_s']:.2f} s cpu | previous implementation ({rev}): {p['cpu_s']:.2f} s cpu | speed-up "
+                f"{_x(p['cpu_s'], r['cpu_s'])} |"
+            )
     exu = results["exudyn"]
     machines.append(exu["machine"])
     for r in exu["results"]:

@@ -147,6 +147,11 @@ _BETA_L = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349, 14.137168391
 #: ``auto`` picks radau5 when the stiffness ratio (radians turned by the stiffest modelled bending mode over the
 #: run) exceeds this; measured crossover on the 2-core machine (docs/reference-model.md, section 5.3)
 AUTO_STIFFNESS_RATIO = 1.0e5
+#: ... or when the modelled frequency spread (beta_n / beta_1)^2 reaches this: 6.3 with 2 modes per direction,
+#: 17.5 with 3, 34.4 with 4. Measured over the library (docs/reference-model.md, section 5.3): with 4 modes radau5
+#: is 1.4-4.3x faster on 8 of 9 scenarios and 2.5 % slower on the ninth; with 2 modes LSODA wins 3 of 5 below the
+#: stiffness ratio. No library scenario has 3 modes; 20 puts them with the 2-mode cases.
+AUTO_FREQUENCY_SPREAD = 20.0
 
 
 def stiffness_ratio(scenario: Scenario) -> float:
@@ -171,12 +176,23 @@ def stiffness_ratio(scenario: Scenario) -> float:
     return ratio
 
 
+def frequency_spread(scenario: Scenario) -> float:
+    """``(beta_n / beta_1)^2``: the highest modelled cantilever frequency of a boom over its first, the same at every
+    length (n = ``modes_per_direction``; docs/reference-model.md, section 5.3)."""
+    n = options_of(scenario).modes_per_direction
+    beta = _BETA_L[n - 1] if n <= len(_BETA_L) else (2 * n - 1) * np.pi / 2.0
+    return (beta / _BETA_L[0]) ** 2
+
+
 def resolve_method(scenario: Scenario) -> str:
-    """The integrator a run uses: ``[reference] method``, with ``auto`` resolved by :func:`stiffness_ratio`."""
+    """The integrator a run uses: ``[reference] method``, with ``auto`` resolved by :func:`stiffness_ratio` and
+    :func:`frequency_spread` (radau5 when either is large; LSODA for all-rigid scenarios)."""
     method = options_of(scenario).method
     if method != "auto":
         return method
-    return "radau5" if stiffness_ratio(scenario) > AUTO_STIFFNESS_RATIO else "LSODA"
+    ratio = stiffness_ratio(scenario)
+    stiff = ratio > AUTO_STIFFNESS_RATIO or (ratio > 0.0 and frequency_spread(scenario) >= AUTO_FREQUENCY_SPREAD)
+    return "radau5" if stiff else "LSODA"
 
 
 class _Chunk:

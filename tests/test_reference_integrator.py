@@ -139,17 +139,26 @@ def test_radau5_divergence_raises_with_partial():
     assert exc.partial.t_s.iloc[-1] < exc.t_s
 
 
-def test_auto_method_follows_stiffness_ratio():
+def test_auto_method_follows_stiffness_ratio_and_frequency_spread():
     """``method = "auto"`` picks radau5 exactly when the stiffness ratio (radians turned by the stiffest modelled
-    bending mode over the run) exceeds AUTO_STIFFNESS_RATIO; rigid scenarios have ratio 0 and use LSODA."""
-    from reference_model.simulate import AUTO_STIFFNESS_RATIO
+    bending mode over the run) exceeds AUTO_STIFFNESS_RATIO or the modelled frequency spread (beta_n / beta_1)^2
+    reaches AUTO_FREQUENCY_SPREAD (4 modes: 34.4; 2 modes: 6.3; the cantilever roots to the 8 digits written here, so 1e-7); rigid scenarios
+    have ratio 0 and use LSODA."""
+    from reference_model.simulate import AUTO_FREQUENCY_SPREAD, AUTO_STIFFNESS_RATIO, frequency_spread
 
     rigid = scenarios.load("gg_pitch_impulse_fixed_rigid")
     assert stiffness_ratio(rigid) == 0.0 and resolve_method(rigid) == "LSODA"
-    for name in ["analytic_spin_deploy_stiff", "spin_deploy_flexible", "gg_pitch_impulse_deploying_flexible"]:
+    two_modes, four_modes = scenarios.load("gg_tip_planar_antisymmetric"), scenarios.load("gg_roll_rate_0p5")
+    assert frequency_spread(two_modes) == pytest.approx((4.6940911 / 1.8751041) ** 2, rel=1e-7)
+    assert frequency_spread(four_modes) == pytest.approx((10.9955407 / 1.8751041) ** 2, rel=1e-7)
+    seen = set()
+    for name in ["analytic_spin_deploy_stiff", "spin_deploy_flexible", "gg_pitch_impulse_deploying_flexible",
+                 "gg_roll_rate_0p5", "spin_deploy_roll_yaw_impulse"]:  # fmt: skip
         sc = scenarios.load(name)
-        expected = "radau5" if stiffness_ratio(sc) > AUTO_STIFFNESS_RATIO else "LSODA"
-        assert resolve_method(sc) == expected
+        stiff = stiffness_ratio(sc) > AUTO_STIFFNESS_RATIO or frequency_spread(sc) >= AUTO_FREQUENCY_SPREAD
+        assert resolve_method(sc) == ("radau5" if stiff else "LSODA"), name
+        seen.add(resolve_method(sc))
+    assert seen == {"radau5", "LSODA"}
     explicit = scenarios.load("analytic_spin_deploy_stiff", ["reference.method=BDF"])
     assert resolve_method(explicit) == "BDF"
 
