@@ -377,6 +377,28 @@ def run_model_task(task: tuple[str, Scenario]) -> dict[str, Any]:
                 "partial": partial if isinstance(partial, pd.DataFrame) else None}  # fmt: skip
 
 
+def estimated_cost_s(model: str, scenario: Scenario) -> float:
+    """The model's own estimate of a run's wall time (``ModelSpec.cost_estimate_s``); 1 s when it has none or the
+    estimate fails or is not a finite positive number (the run itself then reports what is wrong)."""
+    estimate = registry.get(model).cost_estimate_s
+    if estimate is None:
+        return 1.0
+    try:
+        value = float(estimate(scenario))
+    except Exception:  # noqa: BLE001 - an estimate orders runs only; the run meets the same problem and reports it
+        return 1.0
+    return value if math.isfinite(value) and value > 0.0 else 1.0
+
+
+def longest_first(tasks: list[tuple[str, Scenario]]) -> list[tuple[str, Scenario]]:
+    """The tasks ordered by estimated cost, longest first (stable): with the longest runs started first the last
+    task to start is a short one, so the workers finish together (longest-processing-time scheduling). Only the
+    order of the runs changes; each result is the same (tests/test_comparisons.py)."""
+    costs = [estimated_cost_s(model, sc) for model, sc in tasks]
+    order = sorted(range(len(tasks)), key=lambda k: -costs[k])
+    return [tasks[k] for k in order]
+
+
 def prefetch(
     jobs: list[tuple[str, Scenario]],
     cache_dir: Path,
@@ -412,7 +434,8 @@ def prefetch(
     bar = _bar(progress, len(todo), "model run")
     try:
         with Executor(workers, scheduler) as ex:
-            for (model, sc), out in ex.imap(run_model_task, list(todo.values()), key=lambda t: cache_key(*t)):
+            for (model, sc), out in ex.imap(run_model_task, longest_first(list(todo.values())),
+                                            key=lambda t: cache_key(*t)):  # fmt: skip
                 if "df" in out:
                     atomic_write_bytes(_cache_path(model, sc, cache_dir), _parquet_bytes(out["df"]))
                     counts["run"] += 1
@@ -449,7 +472,8 @@ def _validate_on_dask(plans, out_dir, cache, writes, progress, log, workers, sch
     bar = _bar(progress, len(tasks), "model run")
     try:
         with Executor(workers, scheduler) as ex:
-            for (model, sc), out in ex.imap(run_model_task, tasks, key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):
+            for (model, sc), out in ex.imap(run_model_task, longest_first(tasks),
+                                            key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):  # fmt: skip
                 k = index[id(sc)]
                 plan = plans[k]
                 if "df" in out:

@@ -10,7 +10,7 @@ under the name ``exudyn``); its options table ``[exudyn]`` is the model's own (`
 from exudyn_model.dispatch import simulate
 from exudyn_model.options import ExudynOptions, check_scenario, parse_options
 from exudyn_model.refinements import refinements, switches
-from exudyn_model.simulate import ExudynModelError
+from exudyn_model.simulate import ExudynModelError, estimate_cost_s
 from scenarios.model_interface import CAPABILITIES, ModelSpec, package_version
 
 __all__ = ["SPEC", "ExudynModelError", "ExudynOptions", "parse_options", "simulate"]
@@ -33,4 +33,5 @@ SPEC = ModelSpec(
     parse_options=parse_options,
     check_scenario=check_scenario,
     switches=switches,
+    cost_estimate_s=estimate_cost_s,
 )

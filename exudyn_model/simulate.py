@@ -484,6 +484,21 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
 
 
+#: the cost estimate's constants (seconds, the 2-core machine; fitted to the paper suite's runs, within ~40 %): per
+#: time step (solver, hub, pre-step callback) and per time step and ANCF element
+COST_PER_STEP_S = 3.0e-4
+COST_PER_STEP_ELEMENT_S = 3.0e-5
+
+
+def estimate_cost_s(scenario: Scenario) -> float:
+    """Rough wall time of a run (``ModelSpec.cost_estimate_s``, scheduling only), from the step plan, which is known
+    before the run, and the fully deployed mesh."""
+    _, EI = _stiffness(scenario)
+    steps = float(np.sum(scenario.output.step_s / _plan(scenario, EI)))
+    elements = sum(0 if b.rigid else options_of(scenario).elements_per_boom for b in scenario.booms)
+    return steps * (COST_PER_STEP_S + COST_PER_STEP_ELEMENT_S * elements)
+
+
 _USER_FUNCTION_EXCEPTION = re.compile(r"USER FUNCTION[^\n]*\n(\w+):")
 
 

@@ -6,7 +6,7 @@ Derivation: ``docs/reference-model.md``. Conventions: ``docs/conventions.md``.
 under the name ``reference``); its options table ``[reference]`` is the model's own (``reference_model/options.py``).
 """
 
-from reference_model.options import ReferenceOptions, check_scenario, parse_options
+from reference_model.options import ReferenceOptions, check_scenario, estimate_cost_s, parse_options
 from reference_model.refinements import refinements, switches
 from reference_model.simulate import ReferenceModelError, simulate
 from scenarios.model_interface import CAPABILITIES, ModelSpec, package_version
@@ -28,4 +28,5 @@ SPEC = ModelSpec(
     parse_options=parse_options,
     check_scenario=check_scenario,
     switches=switches,
+    cost_estimate_s=estimate_cost_s,
 )

@@ -140,7 +140,7 @@ def initial_step(args, t0, y0, f0, t_bound, rtol, atol, order):
 
 
 @njit(cache=True)
-def _newton(args, t, y, h, Z0, scale, tol, Lr, pr, Lc, pc, faccon):
+def _newton(args, t, y, h, Z0, scale, tol, Lr, pr, Lc, pc, Ja, faccon):
     """Simplified Newton iterations for the collocation system (stage increments ``Z``, shape (3, n)).
 
     Returns (converged, iterations, Z, last contraction rate or -1, right-hand-side calls, new faccon)."""
@@ -176,8 +176,8 @@ def _newton(args, t, y, h, Z0, scale, tol, Lr, pr, Lc, pc, faccon):
                 + (TI[1, 2] + 1j * TI[2, 2]) * F[2, m]
                 - mc * (W[1, m] + 1j * W[2, m])
             )
-        dr = lu_solve(Lr, pr, fr)
-        dc = lu_solve(Lc, pc, fc)
+        dr = newton_solve(Lr, pr, Ja, mr, fr)
+        dc = newton_solve(Lc, pc, Ja, mc, fc)
         s = 0.0
         for m in range(n):
             dW[0, m] = dr[m]
@@ -313,21 +313,72 @@ def model_rhs(t, y, args):
     return kernel.state_derivative(y, spd_solve(M, f))
 
 
+#: the model's state ``[q (4), omega (3), a (n_q), adot (n_q)]`` (doc 5.1): the first ``N_RIGID`` components, then
+#: the modal coordinates, whose derivatives are the modal rates exactly
+N_RIGID = 7
+
+
 @njit(cache=True)
 def _newton_matrices(J, h):
-    """LU factors of ``(mu_r / h) I - J`` and ``(mu_c / h) I - J``."""
+    """LU factors of ``(mu_r / h) I - J`` and ``(mu_c / h) I - J``, reduced by the modal coordinates.
+
+    The rows of ``a' = adot`` are exact (``kernel.state_derivative``; their difference quotients are exactly 0 and 1),
+    so in ``(gamma I - J) x = b`` the modal-coordinate part is ``x_a = (b_a + x_adot) / gamma`` and the rest solves
+    the reduced matrix of ``N_RIGID + n_q`` rows (Hairer & Wanner II, IV.8, the second-order structure RADAU5
+    offers with M1 = M2 = n_q; :func:`newton_solve`)::
+
+        [gamma I - J_rr    -(J_rv + J_ra / gamma)         ]   rows of q, omega
+        [-J_vr              gamma I - J_vv - J_va / gamma ]   rows of adot
+
+    about a sixth of the full LU's work at 4 booms x 4 modes (n = 71 -> 39). Returns the two factorisations and the
+    columns ``J[:, a]`` that the solves need (the Jacobian the factors were made from)."""
     n = J.shape[0]
-    Ar = -J.copy()
-    Ac = np.empty((n, n), dtype=np.complex128)
-    for i in range(n):
-        for j in range(n):
-            Ac[i, j] = -J[i, j]
-    for i in range(n):
-        Ar[i, i] += MU_REAL / h
-        Ac[i, i] += MU_COMPLEX / h
-    Lr, pr = lu_factor(Ar)
-    Lc, pc = lu_factor(Ac)
-    return Lr, pr, Lc, pc
+    nq = (n - N_RIGID) // 2
+    Ja = J[:, N_RIGID : N_RIGID + nq].copy()
+    Lr, pr = _reduced_factor(J, MU_REAL / h, nq)
+    Lc, pc = _reduced_factor(J, MU_COMPLEX / h, nq)
+    return Lr, pr, Lc, pc, Ja
+
+
+@njit(cache=True)
+def _reduced_factor(J, gamma, nq):
+    """LU factors of the reduced Newton matrix of :func:`_newton_matrices` (real or complex ``gamma``)."""
+    r = N_RIGID
+    v = r + nq  # first row / column of adot in J
+    m = r + nq
+    S = np.zeros((m, m)) + 0.0 * gamma  # real or complex, as gamma
+    for i in range(m):
+        ii = i if i < r else i + nq  # the row of J
+        for j in range(r):
+            S[i, j] = -J[ii, j]
+        for k in range(nq):
+            S[i, r + k] = -J[ii, v + k] - J[ii, r + k] / gamma
+        S[i, i] += gamma
+    return lu_factor(S)
+
+
+@njit(cache=True)
+def newton_solve(LU, piv, Ja, gamma, b):
+    """Solve ``(gamma I - J) x = b`` from the reduced factors of :func:`_newton_matrices` (``Ja = J[:, a]``)."""
+    n = b.size
+    r = N_RIGID
+    nq = (n - r) // 2
+    v = r + nq
+    rhs = np.empty(r + nq, dtype=b.dtype)
+    for i in range(r + nq):
+        ii = i if i < r else i + nq
+        s = b[ii]
+        for k in range(nq):
+            s += Ja[ii, k] * b[r + k] / gamma
+        rhs[i] = s
+    xs = lu_solve(LU, piv, rhs)
+    x = np.empty(n, dtype=xs.dtype)
+    for i in range(r):
+        x[i] = xs[i]
+    for k in range(nq):
+        x[v + k] = xs[r + k]
+        x[r + k] = (b[r + k] + xs[r + k]) / gamma
+    return x
 
 
 @njit(cache=True)
@@ -379,7 +430,7 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
         current_jac = False
     lu_valid = False
     h_lu = -1.0
-    Lr, pr, Lc, pc = _newton_matrices(np.zeros((n, n)), 1.0)
+    Lr, pr, Lc, pc, Ja = _newton_matrices(np.zeros((n, n)), 1.0)
     h_abs_old = -1.0
     err_old = -1.0
     have_sol = False
@@ -422,12 +473,12 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
             Z = Z0
             while not converged:
                 if not lu_valid or h_lu != h:
-                    Lr, pr, Lc, pc = _newton_matrices(J, h)
+                    Lr, pr, Lc, pc, Ja = _newton_matrices(J, h)
                     counters[NLU] += 1
                     lu_valid = True
                     h_lu = h
                 converged, n_iter, Z, rate, nf, fac = _newton(
-                    args, t, y, h, Z0, scale, newton_tol, Lr, pr, Lc, pc, faccon
+                    args, t, y, h, Z0, scale, newton_tol, Lr, pr, Lc, pc, Ja, faccon
                 )
                 counters[NFEV] += nf
                 if converged:
@@ -448,12 +499,12 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
                 continue
             y_new = y + Z[2]
             ZE = (E[0] * Z[0] + E[1] * Z[1] + E[2] * Z[2]) / h
-            error = lu_solve(Lr, pr, f + ZE)
+            error = newton_solve(Lr, pr, Ja, MU_REAL / h, f + ZE)
             scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
             err = _rms(error / scale)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if rejected and err > 1.0:
-                error = lu_solve(Lr, pr, model_rhs(t, y + error, args) + ZE)
+                error = newton_solve(Lr, pr, Ja, MU_REAL / h, model_rhs(t, y + error, args) + ZE)
                 counters[NFEV] += 1
                 err = _rms(error / scale)
             if fixed:

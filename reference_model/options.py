@@ -133,6 +133,24 @@ def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
     return c * integral / (2.0 * math.pi)
 
 
+#: the cost estimate's constants (seconds, the 2-core machine; fitted to the paper suite's runs, within a factor
+#: ~3 except where the excited vibration is far below what the cycles suggest): a fixed part and the seconds per
+#: cycle of the highest mode and modal coordinate
+COST_FIXED_S = 0.3
+COST_PER_CYCLE_COORDINATE_S = 5.0e-5
+
+
+def estimate_cost_s(scenario: Scenario) -> float:
+    """Rough wall time of a run (``ModelSpec.cost_estimate_s``, scheduling only): the right-hand-side calls follow
+    the highest mode's cycles (:func:`bending_cycles`, docs/reference-model.md 5.3) and each call's cost the number
+    of modal coordinates."""
+    opts = options_of(scenario)
+    T = scenario.output.duration_s
+    n_q = sum(0 if b.rigid else 2 * opts.modes_per_direction for b in scenario.booms)
+    cycles = sum(bending_cycles(b, opts.modes_per_direction, T) for b in scenario.booms)
+    return COST_FIXED_S + COST_PER_CYCLE_COORDINATE_S * cycles * n_q
+
+
 def check_scenario(scenario: Scenario) -> None:
     """Refuse a scenario whose highest modelled mode oscillates more than MAX_BENDING_CYCLES times over the run
     (ScenarioError naming the boom's stiffness key and what to change)."""

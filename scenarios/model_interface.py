@@ -158,6 +158,10 @@ class ModelSpec:
     #: this scenario, e.g. {"foreshortening off": ("reference.foreshortening=false",)}; "refined" doubles the
     #: model's discretisation
     switches: Callable[[Scenario], dict[str, tuple[str, ...]]] | None = None
+    #: a rough estimate of ``simulate(scenario)``'s wall time in seconds (the 2-core machine), without running it:
+    #: parallel validation starts the longest runs first so that the workers finish together. It orders the runs
+    #: and nothing else, so a poor estimate costs wall time, never a result; None: unknown (counted as 1 s)
+    cost_estimate_s: Callable[[Scenario], float] | None = None
 
     def __post_init__(self) -> None:
         unknown = set(self.capabilities) - set(CAPABILITIES)

@@ -326,3 +326,54 @@ def test_validate_on_dask_gives_the_serial_results(tmp_path):
     assert sorted(p.name for p in (tmp_path / "dask" / "cache" / "reference").iterdir()) == sorted(
         p.name for p in (tmp_path / "serial" / "cache" / "reference").iterdir()
     )
+
+
+def test_parallel_runs_start_longest_first(monkeypatch):
+    """Scheduling (comparisons.runner.longest_first): the tasks are ordered by the models' own cost estimates,
+    longest first, ties in their given order; a model without an estimate, an estimate that raises, NaN, inf or a
+    non-positive value count as 1 s (the estimate orders runs, it never stops one)."""
+    import dataclasses
+
+    from comparisons import runner
+    from comparisons.core import registry
+
+    real = registry.get("reference")
+    estimates = {"a": 5.0, "b": 0.5, "c": float("nan"), "d": 20.0, "e": -3.0, "f": "boom", "g": 5.0}
+
+    def estimate(sc):
+        value = estimates[sc.name]
+        if value == "boom":
+            raise RuntimeError("no estimate")
+        return value
+
+    specs = {"est": dataclasses.replace(real, name="est", cost_estimate_s=estimate),
+             "none": dataclasses.replace(real, name="none", cost_estimate_s=None)}  # fmt: skip
+    monkeypatch.setattr(registry, "get", lambda name: specs[name])
+    base = scenarios.load("gg_pitch_impulse_fixed_rigid")
+    tasks = [("est", dataclasses.replace(base, name=n)) for n in estimates] + [("none", base)]
+    order = [(m, sc.name) for m, sc in runner.longest_first(tasks)]
+    assert order == [("est", "d"), ("est", "a"), ("est", "g"), ("est", "c"), ("est", "e"), ("est", "f"),
+                     ("none", base.name), ("est", "b")]  # fmt: skip
+
+
+def test_model_cost_estimates_rank_the_library():
+    """Both models' cost estimates (ModelSpec.cost_estimate_s) are finite and positive on every library scenario
+    and rank the four-boom spinning deployments above every rigid gravity-gradient case, the ordering that parallel
+    validation needs (the estimates are rough: fitted to the paper suite's runs, docs/comparisons.md)."""
+    import exudyn_model
+    import reference_model
+
+    library = {sc.name: sc for sc in scenarios.list_library()}
+    for spec in (reference_model.SPEC, exudyn_model.SPEC):
+        costs = {}
+        for name, sc in library.items():
+            if spec.missing(sc):
+                continue
+            try:
+                costs[name] = spec.cost_estimate_s(sc)
+            except scenarios.ScenarioError:  # a scenario the model refuses (its run reports it)
+                continue
+            assert math.isfinite(costs[name]) and costs[name] > 0.0, (spec.name, name)
+        spinning = [costs[n] for n in ("spin_deploy_flexible", "spin_deploy_boom1_displaced")]
+        rigid = [c for n, c in costs.items() if n.startswith("gg_") and n.endswith("_rigid")]
+        assert rigid and min(spinning) > max(rigid), spec.name

@@ -142,8 +142,8 @@ def test_radau5_divergence_raises_with_partial():
 def test_auto_method_follows_stiffness_ratio_and_frequency_spread():
     """``method = "auto"`` picks radau5 exactly when the stiffness ratio (radians turned by the stiffest modelled
     bending mode over the run) exceeds AUTO_STIFFNESS_RATIO or the modelled frequency spread (beta_n / beta_1)^2
-    reaches AUTO_FREQUENCY_SPREAD (4 modes: 34.4; 2 modes: 6.3; the cantilever roots to the 8 digits written here, so 1e-7); rigid scenarios
-    have ratio 0 and use LSODA."""
+    reaches AUTO_FREQUENCY_SPREAD (4 modes: 34.4, 2 modes: 6.3; against the cantilever roots to the 8 digits
+    written here, so 1e-7); rigid scenarios have ratio 0 and use LSODA."""
     from reference_model.simulate import AUTO_FREQUENCY_SPREAD, AUTO_STIFFNESS_RATIO, frequency_spread
 
     rigid = scenarios.load("gg_pitch_impulse_fixed_rigid")
@@ -214,3 +214,23 @@ def test_spd_solve_against_lapack_and_on_a_matrix_that_is_not_positive_definite(
     S = B + B.T  # symmetric, indefinite
     x = integrator.spd_solve(S.copy(), b)
     np.testing.assert_allclose(S @ x, b, atol=1e-12 * np.abs(b).max() * np.linalg.cond(S))
+
+
+@pytest.mark.parametrize("n_q", [0, 4, 32])
+def test_reduced_newton_solve_solves_the_full_system(n_q):
+    """The Newton matrices reduced by the modal coordinates (a' = adot exactly, RADAU5's second-order structure)
+    solve the full ``(gamma I - J) x = b`` for the real and the complex gamma of a step: random J with the model's
+    exact a-rows, residual 1e-14 relative (rounding of a 39-row LU, a few hundred eps at most)."""
+    rng = np.random.default_rng(7)
+    n = integrator.N_RIGID + 2 * n_q
+    J = rng.standard_normal((n, n))
+    J[integrator.N_RIGID : integrator.N_RIGID + n_q] = 0.0
+    J[integrator.N_RIGID : integrator.N_RIGID + n_q, integrator.N_RIGID + n_q :] = np.eye(n_q)
+    h = 0.03
+    Lr, pr, Lc, pc, Ja = integrator._newton_matrices(J, h)
+    for LU, piv, gamma, b in (
+        (Lr, pr, integrator.MU_REAL / h, rng.standard_normal(n)),
+        (Lc, pc, integrator.MU_COMPLEX / h, rng.standard_normal(n) + 1j * rng.standard_normal(n)),
+    ):
+        x = integrator.newton_solve(LU, piv, Ja, gamma, b)
+        assert np.linalg.norm((gamma * np.eye(n) - J) @ x - b) <= 1e-14 * np.linalg.norm(b)
