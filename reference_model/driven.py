@@ -140,11 +140,12 @@ def simulate_driven(scenario: Scenario, progress: bool = False) -> pd.DataFrame:
         extras.append(e)
         torques.append(dh.torque_B(t, zk))
 
-    # the compiled radau5 integrates the free hub's full state only: a driven hub's modal system uses scipy's LSODA
-    # for "auto" (its few coordinates are not the stiff free-hub case auto exists for), and refuses radau5
-    if opts.method == "radau5":
+    # the compiled integrators take the free hub's full state only: a driven hub's modal system uses scipy's LSODA
+    # for "auto" (its few coordinates are not the stiff free-hub case auto exists for), and refuses radau5 / dopri5
+    if opts.method in sim.COMPILED_METHODS:
         raise sim.ReferenceModelError(
-            "reference.method: radau5 integrates the free hub only; a driven hub ([hub_drive]) takes a scipy method "
+            f"reference.method: {opts.method} integrates the free hub only; a driven hub ([hub_drive]) takes a scipy "
+            "method "
             "(auto, LSODA, Radau, BDF, DOP853, RK45)",
             0.0,
             np.zeros(0),
@@ -155,6 +156,7 @@ def simulate_driven(scenario: Scenario, progress: bool = False) -> pd.DataFrame:
     for seg_start, seg_end in zip(cuts[:-1], cuts[1:]):
         if seg_start > 0.0:
             z = dh.rate_jump(seg_start, z)
+        dh.model.set_interval(seg_start, seg_end)  # the deployment's pieces on this interval, ends included
         last = seg_end >= t_end
         mask = (times >= seg_start - 1e-9) & ((times < seg_end - 1e-9) | (last & (times <= seg_end + 1e-9)))
         mask &= times >= (rows[-1][0] + 1e-9 if rows else -1.0)

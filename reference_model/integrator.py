@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from reference_model import kernel
+from reference_model.jit_cache import flush_if_changed
 from reference_model.kernel import njit
 
 #: Radau IIA nodes, error-estimate weights, transformation matrices and dense-output coefficients
@@ -76,8 +77,8 @@ STEP_TOO_SMALL = 1
 NON_FINITE = 2
 STATUS_TEXT = {
     OK: "",
-    STEP_TOO_SMALL: "step size became too small (radau5)",
-    NON_FINITE: "non-finite right-hand side at the initial state (radau5)",
+    STEP_TOO_SMALL: "step size became too small",
+    NON_FINITE: "non-finite right-hand side at the initial state",
 }
 #: indices of the counters returned by :func:`radau5`
 NFEV, NJEV, NLU, NSTEP, NREJECT = 0, 1, 2, 3, 4
@@ -92,7 +93,7 @@ def _rms(x):
 
 
 @njit(cache=True)
-def _finite(x):
+def all_finite(x):
     for v in x.ravel():
         if not math.isfinite(v):
             return False
@@ -166,7 +167,7 @@ def _newton(args, t, y, h, Z0, scale, tol, Lr, pr, Lc, pc, Ja, faccon):
         for i in range(3):
             F[i] = model_rhs(t + C[i] * h, y + Z[i], args)
         nfev += 3
-        if not _finite(F):
+        if not all_finite(F):
             break
         for m in range(n):
             fr[m] = TI[0, 0] * F[0, m] + TI[0, 1] * F[1, m] + TI[0, 2] * F[2, m] - mr * W[0, m]
@@ -415,7 +416,7 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
     while k_out < t_out.size and t_out[k_out] <= t:
         Y[k_out] = y
         k_out += 1
-    if not _finite(f):
+    if not all_finite(f):
         return NON_FINITE, k_out, Y, t, y, h_abs, J, counters
     if h_abs <= 0.0:
         h_abs = initial_step(args, t, y, f, t_bound, rtol, atol, 3.0)
@@ -582,58 +583,32 @@ def integrate(
     state: IntegratorState,
     max_step: float = np.inf,
     fixed: bool = False,
+    method: str = "radau5",
 ) -> tuple[int, NDArray[np.float64], float, NDArray[np.float64]]:
-    """One interval of the reference model (``args``: ``ReferenceModel._args``) with :func:`radau5`, carrying
-    step size and Jacobian in ``state``. ``fixed``: constant steps ``max_step`` without error control (for
-    convergence-order studies).
+    """One interval of the reference model (``args``: ``ReferenceModel._args``) with :func:`radau5` or
+    ``method = "dopri5"`` (:func:`reference_model.explicit.dopri5`), carrying step size (and radau5's Jacobian) in
+    ``state``. ``fixed``: constant steps ``max_step`` without error control (for convergence-order studies).
 
     Returns ``(status, Y, t, y)``: the states at the first ``len(Y)`` output times and where the integration
     stopped (``t_bound`` when ``status == OK``)."""
     n = y0.size
-    have = state.jacobian is not None and state.jacobian.shape == (n, n)
-    J = state.jacobian if have else np.zeros((n, n))
-    status, n_out, Y, t, y, h_next, J, counters = radau5(
-        args,
-        float(t0),
-        np.ascontiguousarray(y0, dtype=float),
-        float(t_bound),
-        np.ascontiguousarray(t_out, dtype=float),
-        float(rtol),
-        np.ascontiguousarray(atol, dtype=float),
-        float(state.h_abs),
-        J,
-        have,
-        float(max_step),
-        bool(fixed),
-    )
+    common = (float(t0), np.ascontiguousarray(y0, dtype=float), float(t_bound),
+              np.ascontiguousarray(t_out, dtype=float), float(rtol), np.ascontiguousarray(atol, dtype=float),
+              float(state.h_abs))  # fmt: skip
+    if method == "dopri5":
+        from reference_model.explicit import dopri5
+
+        status, n_out, Y, t, y, h_next, counters = dopri5(args, *common, float(max_step), bool(fixed))
+    elif method == "radau5":
+        have = state.jacobian is not None and state.jacobian.shape == (n, n)
+        J = state.jacobian if have else np.zeros((n, n))
+        status, n_out, Y, t, y, h_next, J, counters = radau5(args, *common, J, have, float(max_step), bool(fixed))
+        state.jacobian = J
+    else:
+        raise ValueError(f"compiled method {method!r}: radau5 or dopri5")
     state.h_abs = float(h_next)
-    state.jacobian = J
     state.add(counters)
     return int(status), Y[:n_out], float(t), y
 
 
-def _drop_caches_compiled_against_another_kernel() -> None:
-    """numba keys a cached function on the stamp of its own source file only, and :func:`model_rhs` compiles
-    ``kernel.assemble`` into itself (and so into :func:`radau5`, :func:`fd_jacobian`, ...). After an edit of
-    ``kernel.py`` their cache would keep running the old kernel while LSODA, which calls the kernel directly, runs
-    the new one. The kernel source's hash is kept beside the cache; when it differs, this module's cache entries
-    are flushed and recompiled on first use (once, ~30 s)."""
-    from hashlib import sha256
-    from pathlib import Path
-
-    digest = sha256(Path(kernel.__file__).read_bytes()).hexdigest()
-    cached = [f for f in globals().values() if getattr(f, "_cache", None) is not None and hasattr(f, "py_func")]
-    if not cached:  # numba absent: nothing is compiled
-        return
-    try:
-        stamp = Path(cached[0]._cache.cache_path) / "integrator.kernel.sha256"
-        if stamp.is_file() and stamp.read_text() == digest:
-            return
-        for f in cached:
-            f._cache.flush()
-        stamp.write_text(digest)
-    except OSError:  # a read-only cache directory: numba then caches nothing there either
-        pass
-
-
-_drop_caches_compiled_against_another_kernel()
+flush_if_changed(globals(), "integrator", [kernel])  # model_rhs compiles the kernel in (reference_model/jit_cache.py)

@@ -22,9 +22,11 @@ Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
   ``EI[b]`` hold), ``dist_s[b, :dist_n[b]]`` the stations sigma (m, from the material tip), ``dist_v[b, 0:3, ...]``
   density, EI_v, EI_w there, ``m_mat[b]`` the material's total mass; ``c_basis`` (3 n + n^2, nc) the Chebyshev
   coefficients on [0, 1] of phi, phi', phi'' and G (rows) for the split rule;
-* the commanded hub torque (doc 4.8) on the current piece of its table, ``tq = [t_ref, tau_ref (3), slope (3)]``:
-  ``tau_B(t) = tau_ref + slope (t - t_ref)`` (zeros without a torque; the caller sets it per cut of the time line).
-  It is the last argument so that the caller can replace it alone.
+* the interval being integrated, ``tq = [t_ref, tau_ref (3), slope (3), t_piece]``: the commanded hub torque (doc
+  4.8) on its piece, ``tau_B(t) = tau_ref + slope (t - t_ref)`` (zeros without a torque), and the interval's
+  midpoint ``t_piece``, which selects the deployment profile's piece (:func:`profile_length_rate`; NaN: the piece
+  at t). The caller sets it per cut of the time line; it is the last argument so that the caller can replace it
+  alone.
 """
 
 from __future__ import annotations
@@ -44,14 +46,21 @@ except ImportError:  # pragma: no cover
 
 
 @njit(cache=True)
-def profile_length_rate(t, prof_t, prof_L, n_pts):
-    """Piecewise-linear L(t), held outside the table; rate right-continuous."""
-    if t <= prof_t[0]:
-        return prof_L[0], (prof_L[1] - prof_L[0]) / (prof_t[1] - prof_t[0]) if t == prof_t[0] else 0.0
-    if t >= prof_t[n_pts - 1]:
+def profile_length_rate(t, prof_t, prof_L, n_pts, t_piece):
+    """Piecewise-linear L(t) and its rate, held outside the table, on the piece that holds at ``t_piece``.
+
+    The caller integrates between the table's breakpoints and passes the midpoint of that interval as ``t_piece``:
+    at the interval's ends (an integrator evaluates f at both) L and its rate are then the one-sided limits of the
+    interval's own piece, not the next piece's (a rate evaluated on the far side of a deployment stop is an O(h)
+    error of the last step; measured 1.5e-6 of H with radau5 before). ``t_piece`` NaN: the piece at t itself,
+    rate right-continuous."""
+    tp = t if math.isnan(t_piece) else t_piece
+    if tp < prof_t[0] or (tp == prof_t[0] and n_pts < 2):
+        return prof_L[0], 0.0
+    if tp >= prof_t[n_pts - 1]:
         return prof_L[n_pts - 1], 0.0
     k = 0
-    while prof_t[k + 1] <= t:
+    while prof_t[k + 1] <= tp:
         k += 1
     rate = (prof_L[k + 1] - prof_L[k]) / (prof_t[k + 1] - prof_t[k])
     return prof_L[k] + rate * (t - prof_t[k]), rate
@@ -97,7 +106,7 @@ def cross(a, b):
 
 
 @njit(cache=True)
-def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L, prof_n,
+def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L, prof_n,
                 xi, wt, phi, dphi, ddphi, fs, foreshortening, row, W, p, pd, pdd, pddU, Ax):  # fmt: skip
     """Quadrature-point kinematics of boom b (doc section 2), written into rows ``row ..`` of the caller's arrays;
     ``rho_pts`` (G,) the density of the material at each point (doc section 10; the boom's ``rho`` at every point
@@ -111,7 +120,7 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L
     """
     G = xi.shape[0]
     n = n_modes[b]
-    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
     Cb = C[b]
     o = q_off[b]
     pb = np.empty(3)
@@ -186,14 +195,14 @@ def boom_points(t, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L
 
 
 @njit(cache=True)
-def tip_slope(t, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, dphi1, foreshortening):
+def tip_slope(t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, dphi1, foreshortening):
     """Unit tangent ``t`` of boom b at its tip and its material rates, hub axes (doc 9.2).
 
     Returns t, t', t''_rest, t''_U (3,) and the partial velocities A_t = d t' / d adot (3, 2n).
     """
     n = n_modes[b]
     o = q_off[b]
-    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
     tb = np.zeros(3)
     tdb = np.zeros(3)
     tddb = np.zeros(3)
@@ -391,6 +400,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     a = y[7 : 7 + n_q]
     adot = y[7 + n_q : 7 + 2 * n_q]
     C_BN = dcm_from_quat(q)
+    t_piece = tq[7]  # the midpoint of the interval being integrated: the deployment pieces that hold (NaN: at t)
     foreshortening = flags[0] != 0.0
     cm = flags[1]
     M_tot = hub[1]
@@ -411,7 +421,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     G_cap = G
     for b in range(nb):
         if dist_n[b] > 0:
-            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
             G_cap = max(G_cap, G * material_pieces(L, dist_s[b], dist_n[b]))
     Gp = G_cap + 1  # point G_cap of each boom is its tip mass (doc 9.1): a material point at xi = 1 of mass tip_m[b]
     n_max = 0
@@ -438,19 +448,19 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             Gb = G
             rho_uniform[:] = rho[b]
             L, U = boom_points(
-                t, a, adot, b, n_modes, q_off, rho_uniform, sigma, C, prof_t, prof_L, prof_n,
+                t, t_piece, a, adot, b, n_modes, q_off, rho_uniform, sigma, C, prof_t, prof_L, prof_n,
                 xi, wt, phi, dphi, ddphi, fs, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
             PH[b, :G, :n] = phi[:, :n]
             rho_exit[b] = rho[b]
         else:
-            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b])
+            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
             xq, wq, ph, dph, ddph, fq, rho_q, EI_q = material_rule(
                 L, dist_s[b], dist_v[b], dist_n[b], xi, wt, phi, dphi, ddphi, fs, c_basis
             )
             Gb = xq.shape[0]
             L, U = boom_points(
-                t, a, adot, b, n_modes, q_off, rho_q, sigma, C, prof_t, prof_L, prof_n,
+                t, t_piece, a, adot, b, n_modes, q_off, rho_q, sigma, C, prof_t, prof_L, prof_n,
                 xq, wq, ph, dph, ddph, fq, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
             PH[b, :Gb, :n] = ph[:, :n]
@@ -467,7 +477,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         Us[b] = U
         if tip_m[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
             boom_points(
-                t, a, adot, b, n_modes, q_off, np.ones(1), sigma, C, prof_t, prof_L, prof_n,
+                t, t_piece, a, adot, b, n_modes, q_off, np.ones(1), sigma, C, prof_t, prof_L, prof_n,
                 np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening, G_cap,
                 Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
@@ -706,7 +716,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
                     M[o + l, o + m] += val
         if tip_J[b] > 0.0:  # the tip body's transverse moment on the tip slope (doc 9.3)
             x_t, v_t, a_t, aU_t, A_t = tip_slope(
-                t, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, tip_dphi, foreshortening
+                t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, tip_dphi, foreshortening
             )
             add_tip_inertia(M, f, fU, H, b, o, tip_J[b], w, o_hat, ng2, x_t, v_t, a_t, aU_t, A_t)
         if n == 0:

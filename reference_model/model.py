@@ -118,7 +118,7 @@ class ReferenceModel:
             np.array([1.0 if self.opts.foreshortening else 0.0, 1.0 if self.opts.cm_shift else 0.0]),
             *self._tip_arrays(),
             *self._distribution_arrays(),
-            np.zeros(7),  # the commanded hub torque's piece (set_torque_piece), last
+            np.array([0.0] * 7 + [np.nan]),  # the interval being integrated (set_interval), last: none yet
         )
 
     def _distribution_arrays(self) -> tuple:
@@ -171,12 +171,15 @@ class ReferenceModel:
             np.ascontiguousarray(fs1),
         )
 
-    def set_torque_piece(self, t0: float, t1: float) -> None:
-        """Put the piece of the commanded hub torque (``[hub_torque]``) that holds on ``[t0, t1]`` (no torque
-        breakpoint inside) into the kernel's arguments, ends included: an integrator that evaluates f at the end of
-        an interval gets the left limit there, not the next piece's value (doc 4.8)."""
+    def set_interval(self, t0: float, t1: float) -> None:
+        """Put the interval ``[t0, t1]`` being integrated (no breakpoint of the deployment profiles or of the
+        commanded hub torque inside) into the kernel's arguments: the torque's piece (``[hub_torque]``, doc 4.8) and
+        the midpoint that selects the deployment profiles' pieces, ends included, so that an integrator evaluating f
+        at the end of the interval gets the left limits there, not the next piece's values
+        (``kernel.profile_length_rate``)."""
         spec = self.scenario.hub_torque
-        tq = np.zeros(7)
+        tq = np.zeros(8)
+        tq[7] = 0.5 * (t0 + t1)
         if spec is not None:
             t_ref, tau, slope = spec.piece_at(0.5 * (t0 + t1))
             tq[0], tq[1:4], tq[4:7] = t_ref, tau, slope

@@ -33,7 +33,7 @@ OPTION_RANGES: dict[str, Range] = {
     ),
 }
 #: "auto": radau5 for stiff scenarios, else LSODA (docs/reference-model.md 5.3, ``simulate.resolve_method``)
-METHODS = ("auto", "radau5", "LSODA", "Radau", "BDF", "DOP853", "RK45")
+METHODS = ("auto", "radau5", "dopri5", "LSODA", "Radau", "BDF", "DOP853", "RK45")
 SHAPE_FUNCTIONS = ("eigen", "polynomial")
 
 #: the reference model resolves its highest mode, so the cycles of that mode bound its cost

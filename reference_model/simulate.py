@@ -141,7 +141,7 @@ def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64
 
 
 #: ``[reference] method`` values integrated by the compiled integrator (``reference_model/integrator.py``)
-COMPILED_METHODS = ("radau5",)
+COMPILED_METHODS = ("radau5", "dopri5")
 #: cantilever eigenvalues beta_k L of the first modes (clamped-free), then (2k - 1) pi / 2
 _BETA_L = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349, 14.1371683910)
 #: ``auto`` picks radau5 when the stiffness ratio (radians turned by the stiffest modelled bending mode over the
@@ -200,15 +200,17 @@ class _Chunk:
 
     def __init__(self, status: int, t: NDArray[np.float64], Y: NDArray[np.float64], t_stop: float, y_stop):
         self.status = status
-        self.message = integrator.STATUS_TEXT[status]
+        self.message = integrator.STATUS_TEXT[status]  # the caller names the method
         self.t = t
         self.y = Y.T
         self.t_stop = t_stop
         self.y_stop = y_stop
 
 
-def _compiled_chunk(model: ReferenceModel, t0: float, y0, t1: float, t_eval, rtol: float, atol, state) -> _Chunk:
-    status, Y, t_stop, y_stop = integrator.integrate(model._args, t0, y0, t1, t_eval, rtol, atol, state)
+def _compiled_chunk(
+    model: ReferenceModel, t0: float, y0, t1: float, t_eval, rtol: float, atol, state, method: str
+) -> _Chunk:
+    status, Y, t_stop, y_stop = integrator.integrate(model._args, t0, y0, t1, t_eval, rtol, atol, state, method=method)
     return _Chunk(status, np.asarray(t_eval[: len(Y)], dtype=float), Y, t_stop, y_stop)
 
 
@@ -281,7 +283,7 @@ def _simulate(scenario: Scenario, progress: bool) -> pd.DataFrame:
             if seg_start > 0.0:
                 y = _apply_rate_jump(model, seg_start, y)
             state.h_abs = 0.0  # a new starting step after a rate jump (the Jacobian is kept)
-            model.set_torque_piece(seg_start, seg_end)
+            model.set_interval(seg_start, seg_end)
             t0 = seg_start
             while t0 < seg_end - 1e-12 * max(1.0, seg_end):
                 t1 = min(seg_end, t0 + chunk)
@@ -292,7 +294,7 @@ def _simulate(scenario: Scenario, progress: bool) -> pd.DataFrame:
                 # scipy refuses t_eval outside t_span
                 t_eval = np.clip(times[mask], t0, t1)
                 if compiled:
-                    sol = _compiled_chunk(model, t0, y, t1, t_eval, opts.rtol, atol, state)
+                    sol = _compiled_chunk(model, t0, y, t1, t_eval, opts.rtol, atol, state, method)
                 else:
                     sol = solve_ivp(model.rhs, (t0, t1), y, method=method, t_eval=t_eval, rtol=opts.rtol, atol=atol)
                 # with no output time in a chunk scipy returns plain lists: normalise the shapes
@@ -301,7 +303,7 @@ def _simulate(scenario: Scenario, progress: bool) -> pd.DataFrame:
                 n_ok = sol.t.size
                 reason = ""
                 if sol.status != 0:
-                    reason = f"the integrator failed ({sol.message})"
+                    reason = f"the integrator failed ({sol.message}{f', {method}' if compiled else ''})"
                     t_fail = float(sol.t_stop) if compiled else (float(sol.t[-1]) if n_ok else t0)
                 bad = ~np.all(np.isfinite(sol.y), axis=0)
                 if model.n_q:

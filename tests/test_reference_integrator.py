@@ -1,4 +1,5 @@
-"""The compiled Radau IIA integrator of the reference model (``reference_model/integrator.py``, ``method = "radau5"``).
+"""The compiled integrators of the reference model: Radau IIA (``reference_model/integrator.py``, ``method = "radau5"``)
+and Dormand-Prince 5(4) (``reference_model/explicit.py``, ``method = "dopri5"``).
 
 Its right-hand side is the reference model itself (numba caches the integrator only with a fixed right-hand side),
 so the closed-form and stiff test problems are scenarios of the model with known solutions.
@@ -15,22 +16,24 @@ from reference_model.model import ReferenceModel
 from reference_model.simulate import initial_state, resolve_method, stiffness_ratio
 
 
-def _fixed_step_run(model: ReferenceModel, y0: np.ndarray, t_end: float, h: float) -> np.ndarray:
+def _fixed_step_run(model: ReferenceModel, y0: np.ndarray, t_end: float, h: float, method="radau5") -> np.ndarray:
     state = integrator.IntegratorState()
     atol = np.full(model.n_y, 1e-12)
     status, _, t, y = integrator.integrate(
-        model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True
+        model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True, method=method
     )
     assert status == integrator.OK and t == t_end
     return y
 
 
-def test_fixed_step_order_five_on_torque_free_body():
+@pytest.mark.parametrize("method", ["radau5", "dopri5"])
+def test_fixed_step_order_five_on_torque_free_body(method):
     """Convergence order: the torque-free axisymmetric body (booms locked, gravity off) has the closed-form solution
     omega_z = const, omega_x + i omega_y = (omega_x0 + i omega_y0) exp(i lambda t), lambda = (I_z - I_t) omega_z / I_t
     (I from the model's own mass matrix). Constant steps h = T/8 ... T/32 over T = 40 s (about one nutation period):
-    the fitted slope of log(error) against log(h) is Radau IIA's order 5 (accepted 4.6-5.6: the fit over a factor 4 in h
-    still sees the next error term; an order-3 method would give 3)."""
+    the fitted slope of log(error) against log(h) is order 5, of Radau IIA and of Dormand-Prince's propagated
+    solution (accepted 4.6-5.6: the fit over a factor 4 in h still sees the next error term; order 3 or 4 would give
+    those)."""
     sc = scenarios.load("analytic_torque_free_axisymmetric")
     model = ReferenceModel(sc)
     y0 = initial_state(model)
@@ -44,7 +47,7 @@ def test_fixed_step_order_five_on_torque_free_body():
     hs = np.array([t_end / 8, t_end / 16, t_end / 32])
     errors = []
     for h in hs:
-        w = _fixed_step_run(model, y0, t_end, h)[4:7]
+        w = _fixed_step_run(model, y0, t_end, h, method)[4:7]
         errors.append(abs(w[0] + 1j * w[1] - exact_t) + abs(w[2] - w0[2]))
     slope = np.polyfit(np.log(hs), np.log(errors), 1)[0]
     assert 4.6 < slope < 5.6, (slope, errors)
@@ -86,16 +89,17 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("method", ["radau5", "dopri5"])
 @pytest.mark.parametrize("name,overrides", CASES)
-def test_radau5_agrees_with_lsoda(name, overrides):
+def test_compiled_methods_agree_with_lsoda(name, overrides, method):
     """Agreement with LSODA on library scenarios at the scenario's tolerances (rtol 1e-8, atol 1e-7 m on
     deflections): both are accurate to about the tolerance per step, and their difference accumulates over the ~1e3
     steps, so attitude and rates are compared to 2e-5 of their largest value and boom tips to 1e-3 of theirs (the tip
     tolerance atol = 1e-7 m is ~1e-5 of tips of 0.01-0.06 m, and tip vibrations above it are resolved, not
     smoothed). Both are far inside the 3 significant digits the paper claims print (5e-3 relative half-unit)."""
-    a = simulate(scenarios.load(name, [*overrides, "reference.method=radau5"]))
+    a = simulate(scenarios.load(name, [*overrides, f"reference.method={method}"]))
     b = simulate(scenarios.load(name, [*overrides, "reference.method=LSODA"]))
-    assert a.attrs["model_settings"]["method_used"] == "radau5"
+    assert a.attrs["model_settings"]["method_used"] == method
     assert b.attrs["model_settings"]["method_used"] == "LSODA"
     assert np.array_equal(a.t_s.to_numpy(), b.t_s.to_numpy())
     for col in ["roll_rad", "yaw_rad", "pitch_rad", "omega_x_radps", "omega_y_radps", "omega_z_radps"]:
@@ -107,19 +111,22 @@ def test_radau5_agrees_with_lsoda(name, overrides):
             assert np.abs(a[col] - b[col]).max() <= 1e-3 * ref, col
 
 
-def test_radau5_conserves_angular_momentum_in_spinning_deployment():
+@pytest.mark.parametrize("method", ["radau5", "dopri5"])
+def test_compiled_methods_conserve_angular_momentum_in_spinning_deployment(method):
     """Gravity off, flexible booms deploying on a spinning hub, through the rate jump at 50 s (booms 2 and 4
-    stop): the system angular momentum about its CM is constant in inertial axes. Tolerance 1e-6 of |H|: the
-    attitude error (rtol x the ~7 rad turned) and the quaternion-based components of H carry ~1e-7; the measured
-    drift is smaller."""
-    overrides = ["orbit.gravity=false", "output.duration_s=70", "reference.method=radau5"]
+    stop): the system angular momentum about its CM is constant in inertial axes. Measured drift 1e-11 (radau5) and
+    3e-11 (dopri5) of |H|, bounded at 1e-8: an integrator stage at the end of the interval before the stop that saw
+    the stopped booms' rate (the profile is right-continuous) jumped H by 7e-7 (radau5) and 1.4e-6 (dopri5) there,
+    before the kernel took the interval's own piece at its ends (kernel.profile_length_rate)."""
+    overrides = ["orbit.gravity=false", "output.duration_s=70", f"reference.method={method}"]
     sc = scenarios.load("spin_deploy_flexible", overrides)
     df = simulate(sc)
     H = df[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
-    assert np.abs(H - H[0]).max() <= 1e-6 * np.linalg.norm(H[0])
+    assert np.abs(H - H[0]).max() <= 1e-8 * np.linalg.norm(H[0])
 
 
-def test_radau5_divergence_raises_with_partial():
+@pytest.mark.parametrize("method", ["radau5", "dopri5"])
+def test_compiled_divergence_raises_with_partial(method):
     """Failure behaviour as with LSODA: the diverging roll case (a gravity-gradient unstable inertia, a large roll
     rate, foreshortening off) stops with ReferenceModelError naming the boom, with t_s and the rows before it."""
     overrides = [
@@ -128,7 +135,7 @@ def test_radau5_divergence_raises_with_partial():
         "initial.roll_rate_thetadot=1000",
         "reference.foreshortening=false",
         "output.duration_s=600",
-        "reference.method=radau5",
+        f"reference.method={method}",
     ]
     sc = scenarios.load("gg_roll_impulse_fixed_flexible", overrides)
     with pytest.raises(ReferenceModelError, match=r"boom \d .*at t = \d+\.\d+ s") as info:
@@ -164,38 +171,43 @@ def test_auto_method_follows_stiffness_ratio_and_frequency_spread():
 
 
 def test_cache_compiled_against_another_kernel_is_flushed(monkeypatch, tmp_path):
-    """numba keys a cached function on its own file only, and model_rhs / radau5 compile kernel.py into themselves:
-    a stale kernel hash beside the cache makes the import-time guard flush every cached function of the integrator
-    and record the current hash; a current hash flushes nothing (flushes are recorded here, not done, so the test
-    does not force a recompilation)."""
+    """numba keys a cached function on its own file only, and model_rhs / radau5 / dopri5 compile kernel.py (and
+    dopri5 integrator.py) into themselves: a stale hash beside the cache makes the import-time guard
+    (reference_model/jit_cache.py) flush every cached function of the module and record the current hash; a current
+    hash flushes nothing (flushes are recorded here, not done, so the test does not force a recompilation)."""
     import hashlib
     from pathlib import Path
 
-    from reference_model import kernel
+    from reference_model import explicit, jit_cache, kernel
 
-    cached = [f for f in vars(integrator).values() if getattr(f, "_cache", None) is not None and hasattr(f, "py_func")]
-    assert {integrator.radau5, integrator.model_rhs, integrator.fd_jacobian} <= set(cached)
-    flushed = []
+    for module, deps in ((integrator, [kernel]), (explicit, [kernel, integrator])):
+        cached = jit_cache.cached_functions(vars(module))
+        flushed = []
 
-    class RecordingCache:
-        cache_path = str(tmp_path)
+        class RecordingCache:
+            cache_path = str(tmp_path)
 
-        def __init__(self, owner):
-            self.owner = owner
+            def __init__(self, owner, log):
+                self.owner, self.log = owner, log
 
-        def flush(self):
-            flushed.append(self.owner)
+            def flush(self):
+                self.log.append(self.owner)
 
-    for f in cached:
-        monkeypatch.setattr(f, "_cache", RecordingCache(f))
-    stamp = tmp_path / "integrator.kernel.sha256"
-    stamp.write_text("a kernel of another day")
-    integrator._drop_caches_compiled_against_another_kernel()
-    assert set(flushed) == set(cached)
-    assert stamp.read_text() == hashlib.sha256(Path(kernel.__file__).read_bytes()).hexdigest()
-    flushed.clear()
-    integrator._drop_caches_compiled_against_another_kernel()
-    assert flushed == []
+        for f in cached:
+            monkeypatch.setattr(f, "_cache", RecordingCache(f, flushed))
+        stamp = tmp_path / f"{module.__name__}.deps.sha256"
+        stamp.write_text("a kernel of another day")
+        jit_cache.flush_if_changed(vars(module), module.__name__, deps)
+        assert cached and set(flushed) == set(cached)
+        digest = hashlib.sha256(b"".join(Path(m.__file__).read_bytes() for m in deps)).hexdigest()
+        assert stamp.read_text() == digest
+        flushed.clear()
+        jit_cache.flush_if_changed(vars(module), module.__name__, deps)
+        assert flushed == []
+    assert {integrator.radau5, integrator.model_rhs, integrator.fd_jacobian} <= set(
+        jit_cache.cached_functions(vars(integrator))
+    )
+    assert explicit.dopri5 in jit_cache.cached_functions(vars(explicit))
 
 
 def test_spd_solve_against_lapack_and_on_a_matrix_that_is_not_positive_definite():
