@@ -5,7 +5,8 @@ load:
 
 * microseconds per right-hand-side call (``integrator.model_rhs``, called in a compiled loop, so no Python dispatch)
   for the four-boom spinning deployment (4 modes per direction, 24 quadrature points per boom) at t = 10 s;
-* CPU seconds of ``simulate`` on the cases below (compilation / cache load excluded by a warm-up run).
+* CPU seconds of ``simulate`` on the cases below (compilation / cache load excluded by a warm-up run); with
+  ``method = auto`` each tree takes its own choice (this tree: dopri5 for the spinning deployment; 37bd692: LSODA).
 
 ``--against REV``: the previous implementation, the git revision REV of this repository (``git archive`` into a
 temporary folder, run with that tree first on PYTHONPATH; its numba cache is compiled there first, which is not
@@ -33,6 +34,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PREVIOUS = "37bd692"
 RHS_CASE = "spin_deploy_flexible"
 CASES = {
+    "spin_flexible_300s_auto": ("spin_deploy_flexible", ["output.duration_s=300"]),
     "spin_flexible_300s_LSODA": ("spin_deploy_flexible", ["output.duration_s=300", 'reference.method="LSODA"']),
     "spin_flexible_300s_radau5": ("spin_deploy_flexible", ["output.duration_s=300", 'reference.method="radau5"']),
     "gg_deploying_orbit": ("gg_pitch_impulse_deploying_flexible", []),

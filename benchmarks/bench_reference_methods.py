@@ -1,8 +1,9 @@
-"""Reference model: the compiled Radau IIA integrator (``method = "radau5"``) against LSODA, in the same run.
+"""Reference model: its compiled integrators, Radau IIA (``method = "radau5"``) and Dormand-Prince 5(4)
+(``"dopri5"``), against LSODA, in the same run.
 
-For each case: wall time of ``simulate`` with radau5 and with LSODA (compilation excluded by a short warm-up of
-each), their ratio, radau5's counters (right-hand-side calls, Jacobians, LU factorisations, steps, rejected
-steps), the method ``auto`` picks from the stiffness ratio, and the machine. Cases: the deploying gravity-gradient
+For each case: wall time of ``simulate`` with each method (compilation excluded by a short warm-up of each), the
+ratios to LSODA, the compiled methods' counters (right-hand-side calls, Jacobians, LU factorisations, steps, rejected
+steps), the method ``auto`` picks, and the machine. Cases: the deploying gravity-gradient
 orbit, the spinning flexible deployment (4 modes) and the stiff-boom spinning deployment (EI = 1e4 N m^2, and 1e6
 via overrides), each for the simulated time shown.
 
@@ -50,7 +51,8 @@ def main() -> None:
             states.append(self)
 
     integrator.IntegratorState = Recorded
-    for method in ("radau5", "LSODA"):  # compilation / cache load outside the timings
+    methods = ("radau5", "dopri5", "LSODA")
+    for method in methods:  # compilation / cache load outside the timings
         simulate(scenarios.load("spin_deploy_flexible", ["output.duration_s=2", f"reference.method={method}"]))
     results = []
     for key in args.cases:
@@ -60,22 +62,24 @@ def main() -> None:
         row["simulated_s"] = float(sc.times_s()[-1])
         row["stiffness_ratio"] = stiffness_ratio(sc)
         row["auto_picks"] = resolve_method(sc)
-        for method in ("radau5", "LSODA"):
+        for method in methods:
             sc = scenarios.load(name, [*overrides, f"reference.method={method}"])
             t0 = time.perf_counter()
             simulate(sc)
             row[f"{method}_s"] = time.perf_counter() - t0
-            if method == "radau5":
+            if method != "LSODA":
                 c = states[-1].counters
-                row["radau5_counters"] = dict(zip(("nfev", "njev", "nlu", "nstep", "nreject"), map(int, c)))
+                row[f"{method}_counters"] = dict(zip(("nfev", "njev", "nlu", "nstep", "nreject"), map(int, c)))
         row["radau5_over_LSODA"] = row["radau5_s"] / row["LSODA_s"]
+        row["dopri5_over_LSODA"] = row["dopri5_s"] / row["LSODA_s"]
         results.append(row)
         if not args.json:
             print(
                 f"{key:24s} {row['simulated_s']:7.0f} s simulated: radau5 {row['radau5_s']:7.2f} s, "
-                f"LSODA {row['LSODA_s']:7.2f} s, ratio radau5/LSODA {row['radau5_over_LSODA']:.2f}; "
+                f"dopri5 {row['dopri5_s']:7.2f} s, LSODA {row['LSODA_s']:7.2f} s (radau5/LSODA "
+                f"{row['radau5_over_LSODA']:.2f}, dopri5/LSODA {row['dopri5_over_LSODA']:.2f}); "
                 f"auto -> {row['auto_picks']} (stiffness ratio {row['stiffness_ratio']:.3g}); "
-                f"radau5 {row['radau5_counters']}",
+                f"radau5 {row['radau5_counters']}, dopri5 {row['dopri5_counters']}",
                 flush=True,
             )
     machine = describe()

@@ -70,8 +70,11 @@ def render(results: dict) -> str:
     for r in ref["results"]:
         rows.append(
             f"| reference model, {_case(r['scenario'], r['overrides'])} ({r['simulated_s']:.0f} s simulated; "
-            f"`auto` picks {r['auto_picks']}) | radau5 {r['radau5_s']:.2f} s | LSODA {r['LSODA_s']:.2f} s | "
-            f"radau5 / LSODA {r['radau5_over_LSODA']:.2f} |"
+            f"`auto` picks {r['auto_picks']}) | radau5 {r['radau5_s']:.2f} s"
+            + (f", dopri5 {r['dopri5_s']:.2f} s" if "dopri5_s" in r else "")
+            + f" | LSODA {r['LSODA_s']:.2f} s | radau5 / LSODA {r['radau5_over_LSODA']:.2f}"
+            + (f", dopri5 / LSODA {r['dopri5_over_LSODA']:.2f}" if "dopri5_s" in r else "")
+            + " |"
         )
     if "reference_kernel" in results:
         k = results["reference_kernel"]

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.integrate import RK45
 
 from reference_model import integrator, kernel
@@ -154,6 +155,27 @@ def dopri5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, max_step, fixed):
         f = f_new
         h_abs = h_abs * factor
     return OK, k_out, Y, t, y, h_abs, counters
+
+
+def integrate(
+    args: tuple,
+    t0: float,
+    y0: NDArray[np.float64],
+    t_bound: float,
+    t_out: NDArray[np.float64],
+    rtol: float,
+    atol: NDArray[np.float64],
+    state: integrator.IntegratorState,
+    max_step: float = np.inf,
+    fixed: bool = False,
+) -> tuple[int, NDArray[np.float64], float, NDArray[np.float64]]:
+    """One interval with :func:`dopri5`, as :func:`reference_model.integrator.integrate` (``state`` carries the
+    step size; no Jacobian)."""
+    common = integrator.compiled_arguments(t0, y0, t_bound, t_out, rtol, atol, state)
+    status, n_out, Y, t, y, h_next, counters = dopri5(args, *common, float(max_step), bool(fixed))
+    state.h_abs = float(h_next)
+    state.add(counters)
+    return int(status), Y[:n_out], float(t), y
 
 
 flush_if_changed(globals(), "explicit", [kernel, integrator])  # dopri5 compiles both in (reference_model/jit_cache.py)

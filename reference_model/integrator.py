@@ -583,32 +583,28 @@ def integrate(
     state: IntegratorState,
     max_step: float = np.inf,
     fixed: bool = False,
-    method: str = "radau5",
 ) -> tuple[int, NDArray[np.float64], float, NDArray[np.float64]]:
-    """One interval of the reference model (``args``: ``ReferenceModel._args``) with :func:`radau5` or
-    ``method = "dopri5"`` (:func:`reference_model.explicit.dopri5`), carrying step size (and radau5's Jacobian) in
-    ``state``. ``fixed``: constant steps ``max_step`` without error control (for convergence-order studies).
+    """One interval of the reference model (``args``: ``ReferenceModel._args``) with :func:`radau5`, carrying
+    step size and Jacobian in ``state``. ``fixed``: constant steps ``max_step`` without error control (for
+    convergence-order studies).
 
     Returns ``(status, Y, t, y)``: the states at the first ``len(Y)`` output times and where the integration
     stopped (``t_bound`` when ``status == OK``)."""
     n = y0.size
-    common = (float(t0), np.ascontiguousarray(y0, dtype=float), float(t_bound),
-              np.ascontiguousarray(t_out, dtype=float), float(rtol), np.ascontiguousarray(atol, dtype=float),
-              float(state.h_abs))  # fmt: skip
-    if method == "dopri5":
-        from reference_model.explicit import dopri5
-
-        status, n_out, Y, t, y, h_next, counters = dopri5(args, *common, float(max_step), bool(fixed))
-    elif method == "radau5":
-        have = state.jacobian is not None and state.jacobian.shape == (n, n)
-        J = state.jacobian if have else np.zeros((n, n))
-        status, n_out, Y, t, y, h_next, J, counters = radau5(args, *common, J, have, float(max_step), bool(fixed))
-        state.jacobian = J
-    else:
-        raise ValueError(f"compiled method {method!r}: radau5 or dopri5")
+    have = state.jacobian is not None and state.jacobian.shape == (n, n)
+    J = state.jacobian if have else np.zeros((n, n))
+    common = compiled_arguments(t0, y0, t_bound, t_out, rtol, atol, state)
+    status, n_out, Y, t, y, h_next, J, counters = radau5(args, *common, J, have, float(max_step), bool(fixed))
     state.h_abs = float(h_next)
+    state.jacobian = J
     state.add(counters)
     return int(status), Y[:n_out], float(t), y
+
+
+def compiled_arguments(t0, y0, t_bound, t_out, rtol, atol, state: IntegratorState) -> tuple:
+    """The arguments the compiled integrators share, as the types they were compiled for."""
+    return (float(t0), np.ascontiguousarray(y0, dtype=float), float(t_bound), np.ascontiguousarray(t_out, dtype=float),
+            float(rtol), np.ascontiguousarray(atol, dtype=float), float(state.h_abs))  # fmt: skip
 
 
 flush_if_changed(globals(), "integrator", [kernel])  # model_rhs compiles the kernel in (reference_model/jit_cache.py)

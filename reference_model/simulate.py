@@ -16,7 +16,7 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from reference_model import integrator
+from reference_model import explicit, integrator
 from reference_model.model import ReferenceModel, material_step_times
 from reference_model.options import options_of, wave_constant
 from reference_model.shapes import drawing_basis
@@ -53,21 +53,28 @@ class ReferenceModelError(ModelFailure):
         self.state = state
 
 
+def initial_omega_B(sc: Scenario) -> NDArray[np.float64]:
+    """The hub's inertial angular velocity at t = 0, hub axes: the scenario's rates of its attitude angles (their
+    convention) plus the orbital frame's rate theta'(0) about the orbit normal."""
+    ini = sc.initial
+    conv = sc.attitude.convention
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
+    thetadot = float(sc.orbit.kepler.true_anomaly_rate_radps(0.0))
+    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
+    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
+    return E @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
+
+
 def initial_state(model: ReferenceModel) -> NDArray[np.float64]:
     """State at t = 0 from the scenario's attitude and rates (angles of its attitude convention) and initial boom
     deflections (the tip fraction, also when given as a first-mode coordinate; docs/conventions.md)."""
     sc = model.scenario
     ini = sc.initial
-    conv = sc.attitude.convention
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
+    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, sc.attitude.convention)
     C_ON = model.orbit.dcm_orbital_from_inertial(0.0)
-    thetadot = float(model.orbit.true_anomaly_rate_radps(0.0))
-    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
-    omega = E @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
     y = np.zeros(model.n_y)
     y[0:4] = quaternion_from_dcm(C_BO @ C_ON)
-    y[4:7] = omega
+    y[4:7] = initial_omega_B(sc)
     for b in model.booms:
         if not b.flexible:
             continue
@@ -144,13 +151,18 @@ def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64
 COMPILED_METHODS = ("radau5", "dopri5")
 #: cantilever eigenvalues beta_k L of the first modes (clamped-free), then (2k - 1) pi / 2
 _BETA_L = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349, 14.1371683910)
-#: ``auto`` picks radau5 when the stiffness ratio (radians turned by the stiffest modelled bending mode over the
-#: run) exceeds this; measured crossover on the 2-core machine (docs/reference-model.md, section 5.3)
+#: ``auto`` (docs/reference-model.md, section 5.3, measured over the library on the 2-core machine): radau5 when the
+#: stiffness ratio (radians turned by the stiffest modelled bending mode over the run) exceeds this (stiff booms)
 AUTO_STIFFNESS_RATIO = 1.0e5
-#: ... or when the modelled frequency spread (beta_n / beta_1)^2 reaches this: 6.3 with 2 modes per direction,
-#: 17.5 with 3, 34.4 with 4. Measured over the library (docs/reference-model.md, section 5.3): with 4 modes radau5
-#: is 1.4-4.3x faster on 8 of 9 scenarios and 2.5 % slower on the ninth; with 2 modes LSODA wins 3 of 5 below the
-#: stiffness ratio. No library scenario has 3 modes; 20 puts them with the 2-mode cases.
+#: ... else dopri5 when the hub spins: its initial inertial rate is this many orbital rates theta'(0) or more (the
+#: spinning deployments: 0.05-0.1 rad/s, > 100 theta'; the gravity-gradient cases stay at 2 theta' or below). The
+#: deployment then excites the bending above the tolerances and every accurate step resolves it: dopri5 was 1.7-2.9x
+#: faster than the better of radau5 and LSODA on all 7 such library scenarios
+AUTO_SPIN_RATE_THETADOT = 10.0
+#: ... else radau5 when the modelled frequency spread (beta_n / beta_1)^2 reaches this: 6.3 with 2 modes per
+#: direction, 17.5 with 3, 34.4 with 4 (the gravity-gradient cases with 4 modes: radau5 steps over their quiet high
+#: modes, 2.3-4.3x faster than LSODA and 1.3-8.6x faster than dopri5). No library scenario has 3 modes; 20 puts them
+#: with the 2-mode cases. Otherwise (and for all-rigid scenarios) LSODA.
 AUTO_FREQUENCY_SPREAD = 20.0
 
 
@@ -184,15 +196,25 @@ def frequency_spread(scenario: Scenario) -> float:
     return (beta / _BETA_L[0]) ** 2
 
 
+def spin_rate_ratio(scenario: Scenario) -> float:
+    """The hub's initial inertial rate over the orbital rate theta'(0) (docs/reference-model.md, section 5.3)."""
+    return float(np.linalg.norm(initial_omega_B(scenario)) / scenario.orbit.kepler.true_anomaly_rate_radps(0.0))
+
+
 def resolve_method(scenario: Scenario) -> str:
-    """The integrator a run uses: ``[reference] method``, with ``auto`` resolved by :func:`stiffness_ratio` and
-    :func:`frequency_spread` (radau5 when either is large; LSODA for all-rigid scenarios)."""
+    """The integrator a run uses: ``[reference] method``, with ``auto`` resolved by :func:`stiffness_ratio`,
+    :func:`spin_rate_ratio` and :func:`frequency_spread` (the constants above; LSODA for all-rigid scenarios)."""
     method = options_of(scenario).method
     if method != "auto":
         return method
     ratio = stiffness_ratio(scenario)
-    stiff = ratio > AUTO_STIFFNESS_RATIO or (ratio > 0.0 and frequency_spread(scenario) >= AUTO_FREQUENCY_SPREAD)
-    return "radau5" if stiff else "LSODA"
+    if ratio == 0.0:
+        return "LSODA"
+    if ratio > AUTO_STIFFNESS_RATIO:
+        return "radau5"
+    if spin_rate_ratio(scenario) >= AUTO_SPIN_RATE_THETADOT:
+        return "dopri5"
+    return "radau5" if frequency_spread(scenario) >= AUTO_FREQUENCY_SPREAD else "LSODA"
 
 
 class _Chunk:
@@ -210,7 +232,8 @@ class _Chunk:
 def _compiled_chunk(
     model: ReferenceModel, t0: float, y0, t1: float, t_eval, rtol: float, atol, state, method: str
 ) -> _Chunk:
-    status, Y, t_stop, y_stop = integrator.integrate(model._args, t0, y0, t1, t_eval, rtol, atol, state, method=method)
+    integrate = explicit.integrate if method == "dopri5" else integrator.integrate
+    status, Y, t_stop, y_stop = integrate(model._args, t0, y0, t1, t_eval, rtol, atol, state)
     return _Chunk(status, np.asarray(t_eval[: len(Y)], dtype=float), Y, t_stop, y_stop)
 
 

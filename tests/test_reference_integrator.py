@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import scenarios
-from reference_model import ReferenceModelError, integrator, simulate
+from reference_model import ReferenceModelError, explicit, integrator, simulate
 from reference_model.model import ReferenceModel
 from reference_model.simulate import initial_state, resolve_method, stiffness_ratio
 
@@ -19,8 +19,9 @@ from reference_model.simulate import initial_state, resolve_method, stiffness_ra
 def _fixed_step_run(model: ReferenceModel, y0: np.ndarray, t_end: float, h: float, method="radau5") -> np.ndarray:
     state = integrator.IntegratorState()
     atol = np.full(model.n_y, 1e-12)
-    status, _, t, y = integrator.integrate(
-        model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True, method=method
+    integrate = explicit.integrate if method == "dopri5" else integrator.integrate
+    status, _, t, y = integrate(
+        model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True
     )
     assert status == integrator.OK and t == t_end
     return y
@@ -146,26 +147,40 @@ def test_compiled_divergence_raises_with_partial(method):
     assert exc.partial.t_s.iloc[-1] < exc.t_s
 
 
-def test_auto_method_follows_stiffness_ratio_and_frequency_spread():
-    """``method = "auto"`` picks radau5 exactly when the stiffness ratio (radians turned by the stiffest modelled
-    bending mode over the run) exceeds AUTO_STIFFNESS_RATIO or the modelled frequency spread (beta_n / beta_1)^2
-    reaches AUTO_FREQUENCY_SPREAD (4 modes: 34.4, 2 modes: 6.3; against the cantilever roots to the 8 digits
-    written here, so 1e-7); rigid scenarios have ratio 0 and use LSODA."""
-    from reference_model.simulate import AUTO_FREQUENCY_SPREAD, AUTO_STIFFNESS_RATIO, frequency_spread
+def test_auto_method_follows_stiffness_spin_and_frequency_spread():
+    """``method = "auto"``: radau5 when the stiffness ratio (radians turned by the stiffest modelled bending mode over
+    the run) exceeds AUTO_STIFFNESS_RATIO; else dopri5 when the hub's initial inertial rate is AUTO_SPIN_RATE_THETADOT
+    orbital rates or more; else radau5 when the modelled frequency spread (beta_n / beta_1)^2 reaches
+    AUTO_FREQUENCY_SPREAD (4 modes: 34.4, 2 modes: 6.3; against the cantilever roots to the 8 digits written here, so
+    1e-7); else LSODA, and LSODA for rigid scenarios (ratio 0). The library's cases fall on each branch."""
+    from reference_model.simulate import (
+        AUTO_FREQUENCY_SPREAD,
+        AUTO_SPIN_RATE_THETADOT,
+        AUTO_STIFFNESS_RATIO,
+        frequency_spread,
+        spin_rate_ratio,
+    )
 
     rigid = scenarios.load("gg_pitch_impulse_fixed_rigid")
     assert stiffness_ratio(rigid) == 0.0 and resolve_method(rigid) == "LSODA"
     two_modes, four_modes = scenarios.load("gg_tip_planar_antisymmetric"), scenarios.load("gg_roll_rate_0p5")
     assert frequency_spread(two_modes) == pytest.approx((4.6940911 / 1.8751041) ** 2, rel=1e-7)
     assert frequency_spread(four_modes) == pytest.approx((10.9955407 / 1.8751041) ** 2, rel=1e-7)
-    seen = set()
-    for name in ["analytic_spin_deploy_stiff", "spin_deploy_flexible", "gg_pitch_impulse_deploying_flexible",
-                 "gg_roll_rate_0p5", "spin_deploy_roll_yaw_impulse"]:  # fmt: skip
+    spin = scenarios.load("spin_deploy_flexible")  # 0.1 rad/s relative to the orbital frame, plus theta'
+    assert spin_rate_ratio(spin) == pytest.approx(0.1 / spin.orbit.kepler.true_anomaly_rate_radps(0.0) + 1.0)
+    expected = {
+        "analytic_spin_deploy_stiff": "radau5",  # stiff booms, spinning
+        "spin_deploy_flexible": "dopri5",
+        "spin_deploy_roll_yaw_impulse": "dopri5",
+        "gg_roll_rate_0p5": "radau5",  # librating, 4 modes
+        "gg_pitch_impulse_deploying_flexible": "LSODA",  # librating, 2 modes
+    }
+    for name, method in expected.items():
         sc = scenarios.load(name)
-        stiff = stiffness_ratio(sc) > AUTO_STIFFNESS_RATIO or frequency_spread(sc) >= AUTO_FREQUENCY_SPREAD
-        assert resolve_method(sc) == ("radau5" if stiff else "LSODA"), name
-        seen.add(resolve_method(sc))
-    assert seen == {"radau5", "LSODA"}
+        ratio, spin = stiffness_ratio(sc), spin_rate_ratio(sc)
+        rule = ("radau5" if ratio > AUTO_STIFFNESS_RATIO else "dopri5" if spin >= AUTO_SPIN_RATE_THETADOT
+                else "radau5" if frequency_spread(sc) >= AUTO_FREQUENCY_SPREAD else "LSODA")  # fmt: skip
+        assert resolve_method(sc) == rule == method, name
     explicit = scenarios.load("analytic_spin_deploy_stiff", ["reference.method=BDF"])
     assert resolve_method(explicit) == "BDF"
 
@@ -178,7 +193,7 @@ def test_cache_compiled_against_another_kernel_is_flushed(monkeypatch, tmp_path)
     import hashlib
     from pathlib import Path
 
-    from reference_model import explicit, jit_cache, kernel
+    from reference_model import jit_cache, kernel
 
     for module, deps in ((integrator, [kernel]), (explicit, [kernel, integrator])):
         cached = jit_cache.cached_functions(vars(module))
