@@ -88,16 +88,7 @@ def dopri5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, max_step, fixed):
     Jacobian; counters NFEV, NJEV = 0, NLU = 0, NSTEP, NREJECT).
     """
     n = y0.size
-    counters = np.zeros(5, dtype=np.int64)
-    Y = np.empty((t_out.size, n))
-    t = t0
-    y = y0.copy()
-    f = model_rhs(t, y, args)
-    counters[NFEV] += 1
-    k_out = 0
-    while k_out < t_out.size and t_out[k_out] <= t:
-        Y[k_out] = y
-        k_out += 1
+    counters, Y, t, y, f, k_out = integrator.start(args, t0, y0, t_out)
     if not integrator.all_finite(f):
         return NON_FINITE, k_out, Y, t, y, h_abs, counters
     if h_abs <= 0.0:

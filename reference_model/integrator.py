@@ -394,6 +394,22 @@ def _predict_factor(h_abs, h_abs_old, err, err_old):
 
 
 @njit(cache=True)
+def start(args, t0, y0, t_out):
+    """The start both compiled integrators share: a copy of the state, ``f(t0, y0)`` (one call counted), the output
+    rows at times ``<= t0``. Returns ``(counters, Y, t, y, f, k_out)``, ``Y`` the output array (len(t_out), n)."""
+    counters = np.zeros(5, dtype=np.int64)
+    Y = np.empty((t_out.size, y0.size))
+    y = y0.copy()
+    f = model_rhs(t0, y, args)
+    counters[NFEV] += 1
+    k_out = 0
+    while k_out < t_out.size and t_out[k_out] <= t0:
+        Y[k_out] = y
+        k_out += 1
+    return counters, Y, t0, y, f, k_out
+
+
+@njit(cache=True)
 def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_step, fixed):
     """Integrate ``y' = model_rhs(t, y, args)`` from ``(t0, y0)`` to ``t_bound`` (> t0) with Radau IIA (order 5).
 
@@ -406,16 +422,7 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
     proposed next step, ``J`` the last Jacobian, ``counters`` (NFEV, NJEV, NLU, NSTEP, NREJECT).
     """
     n = y0.size
-    counters = np.zeros(5, dtype=np.int64)
-    Y = np.empty((t_out.size, n))
-    t = t0
-    y = y0.copy()
-    f = model_rhs(t, y, args)
-    counters[NFEV] += 1
-    k_out = 0
-    while k_out < t_out.size and t_out[k_out] <= t:
-        Y[k_out] = y
-        k_out += 1
+    counters, Y, t, y, f, k_out = start(args, t0, y0, t_out)
     if not all_finite(f):
         return NON_FINITE, k_out, Y, t, y, h_abs, J, counters
     if h_abs <= 0.0:
