@@ -32,7 +32,8 @@ OPTION_RANGES: dict[str, Range] = {
         4, 128, "-", "Gauss points per boom: 128 is exact to degree 255 (the model uses >= 4 n + 8 <= 40)", integer=True
     ),
 }
-#: "auto": radau5 for stiff scenarios, else LSODA (docs/reference-model.md 5.3, ``simulate.resolve_method``)
+#: "auto": radau5 for stiff booms, dopri5 for a spinning hub, radau5 with 4 modes, else LSODA (docs/reference-model.md
+#: 5.3, ``simulate.resolve_method``)
 METHODS = ("auto", "radau5", "dopri5", "LSODA", "Radau", "BDF", "DOP853", "RK45")
 SHAPE_FUNCTIONS = ("eigen", "polynomial")
 
@@ -52,7 +53,7 @@ class ReferenceOptions:
     CM moves with deployment and deflection; ``offsets``: attachment offsets sigma_i (false: booms attached at the
     hub CM); ``rtol`` and the ``atol_*``: the integrator's error control per state component (quaternion components,
     hub angular velocity, modal amplitudes, modal rates); ``method``: the integrator (``auto``, the compiled
-    ``radau5`` or a scipy one); ``quadrature_points``: Gauss points per boom for the modal integrals;
+    ``radau5`` or ``dopri5``, or a scipy one); ``quadrature_points``: Gauss points per boom for the modal integrals;
     ``shape_functions``: cantilever eigenfunctions (``eigen``) or ``polynomial`` (xi^2, xi^3, ...).
     """
 
