@@ -473,7 +473,12 @@ def _split_and_change_rates(
 
 def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
     """Step size of every output interval."""
-    out = scenario.times_s()
+    step = _interval_step(scenario, EI)
+    return np.array([step(float(t)) for t in scenario.times_s()[:-1]])
+
+
+def _interval_step(scenario: Scenario, EI: dict[int, float]) -> Callable[[float], float]:
+    """The step of the output interval starting at t (``deployment.step_for_interval`` with the run's spin rate)."""
     spin = float(np.linalg.norm(initial_omega_B(scenario)))  # once, not per interval
     spin = max(spin, max_drive_rate_radps(scenario))  # a driven hub spins at the drive's rates
     if scenario.hub_torque is not None:  # a commanded torque may spin the hub up: the rate it adds (an estimate)
@@ -481,7 +486,7 @@ def _plan(scenario: Scenario, EI: dict[int, float]) -> NDArray:
         c = mp.com_B
         J_cm = mp.inertia_ref_B - mp.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
         spin += commanded_rate_estimate_radps(scenario, J_cm)
-    return np.array([step_for_interval(scenario, float(t), EI, spin) for t in out[:-1]])
+    return lambda t: step_for_interval(scenario, t, EI, spin)
 
 
 #: the cost estimate's constants (seconds, the 2-core machine; fitted to the paper suite's runs, within ~40 %): per
@@ -492,11 +497,27 @@ COST_PER_STEP_ELEMENT_S = 3.0e-5
 
 def estimate_cost_s(scenario: Scenario) -> float:
     """Rough wall time of a run (``ModelSpec.cost_estimate_s``, scheduling only), from the step plan, which is known
-    before the run, and the fully deployed mesh."""
+    before the run, and the fully deployed mesh. The plan is evaluated by bisection of the output intervals, only
+    where the step changes (the deployment phases): the whole plan of a 1371-row run takes ~0.1 s, in the client,
+    before any run starts."""
     _, EI = _stiffness(scenario)
-    steps = float(np.sum(scenario.output.step_s / _plan(scenario, EI)))
+    step = _interval_step(scenario, EI)
+    starts = scenario.times_s()[:-1]
+    dt = scenario.output.step_s
+
+    def steps(i: int, j: int, hi: float, hj: float) -> float:  # steps of intervals i .. j (inclusive)
+        if hi == hj:
+            return (j - i + 1) * dt / hi
+        if j - i <= 1:
+            return dt / hi + (dt / hj if j > i else 0.0)
+        m = (i + j) // 2
+        hm = step(float(starts[m]))
+        return steps(i, m, hi, hm) + steps(m + 1, j, step(float(starts[m + 1])), hj)
+
+    last = len(starts) - 1
+    total = steps(0, last, step(float(starts[0])), step(float(starts[last])))
     elements = sum(0 if b.rigid else options_of(scenario).elements_per_boom for b in scenario.booms)
-    return steps * (COST_PER_STEP_S + COST_PER_STEP_ELEMENT_S * elements)
+    return total * (COST_PER_STEP_S + COST_PER_STEP_ELEMENT_S * elements)
 
 
 _USER_FUNCTION_EXCEPTION = re.compile(r"USER FUNCTION[^\n]*\n(\w+):")

@@ -145,8 +145,7 @@ def simulate_driven(scenario: Scenario, progress: bool = False) -> pd.DataFrame:
     if opts.method in sim.COMPILED_METHODS:
         raise sim.ReferenceModelError(
             f"reference.method: {opts.method} integrates the free hub only; a driven hub ([hub_drive]) takes a scipy "
-            "method "
-            "(auto, LSODA, Radau, BDF, DOP853, RK45)",
+            "method (auto, LSODA, Radau, BDF, DOP853, RK45)",
             0.0,
             np.zeros(0),
             None,

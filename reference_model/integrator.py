@@ -348,12 +348,13 @@ def _reduced_factor(J, gamma, nq):
     v = r + nq  # first row / column of adot in J
     m = r + nq
     S = np.zeros((m, m)) + 0.0 * gamma  # real or complex, as gamma
+    inv = 1.0 / gamma
     for i in range(m):
         ii = i if i < r else i + nq  # the row of J
         for j in range(r):
             S[i, j] = -J[ii, j]
         for k in range(nq):
-            S[i, r + k] = -J[ii, v + k] - J[ii, r + k] / gamma
+            S[i, r + k] = -J[ii, v + k] - J[ii, r + k] * inv
         S[i, i] += gamma
     return lu_factor(S)
 
@@ -366,11 +367,12 @@ def newton_solve(LU, piv, Ja, gamma, b):
     nq = (n - r) // 2
     v = r + nq
     rhs = np.empty(r + nq, dtype=b.dtype)
+    ba = b[r : r + nq] / gamma
     for i in range(r + nq):
         ii = i if i < r else i + nq
         s = b[ii]
         for k in range(nq):
-            s += Ja[ii, k] * b[r + k] / gamma
+            s += Ja[ii, k] * ba[k]
         rhs[i] = s
     xs = lu_solve(LU, piv, rhs)
     x = np.empty(n, dtype=xs.dtype)

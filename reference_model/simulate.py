@@ -30,7 +30,7 @@ from scenarios.frames import (
 )
 from scenarios.model_interface import ModelFailure, interrupt_cause
 from scenarios.schema import Scenario
-from scenarios.shapes import first_mode_shape
+from scenarios.shapes import CANTILEVER_BETAS, first_mode_shape
 
 #: a modal deflection beyond this fraction of the boom length leaves the model's validity
 DEFLECTION_LIMIT_FRACTION = 0.5
@@ -147,10 +147,9 @@ def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64
     return b.sigma_B + pts_b @ b.C_Bb.T
 
 
-#: ``[reference] method`` values integrated by the compiled integrator (``reference_model/integrator.py``)
-COMPILED_METHODS = ("radau5", "dopri5")
-#: cantilever eigenvalues beta_k L of the first modes (clamped-free), then (2k - 1) pi / 2
-_BETA_L = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349, 14.1371683910)
+#: ``[reference] method`` values integrated by compiled code, and the function that integrates one interval
+COMPILED_INTEGRATORS = {"radau5": integrator.integrate, "dopri5": explicit.integrate}
+COMPILED_METHODS = tuple(COMPILED_INTEGRATORS)
 #: ``auto`` (docs/reference-model.md, section 5.3, measured over the library on the 2-core machine): radau5 when the
 #: stiffness ratio (radians turned by the stiffest modelled bending mode over the run) exceeds this (stiff booms)
 AUTO_STIFFNESS_RATIO = 1.0e5
@@ -166,13 +165,19 @@ AUTO_SPIN_RATE_THETADOT = 10.0
 AUTO_FREQUENCY_SPREAD = 20.0
 
 
+def _highest_beta(scenario: Scenario) -> float:
+    """beta_n L of the highest modelled clamped-free mode (n = ``modes_per_direction``), (2n - 1) pi / 2 beyond the
+    tabulated roots."""
+    n = options_of(scenario).modes_per_direction
+    return CANTILEVER_BETAS[n - 1] if n <= len(CANTILEVER_BETAS) else (2 * n - 1) * np.pi / 2.0
+
+
 def stiffness_ratio(scenario: Scenario) -> float:
     """Radians turned by the highest modelled bending mode over the run, ``max_booms int omega_n(L(t)) dt`` with the
     cantilever frequency ``omega_n = (beta_n / L)^2 sqrt(EI / rho)`` of the highest mode at the deployed length:
     the number of steps an explicit method would need, against the slow motion sampled on the output grid; 0 for
     all-rigid scenarios (docs/reference-model.md, section 5.3)."""
-    n = options_of(scenario).modes_per_direction
-    beta = _BETA_L[n - 1] if n <= len(_BETA_L) else (2 * n - 1) * np.pi / 2.0
+    beta = _highest_beta(scenario)
     times = scenario.times_s()
     t = np.unique(np.concatenate([times, *[np.asarray(b.profile.t_s, dtype=float) for b in scenario.booms]]))
     t = t[(t >= 0.0) & (t <= times[-1])]
@@ -191,9 +196,7 @@ def stiffness_ratio(scenario: Scenario) -> float:
 def frequency_spread(scenario: Scenario) -> float:
     """``(beta_n / beta_1)^2``: the highest modelled cantilever frequency of a boom over its first, the same at every
     length (n = ``modes_per_direction``; docs/reference-model.md, section 5.3)."""
-    n = options_of(scenario).modes_per_direction
-    beta = _BETA_L[n - 1] if n <= len(_BETA_L) else (2 * n - 1) * np.pi / 2.0
-    return (beta / _BETA_L[0]) ** 2
+    return (_highest_beta(scenario) / CANTILEVER_BETAS[0]) ** 2
 
 
 def spin_rate_ratio(scenario: Scenario) -> float:
@@ -232,8 +235,7 @@ class _Chunk:
 def _compiled_chunk(
     model: ReferenceModel, t0: float, y0, t1: float, t_eval, rtol: float, atol, state, method: str
 ) -> _Chunk:
-    integrate = explicit.integrate if method == "dopri5" else integrator.integrate
-    status, Y, t_stop, y_stop = integrate(model._args, t0, y0, t1, t_eval, rtol, atol, state)
+    status, Y, t_stop, y_stop = COMPILED_INTEGRATORS[method](model._args, t0, y0, t1, t_eval, rtol, atol, state)
     return _Chunk(status, np.asarray(t_eval[: len(Y)], dtype=float), Y, t_stop, y_stop)
 
 

@@ -338,7 +338,7 @@ def test_parallel_runs_start_longest_first(monkeypatch):
     from comparisons.core import registry
 
     real = registry.get("reference")
-    estimates = {"a": 5.0, "b": 0.5, "c": float("nan"), "d": 20.0, "e": -3.0, "f": "boom", "g": 5.0}
+    estimates = {"a": 5.0, "b": 0.5, "c": float("nan"), "d": 20.0, "e": -3.0, "f": "boom", "g": 5.0, "h": float("inf")}
 
     def estimate(sc):
         value = estimates[sc.name]
@@ -353,7 +353,7 @@ def test_parallel_runs_start_longest_first(monkeypatch):
     tasks = [("est", dataclasses.replace(base, name=n)) for n in estimates] + [("none", base)]
     order = [(m, sc.name) for m, sc in runner.longest_first(tasks)]
     assert order == [("est", "d"), ("est", "a"), ("est", "g"), ("est", "c"), ("est", "e"), ("est", "f"),
-                     ("none", base.name), ("est", "b")]  # fmt: skip
+                     ("est", "h"), ("none", base.name), ("est", "b")]  # fmt: skip
 
 
 def test_model_cost_estimates_rank_the_library():

@@ -261,3 +261,23 @@ def test_reduced_newton_solve_solves_the_full_system(n_q):
     ):
         x = integrator.newton_solve(LU, piv, Ja, gamma, b)
         assert np.linalg.norm((gamma * np.eye(n) - J) @ x - b) <= 1e-14 * np.linalg.norm(b)
+
+
+@pytest.mark.parametrize("value", ["1", "nan", "'dopri5; rm -rf /'", "'DOPRI5'", "['dopri5']"])
+def test_method_refuses_hostile_values_naming_the_key(value):
+    """``reference.method`` takes one of its documented names only: a number, NaN, a name with shell characters, the
+    wrong case or a list is refused before t = 0, the error naming the key (the CLI's check of the model tables
+    turns it into exit 2: tests/test_converged.py)."""
+    sc = scenarios.load("spin_deploy_flexible", [f"reference.method={value}"])
+    with pytest.raises(scenarios.ScenarioError, match=r"reference\.method"):
+        simulate(sc)
+
+
+@pytest.mark.parametrize("method", ["radau5", "dopri5"])
+def test_compiled_methods_refuse_a_driven_hub_naming_the_key(method):
+    """The compiled integrators take the free hub's state only: with a ``[hub_drive]`` the run stops at t = 0 with
+    ReferenceModelError naming reference.method and the methods that a driven hub takes, no row written."""
+    sc = scenarios.load("literature_kane_spinup", [f"reference.method={method}"])
+    with pytest.raises(ReferenceModelError, match=rf"reference\.method: {method} integrates the free hub only") as info:
+        simulate(sc)
+    assert info.value.t_s == 0.0 and info.value.partial is None
