@@ -272,3 +272,45 @@ def step_loads(
                 nf[i0, 3 + c] += s * sk[1]
                 nf[i0 + 1, c] += s * sk[2]
                 nf[i0 + 1, 3 + c] += s * sk[3]
+
+
+@njit(cache=True)
+def uniform_boom_momentum(
+    q: NDArray, qd: NDArray, lengths: NDArray, rho: float, N: NDArray, w: NDArray, dv_root: NDArray
+) -> tuple[float, NDArray, NDArray, NDArray]:
+    """Mass, first moment, momentum and angular momentum about the frame origin of a uniform boom's elements
+    (``system.momentum``'s sums for a boom without a property distribution, in loops instead of ~10 numpy calls
+    per boom and output row).
+
+    ``q``, ``qd`` (n_nodes, 6): node positions and slopes ``[r, r']`` and their rates; ``lengths`` (n_el,);
+    ``N`` (n_g, 4), ``w`` (n_g,): the plain Hermite polynomials and weights at the Gauss points
+    (``S = N [1, l, 1, l]``);
+    ``dv_root`` (n_g, 3): what the growing root element's material velocity adds at its Gauss points
+    (``mesh.root_convective_terms``; zeros for a boom at rest in its canister)."""
+    M = 0.0
+    S = np.zeros(3)
+    P = np.zeros(3)
+    H = np.zeros(3)
+    r = np.empty(3)
+    v = np.empty(3)
+    for e in range(lengths.shape[0]):
+        le = lengths[e]
+        for g in range(w.shape[0]):
+            s0 = N[g, 0]
+            s1 = N[g, 1] * le
+            s2 = N[g, 2]
+            s3 = N[g, 3] * le
+            for c in range(3):
+                r[c] = s0 * q[e, c] + s1 * q[e, 3 + c] + s2 * q[e + 1, c] + s3 * q[e + 1, 3 + c]
+                v[c] = s0 * qd[e, c] + s1 * qd[e, 3 + c] + s2 * qd[e + 1, c] + s3 * qd[e + 1, 3 + c]
+                if e == 0:
+                    v[c] += dv_root[g, c]
+            m = rho * le * w[g]
+            M += m
+            for c in range(3):
+                S[c] += m * r[c]
+                P[c] += m * v[c]
+            H[0] += m * (r[1] * v[2] - r[2] * v[1])
+            H[1] += m * (r[2] * v[0] - r[0] * v[2])
+            H[2] += m * (r[0] * v[1] - r[1] * v[0])
+    return M, S, P, H

@@ -33,9 +33,9 @@ from exudyn_model.material import (
     stowed_mass,
 )
 from exudyn_model.mesh import (
-    _DDN_GAUSS,
-    _DN_GAUSS,
-    _N_GAUSS,
+    DDN_GAUSS,
+    DN_GAUSS,
+    N_GAUSS,
     W_GAUSS,
     XI_GAUSS,
     BoomMesh,
@@ -294,7 +294,7 @@ class StateLoads:
             u, ud, self.hub_ref, self.hub_idx, self.idx, self.qref, self.n0, self.elem_len, self.elem_rho,
             self.elem_varying, self.gauss_mass, self.elem_root, self.rq_on, self.rq_xi, self.rq_N, self.rq_dN,
             self.rq_ddN, self.rq_m,
-            _N_GAUSS, _DN_GAUSS, _DDN_GAUSS, XI_GAUSS, W_GAUSS, R, self.mu, self.hub_mass, self.hub_inertia,
+            N_GAUSS, DN_GAUSS, DDN_GAUSS, XI_GAUSS, W_GAUSS, R, self.mu, self.hub_mass, self.hub_inertia,
             c.attach, c.direction, c.rho if exit_rho is None else exit_rho, c.rigid, stowed, rates, self.root_node,
             self.root_elem, self.mesh_boom,
             mechanism, root_inertia, gravity, F, T, nf, A, r_h,

@@ -40,7 +40,7 @@ def hermite(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float6
     )
 
 
-_N_GAUSS = hermite(XI_GAUSS, 1.0)  # (n_g, 4) plain Hermite polynomials at the Gauss points
+N_GAUSS = hermite(XI_GAUSS, 1.0)  # (n_g, 4) plain Hermite polynomials at the Gauss points
 
 
 def gauss_shapes(lengths: NDArray[np.float64] | list[float]) -> NDArray[np.float64]:
@@ -53,7 +53,7 @@ def gauss_shapes(lengths: NDArray[np.float64] | list[float]) -> NDArray[np.float
     scale = np.ones((ls.size, 1, 4))
     scale[:, 0, 1] = ls
     scale[:, 0, 3] = ls
-    return _N_GAUSS[None, :, :] * scale
+    return N_GAUSS[None, :, :] * scale
 
 
 def hermite_dxi(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
@@ -77,8 +77,8 @@ def hermite_dxi2(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.f
     return np.stack((one * (-6 + 12 * x), length * (-4 + 6 * x), one * (6 - 12 * x), length * (-2 + 6 * x)), axis=-1)
 
 
-_DN_GAUSS = hermite_dxi(XI_GAUSS, 1.0)
-_DDN_GAUSS = hermite_dxi2(XI_GAUSS, 1.0)
+DN_GAUSS = hermite_dxi(XI_GAUSS, 1.0)
+DDN_GAUSS = hermite_dxi2(XI_GAUSS, 1.0)
 
 
 @dataclass
@@ -235,7 +235,7 @@ def root_convective_terms(
 def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """N, N', N'' (the plain polynomials, l = 1) at xi; at the Gauss points (every step) the precomputed ones."""
     if xi is XI_GAUSS:
-        return _N_GAUSS, _DN_GAUSS, _DDN_GAUSS
+        return N_GAUSS, DN_GAUSS, DDN_GAUSS
     return hermite(xi, 1.0), hermite_dxi(xi, 1.0), hermite_dxi2(xi, 1.0)
 
 
@@ -255,7 +255,7 @@ def root_inertia_force(
     """
     if quadrature is None:
         _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
-        fe = (-rho * length) * (_N_GAUSS * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
+        fe = (-rho * length) * (N_GAUSS * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
     else:
         xi, m = quadrature
         _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, xi)

@@ -16,7 +16,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from exudyn_model.hub import hub_mass_properties
+from exudyn_model.hub import MassProperties, hub_mass_properties
 from exudyn_model.kinematics import cross
 from exudyn_model.system import ModelState, momentum
 from scenarios.frames import angles_from_dcm
@@ -31,7 +31,9 @@ def _axes_B(boom: BoomSpec) -> np.ndarray:
     return axes
 
 
-def state_row(scenario: Scenario, state: ModelState) -> dict[str, float]:
+def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProperties | None = None) -> dict[str, float]:
+    """The output row of ``state``; ``mass_properties``: the hub body's at ``state.t`` when the caller holds them
+    (they depend on the boom lengths only), else computed here."""
     t = state.t
     hub = state.hub
     kep = scenario.orbit.kepler
@@ -39,7 +41,7 @@ def state_row(scenario: Scenario, state: ModelState) -> dict[str, float]:
     C_BO = C_BN @ kep.dcm_orbital_from_inertial(t).T
     roll, yaw, pitch = angles_from_dcm(C_BO, scenario.attitude.convention)  # the scenario's convention
     w_B = C_BN @ hub.omega_N
-    mp = hub_mass_properties(scenario, t)
+    mp = hub_mass_properties(scenario, t) if mass_properties is None else mass_properties
     M, S, P, H = momentum(scenario, state, mp, t)
     r_cm = S / M
     H_cm = H - cross(r_cm, P)  # sum (r - r_cm) x m (v - v_cm) = H_O - r_cm x P

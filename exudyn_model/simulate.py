@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from exudyn_model.deployment import needs_split, split_time_s, step_for_interval
 from exudyn_model.drive import HubDriveJoint, drive_torque_columns, max_drive_rate_radps, restore_linear_momentum
 from exudyn_model.gravity import tip_body_loads
-from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties, rigid_flow_momentum_B
+from exudyn_model.hub import Deployment, MassProperties, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kinematics import cross
 from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
 from exudyn_model.material import exit_density, period_properties, root_update
@@ -222,6 +222,8 @@ class _Segment:
             for m, els in zip(meshes, system.boom_elements, strict=True)
             if not m.spec.profile.is_fixed
         ]
+        self._mp_lengths: tuple[float, ...] = ()
+        self._mp: MassProperties | None = None
         self.drive_joint: HubDriveJoint | None = None  # a driven hub's joint: its torque joins the output rows
         self.tip_bodies = any(b.has_tip_body for b in scenario.booms)
         self.mesh_row = {m.index: j for j, m in enumerate(meshes)}
@@ -232,13 +234,22 @@ class _Segment:
             else {}
         )
 
+    def _mass_properties(self, t: float) -> MassProperties:
+        """The hub body's mass properties at t, computed again only when a boom length changed (never within a
+        segment without deployment)."""
+        lengths = tuple(float(b.length_m_at(t)) for b in self.sc.booms)
+        if lengths != self._mp_lengths:
+            self._mp = hub_mass_properties(self.sc, t)
+            self._mp_lengths = lengths
+        return self._mp
+
     def record_if_output(self, state: ModelState) -> bool:
         """Append the output row if ``state`` is at the next output time; False (and ``failure`` set, the row not
         kept) if the row is a diverged solution."""
         k = len(self.rows)
         if k < len(self.out_times) and abs(state.t - self.out_times[k]) <= 1e-7 * max(1.0, self.h):
             state.t = float(self.out_times[k])
-            row = state_row(self.sc, state)
+            row = state_row(self.sc, state, self._mass_properties(state.t))
             reason = divergence(self.sc, row)
             if reason is not None:
                 self.failure = (state.t, reason)

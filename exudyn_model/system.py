@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.hub import Deployment, MassProperties, deployment_at, hub_mass_properties, rigid_flow_momentum_B
+from exudyn_model.kernel import uniform_boom_momentum
 from exudyn_model.kinematics import cross, ep_rates, ep_to_matrix, g_local, matrix_to_ep
 from exudyn_model.material import (
     delta_mass_matrix,
@@ -24,10 +25,11 @@ from exudyn_model.material import (
     element_quadrature,
     node_sigma,
 )
-from exudyn_model.mesh import W_GAUSS, XI_GAUSS, BoomMesh, gauss_shapes, hermite, root_convective_terms
+from exudyn_model.mesh import N_GAUSS, W_GAUSS, XI_GAUSS, BoomMesh, hermite, root_convective_terms
 from exudyn_model.options import options_of
 from scenarios.schema import Scenario
 
+_NO_ROOT_FLOW = np.zeros((XI_GAUSS.size, 3))  # a root element at rest in its canister adds no material velocity
 CLAMP_LEVER_M = 1.0  # distance of the slope point along the boom axis; the clamp is exact for any value
 
 
@@ -78,21 +80,14 @@ def momentum(
                 dM, dS, dP, dH = tip_node_momentum(mesh)
                 M, S, P, H = M + dM, S + dS, P + dP, H + dH
             continue
-        ls = np.asarray(mesh.lengths)
-        Sh = gauss_shapes(ls)
-        ec = mesh.element_coords()
-        ev = mesh.element_coords(mesh.qd)
-        r = np.einsum("egk,ekc->egc", Sh, ec)
-        v = np.einsum("egk,ekc->egc", Sh, ev)
+        ls = np.ascontiguousarray(mesh.lengths, dtype=float)
         U = dep.rates_mps[mesh.index]
-        if U != 0.0:
-            dv, _ = root_convective_terms(mesh.q[:2], mesh.qd[:2], ls[0], U, XI_GAUSS)
-            v[0] = v[0] + dv
-        w = mesh.spec.density_kgpm * np.outer(ls, W_GAUSS)  # (n_el, n_g) masses
-        M += w.sum()
-        S = S + np.einsum("eg,egc->c", w, r)
-        P = P + np.einsum("eg,egc->c", w, v)
-        H = H + np.einsum("eg,egc->c", w, cross(r, v))
+        dv = root_convective_terms(mesh.q[:2], mesh.qd[:2], ls[0], U, XI_GAUSS)[0] if U != 0.0 else _NO_ROOT_FLOW
+        dM, dS, dP, dH = uniform_boom_momentum(
+            np.ascontiguousarray(mesh.q, dtype=float), np.ascontiguousarray(mesh.qd, dtype=float), ls,
+            float(mesh.spec.density_kgpm), N_GAUSS, W_GAUSS, np.ascontiguousarray(dv, dtype=float),
+        )  # fmt: skip
+        M, S, P, H = M + dM, S + dS, P + dP, H + dH
         if mesh.spec.has_tip_body:
             dM, dS, dP, dH = tip_node_momentum(mesh)
             M, S, P, H = M + dM, S + dS, P + dP, H + dH

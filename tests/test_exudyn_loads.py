@@ -152,3 +152,44 @@ def test_state_loads_equal_scalar_formulas(name):
             expect[:2] = root_inertia_force(m.q[:2], m.qd[:2], m.lengths[0], m.spec.density_kgpm, U)
         _close(nr[off : off + len(m.q)], expect, 1e-12)
         off += len(m.q)
+
+
+@pytest.mark.parametrize("rate_mps", [0.0, 0.05])
+def test_compiled_boom_momentum_equals_the_numpy_sums(rate_mps):
+    """``kernel.uniform_boom_momentum`` (the output rows' momentum of a uniform boom, in loops) against the numpy
+    definition it replaced: Gauss sums of m r, m v, m r x v over the elements, S = N [1, l, 1, l], the growing root
+    element's material velocity added at its points when the boom deploys. Perturbed nodes and rates (no symmetry
+    to hide a wrong index); round-off tolerance (the same sums in another order)."""
+    from exudyn_model.kernel import uniform_boom_momentum
+    from exudyn_model.mesh import N_GAUSS, W_GAUSS, XI_GAUSS, gauss_shapes, root_convective_terms
+
+    b = scenarios.load("spin_deploy_flexible").booms[1]
+    lengths = np.array([0.7, 1.5, 1.5, 1.5, 1.5])
+    s = np.concatenate(([0.0], np.cumsum(lengths)))
+    q = np.hstack((np.outer(s, b.direction), np.tile(b.direction, (s.size, 1)))) + 1e-2 * RNG.normal(size=(s.size, 6))
+    qd = 1e-2 * RNG.normal(size=(s.size, 6))
+    mesh = BoomMesh(1, b, 1.5, q, qd, list(lengths))
+    Sh = gauss_shapes(lengths)
+    r = np.einsum("egk,ekc->egc", Sh, mesh.element_coords())
+    v = np.einsum("egk,ekc->egc", Sh, mesh.element_coords(qd))
+    dv = np.zeros((XI_GAUSS.size, 3))
+    if rate_mps:
+        dv = root_convective_terms(q[:2], qd[:2], lengths[0], rate_mps, XI_GAUSS)[0]
+        v[0] = v[0] + dv
+    w = b.density_kgpm * np.outer(lengths, W_GAUSS)
+    expected = (w.sum(), np.einsum("eg,egc->c", w, r), np.einsum("eg,egc->c", w, v),
+                np.einsum("eg,egc->c", w, cross(r, v)))  # fmt: skip
+    got = uniform_boom_momentum(q, qd, lengths, b.density_kgpm, N_GAUSS, W_GAUSS, dv)
+    for g, e in zip(got, expected, strict=True):
+        _close(g, e)
+
+
+def test_cross_equals_numpy_for_vectors_and_stacks():
+    """``kinematics.cross``: the scalar path for two 3-vectors and the stacked path (broadcasting) both equal
+    ``numpy.cross`` to round-off, including a vector against a stack."""
+    a, b = RNG.normal(size=3), RNG.normal(size=3)
+    A, B = RNG.normal(size=(4, 5, 3)), RNG.normal(size=(4, 5, 3))
+    _close(cross(a, b), np.cross(a, b))
+    _close(cross(A, B), np.cross(A, B))
+    _close(cross(a, B), np.cross(a, B))
+    assert cross(list(a), tuple(b)).shape == (3,)
