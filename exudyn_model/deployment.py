@@ -15,7 +15,7 @@ import numpy as np
 
 from exudyn_model.material import period_properties
 from exudyn_model.mesh import BoomMesh
-from exudyn_model.options import options_of
+from exudyn_model.options import ExudynOptions, options_of
 from scenarios.schema import Scenario
 from scenarios.shapes import BETA1
 
@@ -37,7 +37,11 @@ def nice_ceil(m: int) -> int:
 
 
 def step_for_interval(
-    scenario: Scenario, t_s: float, bending_stiffness: dict[int, float], spin_radps: float = 0.0
+    scenario: Scenario,
+    t_s: float,
+    bending_stiffness: dict[int, float],
+    spin_radps: float = 0.0,
+    options: ExudynOptions | None = None,
 ) -> float:
     """Time step used on the output interval starting at ``t_s``; it divides the output step exactly.
 
@@ -45,9 +49,10 @@ def step_for_interval(
     boom at ``t_s`` (lengths only grow, so the rule is conservative over the interval), and
     h <= 2 pi / (steps_per_revolution |omega(0)|): the generalized-alpha phase error is second order in omega h,
     so a spinning hub needs its revolution resolved (``spin_radps``, the initial inertial rate, is the estimate:
-    deployment only de-spins).
+    deployment only de-spins). ``options``: the scenario's options when the caller holds them (a plan over every
+    output interval parses them once).
     """
-    opt = options_of(scenario)
+    opt = options_of(scenario) if options is None else options
     h = opt.step_s
     if spin_radps > 0.0:
         h = min(h, max(opt.min_step_s, 2.0 * math.pi / (opt.steps_per_revolution * spin_radps)))

@@ -497,7 +497,8 @@ def _interval_step(scenario: Scenario, EI: dict[int, float]) -> Callable[[float]
         c = mp.com_B
         J_cm = mp.inertia_ref_B - mp.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
         spin += commanded_rate_estimate_radps(scenario, J_cm)
-    return lambda t: step_for_interval(scenario, t, EI, spin)
+    opt = options_of(scenario)
+    return lambda t: step_for_interval(scenario, t, EI, spin, opt)
 
 
 #: the cost estimate's constants (seconds, the 2-core machine; fitted to the paper suite's runs, within ~40 %): per

@@ -8,6 +8,7 @@ simulation, where the true anomaly is ``true_anomaly0_rad``
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -53,8 +54,19 @@ class KeplerOrbit:
         return float(E - e * np.sin(E))
 
     def eccentric_anomaly_rad(self, t_s: ArrayLike) -> NDArray[np.float64]:
-        """Solve Kepler's equation ``M = E - e sin E`` by Newton iteration (vectorised)."""
+        """Solve Kepler's equation ``M = E - e sin E`` by Newton iteration (vectorised; a plain float is solved in
+        scalar arithmetic, ~30x cheaper for the one time an output row asks for, equal to the array path to a few
+        ulp)."""
         e = self.eccentricity
+        if type(t_s) is float:
+            Ms = self.mean_anomaly0_rad + self.mean_motion_radps * t_s
+            Es = Ms + e * math.sin(Ms)
+            for _ in range(50):
+                dEs = (Es - e * math.sin(Es) - Ms) / (1.0 - e * math.cos(Es))
+                Es = Es - dEs
+                if abs(dEs) < 1e-15 * (1.0 + abs(Es)):
+                    break
+            return np.float64(Es)
         M = self.mean_anomaly0_rad + self.mean_motion_radps * np.asarray(t_s, dtype=float)
         E = M + e * np.sin(M)
         for _ in range(50):

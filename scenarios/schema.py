@@ -12,6 +12,7 @@ Names that become paths obey ``SAFE_NAME_PATTERN`` (``check_safe_name``). The ke
 
 from __future__ import annotations
 
+import bisect
 import hashlib
 import json
 import math
@@ -310,7 +311,21 @@ class DeploymentProfile:
     length_m: tuple[float, ...]
 
     def length_at(self, t_s: Any) -> Any:
-        return np.interp(t_s, self.t_s, self.length_m)
+        """L(t) for a time or an array of times. A plain float takes numpy.interp's formula in Python arithmetic
+        (bit-identical, ~20x cheaper than converting the tables for one point: the Exudyn model's outputs ask for
+        single times)."""
+        if type(t_s) is not float:
+            return np.interp(t_s, self.t_s, self.length_m)
+        t, L = self.t_s, self.length_m
+        if not t_s >= t[0]:  # below the table: its first length; NaN (no comparison holds): NaN, as numpy.interp
+            return L[0] if t_s < t[0] else math.nan
+        if t_s >= t[-1]:
+            return L[-1]
+        j = bisect.bisect_right(t, t_s) - 1
+        if t[j] == t_s:
+            return L[j]
+        slope = (L[j + 1] - L[j]) / (t[j + 1] - t[j])
+        return slope * (t_s - t[j]) + L[j]
 
     def rate_at(self, t_s: float) -> float:
         """dL/dt on the segment containing t (right-continuous at breakpoints)."""

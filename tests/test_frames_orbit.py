@@ -195,3 +195,19 @@ def test_paper_orbit_period():
     """6000 km altitude circular orbit: period 13 705 s (the paper's 0.05 orbit = 685 s)."""
     kep = KeplerOrbit(3.986004418e14, 6378137.0 + 6.0e6, 0.0)
     assert kep.period_s == pytest.approx(13705, abs=1.0)
+
+
+@pytest.mark.parametrize("eccentricity", [0.0, 0.05, 0.5, 0.9])
+def test_kepler_scalar_path_equals_the_array_path(eccentricity):
+    """``KeplerOrbit.eccentric_anomaly_rad`` solves a plain float in scalar arithmetic (the Exudyn model's output
+    rows): the same Newton iteration as the array path, so the same root to a few ulp (measured <= 2 ulp up to
+    e = 0.5 and 16 ulp, 3.2e-15 relative, at 0.9: the tolerance 1e-14), and a root of Kepler's equation."""
+    import scenarios
+
+    kep = scenarios.load("analytic_pitch_eccentric", [f"orbit.eccentricity={eccentricity}"]).orbit.kepler
+    t = np.linspace(-1.0e4, 5.0e4, 601)
+    E_array = kep.eccentric_anomaly_rad(t)
+    E_scalar = np.array([kep.eccentric_anomaly_rad(float(x)) for x in t])
+    np.testing.assert_allclose(E_scalar, E_array, rtol=1e-14, atol=1e-14)
+    M = kep.mean_anomaly0_rad + kep.mean_motion_radps * t
+    np.testing.assert_allclose(E_scalar - eccentricity * np.sin(E_scalar), M, rtol=1e-14, atol=1e-13)

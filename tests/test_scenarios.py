@@ -712,3 +712,25 @@ def test_suites_file_not_utf8(tmp_path):
     path.write_bytes(b"[s]\ndescription = '\xff'\n")
     with pytest.raises(ScenarioError, match="suites.toml: not UTF-8"):
         suite_names(file=path)
+
+
+def test_profile_length_at_a_float_is_numpy_interp_bit_for_bit():
+    """``DeploymentProfile.length_at`` takes a Python path for one float (the Exudyn model's output rows ask for
+    single times): it must equal ``numpy.interp`` exactly (same formula, same IEEE operations), at random times, at
+    every breakpoint, between them, outside the table, and for NaN and +-inf; arrays still go through numpy."""
+    from scenarios.schema import DeploymentProfile
+
+    rng = np.random.default_rng(3)
+    profiles = [b.profile for name in ("spin_deploy_flexible", "gg_pitch_impulse_deploying_flexible")
+                for b in load(name).booms]  # fmt: skip
+    profiles.append(DeploymentProfile((0.0, 10.0, 25.0, 31.5), (1.0, 4.0, 4.0, 9.5)))  # a hold between two ramps
+    for prof in profiles:
+        t = np.array(prof.t_s)
+        times = np.concatenate((t, 0.5 * (t[1:] + t[:-1]), rng.uniform(t[0] - 50.0, t[-1] + 50.0, 200),
+                                np.nextafter(t, np.inf), np.nextafter(t, -np.inf), [-np.inf, np.inf]))  # fmt: skip
+        for x in times:
+            expected = float(np.interp(x, prof.t_s, prof.length_m))
+            got = prof.length_at(float(x))
+            assert type(got) is float and got == expected, (prof, x, got, expected)
+        assert math.isnan(prof.length_at(math.nan))
+        np.testing.assert_array_equal(prof.length_at(times), np.interp(times, prof.t_s, prof.length_m))
