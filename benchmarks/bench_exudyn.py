@@ -5,7 +5,9 @@ Cases: (a) gg_pitch_impulse_fixed_flexible (two 100 m booms), (b) gg_pitch_impul
 mesh the convergence study (tests/test_exudyn_convergence.py, docs/exudyn-model.md) calls converged. Every model
 run is a fresh Python process (the same harness for all), runs alternate between the implementations, and the best
 of ``--repeat`` is reported: the machine is shared, so the figures that carry are the ratios of the same run. CPU
-time of the process is printed next to the wall time (less sensitive to other load on the machine).
+time of the process is printed next to the wall time (less sensitive to other load on the machine). Each timed
+run follows a warm-up run in its process (for Exudyn the case cut to 50 s), in both trees: the one-time cost of a
+process (numba's cache load, Exudyn's first-call setup, ~0.25 s) is not the model's speed.
 
 ``--against REV``: the previous implementation, the git revision REV of this repository (``git archive`` into a
 temporary folder, run with that tree first on PYTHONPATH); ``--against none`` skips it. The reference model's time
@@ -37,8 +39,9 @@ def _overrides(args: argparse.Namespace) -> list[str]:
 
 
 def worker(model: str, name: str, overrides: list[str]) -> None:
-    """One timed run in this process (after the imports, and for the reference model after a warm-up run); prints
-    a JSON line."""
+    """One timed run in this process, after the imports and a warm-up run (numba's cache load, Exudyn's first-call
+    setup: ~0.25 s that a suite pays once per process, not per run; for Exudyn a 50 s cut of the case); prints a
+    JSON line."""
     import scenarios
 
     if model == "exudyn":
@@ -48,7 +51,9 @@ def worker(model: str, name: str, overrides: list[str]) -> None:
     else:
         from reference_model import simulate
     sc = scenarios.load(name, overrides=overrides if model == "exudyn" else [])
-    if model != "exudyn":
+    if model == "exudyn":
+        simulate(scenarios.load(name, overrides=[*overrides, "output.duration_s=50"]))
+    else:
         simulate(sc)  # numba compilation / cache load
     t0, c0 = time.perf_counter(), time.process_time()
     df = simulate(sc)

@@ -8,6 +8,7 @@ rigid boom's deployed part is part of the hub body.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,9 +24,15 @@ class MassProperties:
     first_moment_B: NDArray[np.float64]  # sum m r about O_0, hub axes
     inertia_ref_B: NDArray[np.float64]  # about O_0, hub axes
 
-    @property
+    @cached_property
     def com_B(self) -> NDArray[np.float64]:
         return self.first_moment_B / self.mass
+
+    @cached_property
+    def inertia_cm_B(self) -> NDArray[np.float64]:
+        """Inertia about the body's CM, hub axes (parallel axes from ``inertia_ref_B``)."""
+        c = self.com_B
+        return self.inertia_ref_B - self.mass * ((c @ c) * np.eye(3) - np.outer(c, c))
 
     def exudyn_inertia(self) -> list[float]:
         J = self.inertia_ref_B

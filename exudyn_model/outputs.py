@@ -20,15 +20,13 @@ from exudyn_model.hub import MassProperties, hub_mass_properties
 from exudyn_model.kinematics import cross
 from exudyn_model.system import ModelState, momentum
 from scenarios.frames import angles_from_dcm
-from scenarios.schema import BoomSpec, Scenario
+from scenarios.schema import Scenario
 
 
-@lru_cache(maxsize=64)
-def _axes_B(boom: BoomSpec) -> np.ndarray:
-    """``boom.axes_B`` (a property that builds the rows anew on every access), once per boom; read only."""
-    axes = boom.axes_B
-    axes.flags.writeable = False
-    return axes
+@lru_cache(maxsize=1024)
+def _node_columns(boom: int, node: int) -> tuple[str, str, str]:
+    """The column names of node ``node`` of boom ``boom`` (1-based), built once instead of in every row."""
+    return tuple(f"exu_boom{boom}_node{node}_{c}_m" for c in "xyz")  # type: ignore[return-value]
 
 
 def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProperties | None = None) -> dict[str, float]:
@@ -61,7 +59,7 @@ def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProper
     meshes = {m.index: m for m in state.meshes}
     for i, b in enumerate(scenario.booms):
         L = float(b.length_m_at(t))
-        axes = _axes_B(b)
+        axes = b.axes_B
         a = np.array(b.attach_m)
         if i in meshes:
             nodes_B = (meshes[i].q[:, :3] - hub.r) @ hub.A  # rows: A^T (r - r_h)
@@ -74,8 +72,8 @@ def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProper
         row[f"boom{i + 1}_tip_v_m"] = float(rel @ axes[1])
         row[f"boom{i + 1}_tip_w_m"] = float(rel @ axes[2])
         row[f"exu_boom{i + 1}_n_elements"] = float(n_el)
-        for k, p in enumerate(nodes_B):
-            for c, name in enumerate("xyz"):
-                row[f"exu_boom{i + 1}_node{k}_{name}_m"] = float(p[c])
+        for k, p in enumerate(nodes_B.tolist()):
+            kx, ky, kz = _node_columns(i + 1, k)
+            row[kx], row[ky], row[kz] = p
     row["exu_cm_offset_m"] = float(np.linalg.norm(r_cm))
     return row

@@ -493,10 +493,7 @@ def _interval_step(scenario: Scenario, EI: dict[int, float]) -> Callable[[float]
     spin = float(np.linalg.norm(initial_omega_B(scenario)))  # once, not per interval
     spin = max(spin, max_drive_rate_radps(scenario))  # a driven hub spins at the drive's rates
     if scenario.hub_torque is not None:  # a commanded torque may spin the hub up: the rate it adds (an estimate)
-        mp = hub_mass_properties(scenario, 0.0)
-        c = mp.com_B
-        J_cm = mp.inertia_ref_B - mp.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
-        spin += commanded_rate_estimate_radps(scenario, J_cm)
+        spin += commanded_rate_estimate_radps(scenario, hub_mass_properties(scenario, 0.0).inertia_cm_B)
     opt = options_of(scenario)
     return lambda t: step_for_interval(scenario, t, EI, spin, opt)
 

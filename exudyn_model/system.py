@@ -64,7 +64,7 @@ def momentum(
     c_N = A @ mp.com_B
     r_c = hub.r + c_N
     v_c = hub.v + cross(hub.omega_N, c_N)
-    Jc = mp.inertia_ref_B - mp.mass * ((mp.com_B @ mp.com_B) * np.eye(3) - np.outer(mp.com_B, mp.com_B))
+    Jc = mp.inertia_cm_B
     M = mp.mass
     S = mp.mass * r_c
     P = mp.mass * v_c

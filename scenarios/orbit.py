@@ -80,6 +80,11 @@ class KeplerOrbit:
         """True anomaly, continuous (not wrapped) in time."""
         # nu - E is small and periodic, so nu stays continuous with E
         E = self.eccentric_anomaly_rad(t_s)
+        if type(t_s) is float:  # one time: scalar arithmetic (as eccentric_anomaly_rad)
+            e = self.eccentricity
+            beta = e / (1.0 + math.sqrt(1.0 - e * e))
+            Es = float(E)
+            return np.float64(Es + 2.0 * math.atan2(beta * math.sin(Es), 1.0 - beta * math.cos(Es)))
         return E + self._nu_minus_E(E)
 
     def _nu_minus_E(self, E: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -118,6 +123,6 @@ class KeplerOrbit:
 
     def dcm_orbital_from_inertial(self, t_s: float) -> NDArray[np.float64]:
         """``C_ON`` at one time: rotation by the true anomaly about the orbit normal."""
-        nu = float(self.true_anomaly_rad(t_s))
-        c, s = np.cos(nu), np.sin(nu)
+        nu = float(self.true_anomaly_rad(float(t_s)))
+        c, s = math.cos(nu), math.sin(nu)
         return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -19,6 +19,7 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -239,8 +240,9 @@ class OrbitSpec:
     true_anomaly0_rad: float = 0.0
     gravity: bool = True  # false: no gravitational forces; the orbital frame still rotates
 
-    @property
+    @cached_property
     def kepler(self) -> KeplerOrbit:
+        """The Keplerian orbit (one immutable object per spec, so its own cached constants are computed once)."""
         return KeplerOrbit(
             self.mu_m3ps2, self.earth_radius_m + self.perigee_altitude_m, self.eccentricity, self.true_anomaly0_rad
         )
@@ -425,12 +427,14 @@ class BoomSpec:
         """True if the boom carries a tip mass or tip inertia."""
         return self.tip_mass_kg > 0.0 or any(j > 0.0 for j in self.tip_inertia_kgm2)
 
-    @property
+    @cached_property
     def axes_B(self) -> NDArray[np.float64]:
-        """Rows e_x, e_y, e_z in hub components (so ``C_iB = axes_B``)."""
+        """Rows e_x, e_y, e_z in hub components (so ``C_iB = axes_B``); computed once per spec, read-only."""
         ex = np.array(self.direction)
         ez = np.array(self.normal)
-        return np.vstack((ex, np.cross(ez, ex), ez))
+        axes = np.vstack((ex, np.cross(ez, ex), ez))
+        axes.flags.writeable = False
+        return axes
 
     @property
     def total_length_m(self) -> float:
