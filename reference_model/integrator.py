@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from reference_model import kernel
 from reference_model.jit_cache import flush_if_changed
-from reference_model.kernel import njit_python_errors as njit
+from reference_model.kernel import njit
 
 #: Radau IIA nodes, error-estimate weights, transformation matrices and dense-output coefficients
 _S6 = 6.0**0.5

@@ -40,12 +40,9 @@ try:  # numba is a hard dependency in pyproject; the fallback keeps the code imp
 
     from numba import njit as _numba_njit
 
-    #: numba's own decorator, for the integrators: radau5's complex LU divides with Python's semantics under it (the
-    #: numpy error model's complex division rounds differently and moves radau5's results at its tolerance)
-    njit_python_errors = _numba_njit
-    # the kernel's: numpy's error model, a division by zero gives inf / nan (which the integrators test for)
-    # instead of raising, and the compiled loops carry no zero-divisor checks (3 % of a right-hand-side call;
-    # LSODA's and dopri5's trajectories bit-identical)
+    # numpy's error model (the kernel and both compiled integrators): a division by zero gives inf / nan (which the
+    # integrators test for) instead of raising, and the compiled loops carry no zero-divisor checks (3 % of a
+    # right-hand-side call; LSODA's, dopri5's and radau5's trajectories bit-identical to numba's default)
     njit = partial(_numba_njit, error_model="numpy")
 except ImportError:  # pragma: no cover
 
@@ -53,8 +50,6 @@ except ImportError:  # pragma: no cover
         if args and callable(args[0]):
             return args[0]
         return lambda f: f
-
-    njit_python_errors = njit
 
 
 @njit(cache=True)
