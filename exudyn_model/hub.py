@@ -18,6 +18,11 @@ from exudyn_model.material import rod_moments, stowed_mass
 from scenarios.schema import BoomSpec, Scenario
 
 
+def _read_only(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    a.flags.writeable = False
+    return a
+
+
 @dataclass(frozen=True)
 class MassProperties:
     mass: float
@@ -26,13 +31,14 @@ class MassProperties:
 
     @cached_property
     def com_B(self) -> NDArray[np.float64]:
-        return self.first_moment_B / self.mass
+        """Centre of mass, hub axes (computed once; read-only, as it is shared by every caller)."""
+        return _read_only(self.first_moment_B / self.mass)
 
     @cached_property
     def inertia_cm_B(self) -> NDArray[np.float64]:
-        """Inertia about the body's CM, hub axes (parallel axes from ``inertia_ref_B``)."""
+        """Inertia about the body's CM, hub axes (parallel axes from ``inertia_ref_B``; computed once, read-only)."""
         c = self.com_B
-        return self.inertia_ref_B - self.mass * ((c @ c) * np.eye(3) - np.outer(c, c))
+        return _read_only(self.inertia_ref_B - self.mass * ((c @ c) * np.eye(3) - np.outer(c, c)))
 
     def exudyn_inertia(self) -> list[float]:
         J = self.inertia_ref_B

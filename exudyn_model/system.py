@@ -30,6 +30,7 @@ from exudyn_model.options import options_of
 from scenarios.schema import Scenario
 
 _NO_ROOT_FLOW = np.zeros((XI_GAUSS.size, 3))  # a root element at rest in its canister adds no material velocity
+_NO_ROOT_FLOW.flags.writeable = False
 CLAMP_LEVER_M = 1.0  # distance of the slope point along the boom axis; the clamp is exact for any value
 
 
