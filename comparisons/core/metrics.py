@@ -20,11 +20,15 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from comparisons.core.align import Aligned
+from scenarios import trajectory as schema
 
-#: scale floors per channel kind (unit of the channel): below these a channel counts as "at rest"
-SCALE_FLOORS = {"_rad": 1e-3, "_radps": 1e-6, "_tip_": 1e-4, "_length_m": 1.0}
 #: below this the system's angular momentum counts as zero (these spacecraft carry 1-20 N m s)
 H_SCALE_FLOOR_NMS = 1e-4
+#: scale floors per kind of channel (``scenarios.trajectory.column_kind``, in the channel's unit): below these a
+#: channel counts as "at rest". Angles 1e-3 rad (0.06 deg); body rates 1e-6 rad/s (0.2 % of the orbital rate at
+#: 6000 km, 4.6e-4 rad/s); tips 1e-4 m; deployed lengths 1 m (prescribed: judged by max_abs); H in N m s
+SCALE_FLOORS = {"angle": 1e-3, "rate": 1e-6, "tip deflection": 1e-4, "length": 1.0,
+                "angular momentum": H_SCALE_FLOOR_NMS}  # fmt: skip
 
 
 @dataclass
@@ -47,11 +51,9 @@ class ChannelMetrics:
         return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in asdict(self).items()}
 
 
-def _floor(channel: str) -> float:
-    for key, value in SCALE_FLOORS.items():
-        if key in channel:
-            return value
-    return 0.0
+def scale_floor(channel: str) -> float:
+    """The scale floor of a channel, by its kind in the trajectory schema (0 for a channel the schema lacks)."""
+    return SCALE_FLOORS.get(schema.column_kind(channel), 0.0)
 
 
 def dominant_frequency(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
@@ -103,11 +105,11 @@ def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
     e = aligned.errors[channel].to_numpy()[m]
     max_abs = float(np.max(np.abs(e))) if e.size else math.nan
     rms = float(np.sqrt(np.mean(e * e))) if e.size else math.nan
-    if channel.startswith("H_"):
+    if schema.column_kind(channel) == "angular momentum":  # each component against the peak |H| vector
         H = np.column_stack([aligned.a[f"H_{c}_Nms"].to_numpy()[m] for c in "xyz"])
-        scale = max(float(np.max(np.linalg.norm(H, axis=1))), H_SCALE_FLOOR_NMS)
+        scale = max(float(np.max(np.linalg.norm(H, axis=1))), scale_floor(channel))
     else:
-        scale = max(float(np.max(np.abs(a))), _floor(channel))
+        scale = max(float(np.max(np.abs(a))), scale_floor(channel))
     if not math.isfinite(scale):
         scale = math.nan  # max() may have dropped a NaN peak in favour of the floor
     normalized = max_abs / scale if scale > 0 else math.nan
@@ -117,7 +119,9 @@ def channel_metrics(aligned: Aligned, channel: str) -> ChannelMetrics:
     # a non-finite sample poisons every metric (the verdict fails it); no spectrum of garbage
     wa, share_a = dominant_frequency(t, a) if finite else (math.nan, 0.0)
     wb, share_b = dominant_frequency(t, b) if finite else (math.nan, 0.0)
-    oscillatory = math.isfinite(wa) and math.isfinite(wb) and min(share_a, share_b) > 0.2 and scale > _floor(channel)
+    oscillatory = (
+        math.isfinite(wa) and math.isfinite(wb) and min(share_a, share_b) > 0.2 and scale > scale_floor(channel)
+    )
     if oscillatory:
         f_rel = abs(wb - wa) / wa
         d = phase_at(t, b, wa) - phase_at(t, a, wa)

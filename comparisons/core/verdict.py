@@ -21,6 +21,7 @@ import numpy as np
 from comparisons.core.align import Aligned
 from comparisons.core.metrics import ChannelMetrics
 from comparisons.core.motion import MotionClass
+from scenarios import trajectory as schema
 from scenarios.criteria import CriteriaSpec, Limit
 
 PASSED, FAILED, NOT_EVALUATED = "passed", "failed", "not evaluated"
@@ -174,7 +175,7 @@ def worst(metrics: dict[str, ChannelMetrics]) -> tuple[str, float]:
     """Channel with the largest normalized error (lengths excluded: they are prescribed); a non-finite one wins."""
     best = ("", -1.0)
     for c, m in metrics.items():
-        if c.endswith("_length_m"):
+        if schema.column_kind(c) == "length":
             continue
         value = m.normalized if m.normalized is not None and math.isfinite(m.normalized) else math.inf
         if value > best[1]:
