@@ -2,7 +2,8 @@
 
     xval list [--tag TAG]                       the built-in scenario library
     xval models                                 the registered models and their capabilities
-    xval certify MODEL --out DIR [--suites analytic,paper]   conformance report of a model vs the reference
+    xval certify MODEL --out DIR [--suites analytic,paper] [--suite PATH]   conformance of a model vs the reference
+    xval verify DIR [--rerun --out DIR2]        does a certificate or validation folder still hold here?
     xval suites                                 the named suites
     xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
     xval run SCENARIO --model reference --out DIR [--set k=v ...]
@@ -57,7 +58,7 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from comparisons.core.registry import check_scenario
-    from comparisons.runner import simulator
+    from comparisons.runner import run_model
     from scenarios import trajectory
 
     sc = load(args.scenario, args.set)
@@ -69,7 +70,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"error: {args.model} cannot represent {sc.name}: it lacks {'; '.join(missing)}", file=sys.stderr)
             return 1
         try:
-            df = simulator(args.model)(sc, progress=not args.quiet)
+            df, _ = run_model(args.model, sc, None, progress=not args.quiet)  # stamped with what produced it
         except Exception as exc:  # noqa: BLE001 - a model failure: report it, keep what was computed
             partial = getattr(exc, "partial", None)
             print(f"error: {args.model} failed: {exc}", file=sys.stderr)
@@ -109,9 +110,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     from comparisons.core.registry import parse_model_list
     from comparisons.core.verdict import NOT_APPLICABLE, PASS
     from comparisons.outputs.report import write_reports
-    from comparisons.runner import validate_scenarios
+    from comparisons.runner import check_unique_names, validate_scenarios, worst_text
 
     scenarios = _entries(args)  # validate every input before running anything
+    check_unique_names(scenarios)
     models = parse_model_list(args.models)
     title = args.title or f"Cross-validation: {args.suite or ', '.join(args.scenarios)}"
     with output_folder(Path(args.out), log=_stderr) as out:  # writable and ours before any model runs
@@ -131,42 +133,83 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     n_pass = sum(r.verdict == PASS for r in results)
     n_na = sum(r.verdict == NOT_APPLICABLE for r in results)
     what = "scenarios" if len(models) == 2 else f"scenario-model pairs (each model vs {models[0]})"
-    print(f"{n_pass}/{len(results)} {what} pass" + (f", {n_na} not applicable" if n_na else "")
-          + f"; report: {paths['html']}")  # fmt: skip
+    if models[0] in models[1:]:
+        what += f" ({models[0]} against itself: a determinism check, not a validation)"
+    if results and n_na == len(results):
+        print(f"no verdict: nothing applicable (every pair lacks a capability its scenario needs, named below); "
+              f"report: {paths['html']}")  # fmt: skip
+    else:
+        print(f"{n_pass}/{len(results)} {what} pass" + (f", {n_na} not applicable" if n_na else "")
+              + f"; report: {paths['html']}")  # fmt: skip
     for r in results:
         vs = "" if len(models) == 2 else f" vs {r.compared}"
-        print(f"  {r.verdict.upper():14s} {r.name}{vs}  worst {r.worst_channel} {r.worst_normalized}")
+        print(f"  {r.verdict.upper():14s} {r.name}{vs}  {worst_text(r)}")
     # success: every pair passes, or is declared not applicable (named above), and at least one was compared
     return 0 if n_pass and n_pass + n_na == len(results) else 1
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from comparisons.core.align import AlignmentError
+    from comparisons.core.align import AlignmentError, check_of_scenario
     from comparisons.core.external import load_column_map, read_external
+    from comparisons.core.identity import trajectory_digest
     from comparisons.core.verdict import PASS
     from comparisons.outputs.report import write_reports
-    from comparisons.runner import compare_frames, save_result
+    from comparisons.runner import compare_frames, save_result, worst_text
 
     maps = {k: load_column_map(Path(m)) if m else None for k, m in (("a", args.map_a), ("b", args.map_b))}
     native = {k: _read_trajectory(Path(getattr(args, k))) for k in ("a", "b") if maps[k] is None}
-    name = args.scenario or next((df.attrs.get("scenario") for df in native.values()), None)
-    if not name or not isinstance(name, str):
-        raise ScenarioError(f"{args.a}: no scenario in the trajectory metadata (give --scenario NAME)")
-    sc = load(name, args.set)
+    if args.scenario:
+        sc = load(args.scenario, args.set)  # typed by the user: a library name or a file
+    else:
+        sc = _scenario_of_file(native, args)
     _check_tables(sc)
+    for k, df in native.items():  # evidence of this scenario, its duration and grid, or refused
+        try:
+            check_of_scenario(df, sc, f"{k.upper()} ({getattr(args, k)})")
+        except AlignmentError as exc:
+            raise InputError(str(exc)) from exc
     frames = {k: native[k] if maps[k] is None else read_external(Path(getattr(args, k)), maps[k], sc) for k in "ab"}
     a, b = frames["a"], frames["b"]
-    sc = load(name, args.set)
+    identities = tuple(_file_identity(frames[k], Path(getattr(args, k)), trajectory_digest) for k in "ab")
     with output_folder(Path(args.out), log=_stderr) as out:
         try:
-            result = compare_frames(sc, a, b, out, recording=not args.no_recording, plots=not args.no_plots)
+            result = compare_frames(sc, a, b, out, recording=not args.no_recording, plots=not args.no_plots,
+                                    identities=identities)  # fmt: skip
         except AlignmentError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         save_result(out, result)
-        paths = write_reports([result], out, args.title or f"Comparison: {name}")
-    print(f"{result.verdict.upper()} {name}: worst {result.worst_channel} {result.worst_normalized}; {paths['html']}")
+        paths = write_reports([result], out, args.title or f"Comparison: {sc.name}")
+    print(f"{result.verdict.upper()} {sc.name}: {worst_text(result)}; {paths['html']}")
     return 0 if result.verdict == PASS else 1
+
+
+def _scenario_of_file(native: dict, args: argparse.Namespace):
+    """The scenario a stored trajectory records: its library name and the overrides it was run with (never a path:
+    a scenario file is given with --scenario), then the command's --set."""
+    from scenarios import load_library
+
+    key = "a" if "a" in native else "b"
+    if key not in native:
+        raise ScenarioError("compare: neither trajectory carries a scenario (give --scenario NAME or FILE)")
+    df, path = native[key], getattr(args, key)
+    name = df.attrs.get("scenario")
+    if not name or not isinstance(name, str):
+        raise ScenarioError(f"{path}: no scenario in the trajectory metadata (give --scenario NAME)")
+    origin = ((df.attrs.get("xval_identity") or {}).get("scenario") or {}).get("origin") or df.attrs.get("origin")
+    origin = origin if isinstance(origin, dict) else {}
+    if origin and not origin.get("library"):
+        raise ScenarioError(f"{path}: it was run from a scenario file, not the library: give that file with --scenario")
+    recorded = [o for o in origin.get("overrides", []) if isinstance(o, str)]
+    return load_library(name, [*recorded, *args.set], what=f"{path}: the scenario its metadata names,")
+
+
+def _file_identity(df, path: Path, digest) -> dict:
+    """What a compared file's trajectory records of the model that made it, and the file and data it came from."""
+    recorded = (df.attrs.get("xval_identity") or {}).get("model")
+    ident = dict(recorded) if isinstance(recorded, dict) else {"name": str(df.attrs.get("model", "?")), "code": None}
+    ident.update({"from_file": str(path), "trajectory": digest(df)})
+    return ident
 
 
 def _read_trajectory(path: Path):
@@ -182,7 +225,7 @@ def _read_trajectory(path: Path):
 
 
 def _cmd_gate(args: argparse.Namespace) -> int:
-    from comparisons.core.gate import check_drift, failed, gate, update_baselines
+    from comparisons.core.gate import check_drift, failed, gate, refused, update_baselines
 
     check_drift(args.drift)
     metrics = Path(args.run) / "metrics.json"
@@ -194,6 +237,10 @@ def _cmd_gate(args: argparse.Namespace) -> int:
             print(f"wrote {p}")
         return 0
     findings = gate(metrics, Path(args.baseline), args.drift)
+    mismatches = refused(findings)
+    if mismatches:
+        raise InputError("the run is not evidence of what the baselines are of: " + "; ".join(
+            f"{f.scenario}: {f.message}" for f in mismatches))  # fmt: skip
     for f in findings:
         if f.status != "ok":
             print(f"{f.status.upper():10s} {f.scenario} {f.channel} {f.message}")
@@ -209,6 +256,8 @@ def _pair(text: str) -> tuple[str, str]:
     models = parse_model_list(text)
     if len(models) != 2:
         raise InputError(f"--models: exactly two models for a convergence study, got {text!r}")
+    if models[0] == models[1]:
+        raise InputError(f"--models: {text!r} names one model twice: a model's distance to itself converges to nothing")
     return models  # type: ignore[return-value]
 
 
@@ -287,37 +336,82 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_certify(args: argparse.Namespace) -> int:
-    from comparisons.studies.certify import certify
+    from comparisons.core.registry import check_scenario
+    from comparisons.runner import check_unique_names
+    from comparisons.studies.certify import CONFORMS, certify, resolve_suites
 
     if args.trajectories or args.map:
-        if not (args.trajectories and args.map):
-            raise InputError("certify: --trajectories FOLDER and --map MAP.toml go together (external trajectories)")
-        from comparisons.core import registry
-        from comparisons.core.external import ExternalModelSpec, load_column_map
+        from comparisons.core.external import load_column_map
 
-        cmap = load_column_map(Path(args.map))
-        if not Path(args.trajectories).is_dir():
-            raise InputError(f"--trajectories {args.trajectories}: not a folder")
-        if cmap.model != args.model:
-            raise InputError(f"--map {args.map}: its model is {cmap.model!r}, not {args.model!r}")
-        registry.register(ExternalModelSpec(Path(args.trajectories), cmap).spec())
+        if args.map and load_column_map(Path(args.map)).model != args.model:
+            raise InputError(f"--map {args.map}: its model is {load_column_map(Path(args.map)).model!r}, not "
+                             f"{args.model!r}")  # fmt: skip
+        _register_external(args)
     get_model(args.model)
     get_model(args.reference)
-    suites = tuple(s.strip() for s in args.suites.split(",") if s.strip())
-    from comparisons.core.registry import check_scenario
-    from scenarios.suites import suite
+    if args.model == args.reference:
+        raise InputError(f"certify: {args.model} against itself certifies nothing; give --reference another model")
+    given = [x.strip() for x in args.suites.split(",")] if args.suites is not None else []
+    if args.suites is not None and not any(given):
+        raise InputError("--suites: no suite named (e.g. --suites analytic,paper; xval suites lists them)")
+    specs = tuple(x for x in given if x) + tuple(args.suite)
+    if not specs:
+        from comparisons.studies.certify import DEFAULT_SUITES
 
-    for name in suites:  # every input checked before anything runs
-        for entry in suite(name):
-            check_scenario(entry.load(tuple(args.set)), [args.model, args.reference])
+        specs = DEFAULT_SUITES
+    for s in resolve_suites(specs, option="--suites" if args.suites is not None else "--suite"):
+        scenarios = s.scenarios(tuple(args.set))  # every input checked before anything runs
+        check_unique_names(scenarios)
+        for sc in scenarios:
+            check_scenario(sc, [args.model, args.reference])
     with output_folder(Path(args.out), log=_stderr) as out:
-        doc = certify(args.model, out, suites=suites, reference=args.reference, overrides=tuple(args.set),
-                      progress=not args.quiet)  # fmt: skip
+        doc = certify(args.model, out, suites=specs, reference=args.reference, overrides=tuple(args.set),
+                      resume=not args.no_resume, progress=not args.quiet)  # fmt: skip
     s = doc["summary"]
-    print(f"{args.model}: {'CONFORMS' if doc['conforms'] else 'DOES NOT CONFORM'} ({s['passed']} passed, "
-          f"{s['failed']} failed, {s['incomplete']} incomplete, {s['errors']} errors, "
-          f"{s['not_applicable']} not applicable); {Path(args.out) / 'conformance.md'}")  # fmt: skip
-    return 0 if doc["conforms"] else 1
+    print(f"{args.model}: {doc['outcome']} ({s['passed']} passed, {s['failed']} failed, {s['incomplete']} incomplete, "
+          f"{s['errors']} errors, {s['not_applicable']} not applicable): {doc['outcome_reason']}; "
+          f"{Path(args.out) / 'conformance.md'}")  # fmt: skip
+    return 0 if doc["outcome"] == CONFORMS else 1
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from comparisons.studies.verify import rerun, verify_folder, write_verification
+
+    if args.rerun and not args.out:
+        raise InputError("verify --rerun: give --out DIR for the rerun (nothing is written into the reviewed folder)")
+    if args.out and Path(args.out).resolve() == Path(args.run).resolve():
+        raise InputError("verify --out: another folder than the one under review")
+    if args.trajectories or args.map:
+        _register_external(args)
+    v = verify_folder(Path(args.run))
+    if args.out:
+        with output_folder(Path(args.out), log=_stderr) as out:
+            if args.rerun:
+                v.rerun = rerun(v, out, log=_stderr if not args.quiet else (lambda _m: None), progress=False)
+            paths = write_verification(v, out)
+    print(f"verify {args.run}: a {v.kind} folder, {len(v.cases)} results")
+    for p in v.parts.values():
+        first = p.changes[0] if p.changes else f"{p.checked} checked"
+        more = f" (and {len(p.changes) - 1} more)" if len(p.changes) > 1 else ""
+        print(f"  {p.name:13s} {'holds' if p.holds else 'CHANGED':8s} {first}{more}")
+    if v.rerun is not None:
+        r = v.rerun
+        print(f"  rerun         {len(r['cases']) - r['differ']} of {len(r['cases'])} verdicts identical ({r['out']})")
+    print(v.verdict + (f"; {paths['markdown']}" if args.out else ""))
+    return 0 if v.verdicts_hold else 1
+
+
+def _register_external(args: argparse.Namespace) -> None:
+    """``--trajectories FOLDER --map MAP``: register the external tool's folder as a model for this run."""
+    from comparisons.core import registry
+    from comparisons.core.external import ExternalModelSpec, load_column_map
+
+    if not (args.trajectories and args.map):
+        raise InputError("--trajectories FOLDER and --map MAP.toml go together (external trajectories)")
+    cmap = load_column_map(Path(args.map))
+    if not Path(args.trajectories).is_dir():
+        raise InputError(f"--trajectories {args.trajectories}: not a folder")
+    registry.register(ExternalModelSpec(Path(args.trajectories), cmap).spec())
 
 
 def _cmd_models(args: argparse.Namespace) -> int:
@@ -378,13 +472,27 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("certify", help="conformance of one model against the reference on the standard suites")
     p.add_argument("model", help="a registered model (xval models)")
     p.add_argument("--out", required=True)
-    p.add_argument("--suites", default="analytic,paper", help="comma-separated suites (default analytic,paper)")
+    p.add_argument("--suites", default=None,
+                   help="comma-separated suites: built-in names (xval suites) or paths to your own (a folder of "
+                   "scenario files, a scenario file, a suite file); default analytic,paper")  # fmt: skip
+    p.add_argument("--suite", action="append", default=[], metavar="NAME_OR_PATH",
+                   help="one more suite (repeatable), e.g. your own folder of scenario files")  # fmt: skip
+    p.add_argument("--no-resume", action="store_true", help="judge every scenario again (no stored result reused)")
     p.add_argument("--reference", default=DEFAULT_MODELS[0], help="the model to compare with (default reference)")
     p.add_argument("--trajectories", help="a folder of external trajectories NAME.csv/.parquet (with --map)")
     p.add_argument("--map", help="the column map (TOML) of the external trajectories: docs/models.md")
     p.add_argument("--quiet", action="store_true")
     add_set(p)
     p.set_defaults(func=_cmd_certify)
+
+    p = sub.add_parser("verify", help="does a certificate or validation folder still hold for the installed code?")
+    p.add_argument("run", help="the --out folder of xval certify or xval validate")
+    p.add_argument("--rerun", action="store_true", help="judge every scenario again here and compare the verdicts")
+    p.add_argument("--out", help="folder for verify.md / verify.json and the rerun (never the folder under review)")
+    p.add_argument("--trajectories", help="the external trajectories a certificate was made from (with --map)")
+    p.add_argument("--map", help="their column map (TOML)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_verify)
 
     p = sub.add_parser("models", help="list the registered models and their capabilities")
     p.set_defaults(func=_cmd_models)
@@ -475,8 +583,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from comparisons.core.identity import set_command
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    set_command(["xval", *(sys.argv[1:] if argv is None else argv)])
     previous = _install_sigterm()
     try:
         if getattr(args, "workers", 0) is None:  # the command takes --workers and none was given

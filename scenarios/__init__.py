@@ -3,7 +3,15 @@
 Nothing in here computes dynamics; see ``docs/conventions.md``.
 """
 
-from scenarios.library import apply_overrides, library_paths, list_library, load, parse_override, read_toml
+from scenarios.library import (
+    apply_overrides,
+    library_paths,
+    list_library,
+    load,
+    load_library,
+    parse_override,
+    read_toml,
+)
 from scenarios.schema import (
     RANGES,
     SAFE_NAME_PATTERN,
@@ -28,6 +36,7 @@ __all__ = [
     "library_paths",
     "list_library",
     "load",
+    "load_library",
     "parse_override",
     "read_toml",
 ]

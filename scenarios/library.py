@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
+import json
 import os
 import stat
 import tomllib
@@ -226,9 +228,28 @@ def load(name_or_path: str | Path, overrides: Iterable[str | tuple[str, Any]] = 
                 f"unknown scenario {show_value(text)}: not a .toml file and not in the library "
                 f"(xval list shows {len(paths)} names)"
             )
+    overrides = list(overrides)
     raw = read_toml(path)
     data = apply_overrides(raw, overrides)
     try:
-        return Scenario.from_dict(data)
+        scenario = Scenario.from_dict(data)
     except ScenarioError as exc:
         raise ScenarioError(f"{path.name}: {exc}") from exc
+    library = path.parent.resolve() == LIBRARY_DIR.resolve()
+    origin = {"source": scenario.name if library else str(path), "library": library,
+              "overrides": [o if isinstance(o, str) else f"{o[0]}={json.dumps(o[1])}" for o in overrides]}  # fmt: skip
+    return dataclasses.replace(scenario, origin=origin)
+
+
+def load_library(name: str, overrides: Iterable[str | tuple[str, Any]] = (), what: str = "scenario") -> Scenario:
+    """A scenario of the built-in library by name, never a file: for names read from stored files (a trajectory's
+    metadata, a result), which must not decide which file on disk is opened (``docs/comparisons.md``)."""
+    if not isinstance(name, str) or _is_path_like(name):
+        raise ScenarioError(f"{what} {show_value(name)}: not a library scenario name (a name read from a file is never "
+                            "opened as a path; give the file on the command line)")  # fmt: skip
+    paths = library_paths()
+    if name not in paths:
+        raise ScenarioError(
+            f"{what} {show_value(name)}: not in the scenario library (xval list shows {len(paths)} names)"
+        )
+    return load(paths[name], overrides)

@@ -150,7 +150,9 @@ class ModelSpec:
     max_booms: int | None = None  # None: any number
     parse_options: Callable[[Mapping[str, Any]], Any] | None = None  # the model's [NAME] table -> options
     column_prefix: str = ""  # prefix of the model's extra trajectory columns ("ref_", "exu_")
-    source_packages: tuple[str, ...] = field(default=())  # whose source a cached trajectory depends on
+    #: packages whose source the model's results depend on beyond the one holding ``simulate`` and ``scenarios/``
+    #: (both always count): part of its code fingerprint, so a stored result of other code is never reused
+    source_packages: tuple[str, ...] = field(default=())
     cacheable: bool = True  # False: never cache its trajectories (e.g. files that may change under the same name)
     refinements: Callable[[Scenario], list[Refinement]] | None = None  # its convergence parameters (xval converge)
     check_scenario: Callable[[Scenario], None] | None = None  # the model's own bounds on a whole scenario
@@ -162,6 +164,11 @@ class ModelSpec:
     #: parallel validation starts the longest runs first so that the workers finish together. It orders the runs
     #: and nothing else, so a poor estimate costs wall time, never a result; None: unknown (counted as 1 s)
     cost_estimate_s: Callable[[Scenario], float] | None = None
+    #: what the model's results depend on besides the scenario and its options, as a string, when it is not the source
+    #: of the package holding ``simulate`` (plus ``source_packages``): e.g. the digest of the files an external model
+    #: reads for this scenario. None (the default): the suite fingerprints that source itself. A hook that returns
+    #: None means the results cannot be fingerprinted: they are never cached or reused
+    fingerprint: Callable[[Scenario], str | None] | None = None
 
     def __post_init__(self) -> None:
         unknown = set(self.capabilities) - set(CAPABILITIES)

@@ -745,6 +745,9 @@ class Scenario:
     hub_drive: HubDriveSpec | None = None
     #: the commanded hub torque ([hub_torque], scenarios/hub_torque.py); None: no torque
     hub_torque: HubTorqueSpec | None = None
+    #: how the scenario was made: ``{"source": library name or file path, "library": bool, "overrides": [...]}``
+    #: (set by ``scenarios.load``; empty for a table given directly); part of what a stored result records
+    origin: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def total_mass_kg(self) -> float:

@@ -38,9 +38,9 @@ def _strings(value: Any, where: str) -> tuple[str, ...]:
     return tuple(value)
 
 
-def _spec(data: dict[str, Any], name: str) -> dict[str, Any]:
+def _spec(data: dict[str, Any], name: str, option: str = "--suite") -> dict[str, Any]:
     if name not in data:
-        raise ScenarioError(f"--suite {name}: unknown suite (known: {sorted(data)})")
+        raise ScenarioError(f"{option} {show_value(name)}: unknown suite (known: {sorted(data)})")
     spec = data[name]
     if not isinstance(spec, dict):
         raise ScenarioError(f"suite {name}: expected a table, got {show_value(spec)}")
@@ -56,9 +56,37 @@ def suite_names(file: str | Path | None = None) -> list[str]:
     return list(_read(file))
 
 
-def suite(name: str, file: str | Path | None = None) -> list[SuiteEntry]:
+def suite(name: str, file: str | Path | None = None, option: str = "--suite") -> list[SuiteEntry]:
     """The entries of one suite, each checked against the library (the scenarios themselves load later)."""
-    spec = _spec(_read(file), name)
+    return _entries(_spec(_read(file), name, option), name)
+
+
+def is_suite_path(text: str) -> bool:
+    """A suite given as a path (a folder of scenario files, or a ``.toml`` file), not a built-in suite's name."""
+    return text.endswith(".toml") or "/" in text or Path(text).is_dir()
+
+
+def suite_from_path(path: str | Path) -> list[SuiteEntry]:
+    """A user's own suite: a folder of scenario files (each ``*.toml`` one entry), one scenario file, or a suite
+    file (the keys of a ``suites.toml`` table at its top level: ``description``, ``scenarios`` (library names or
+    scenario files relative to it), ``tags``, ``set``)."""
+    path = Path(path)
+    if path.is_dir():
+        files = sorted(p for p in path.glob("*.toml") if p.is_file())
+        if not files:
+            raise ScenarioError(f"suite {path}: a folder with no scenario files (*.toml)")
+        return [SuiteEntry(str(p)) for p in files]
+    data = read_toml(path)
+    if "hub" in data or "booms" in data:  # a scenario file, not a suite file
+        return [SuiteEntry(str(path))]
+    unknown = set(data) - set(_SUITE_KEYS)
+    if unknown:
+        raise ScenarioError(f"suite {path}: unknown keys {sorted(unknown)} (known: {', '.join(_SUITE_KEYS)})")
+    return _entries(data, str(path), base=path.parent)
+
+
+def _entries(spec: dict[str, Any], name: str, base: Path | None = None) -> list[SuiteEntry]:
+    """Entries of a suite table; ``base``: the folder scenario files of a user's suite file are relative to."""
     common = _strings(spec.get("set", []), f"suite {name}: set")  # for every entry, before the entry's own
     items = spec.get("scenarios", [])
     if not isinstance(items, list):
@@ -80,7 +108,12 @@ def suite(name: str, file: str | Path | None = None) -> list[SuiteEntry]:
             raise ScenarioError(
                 f"{where}: expected a name or a table {{name = ..., set = [...]}}, got {show_value(item)}"
             )
-        if entry_name not in known:
+        if base is not None and entry_name.endswith(".toml"):  # a user's suite names its own scenario files
+            file = (base / entry_name) if not Path(entry_name).is_absolute() else Path(entry_name)
+            if not file.is_file():
+                raise ScenarioError(f"{where}: scenario file {show_value(entry_name)} not found beside the suite")
+            entry_name = str(file)
+        elif entry_name not in known:
             raise ScenarioError(f"{where}: scenario {show_value(entry_name)} is not in the library")
         entries.append(SuiteEntry(entry_name, common + own))
     if "tags" in spec:

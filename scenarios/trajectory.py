@@ -2,8 +2,8 @@
 
 A trajectory is a :class:`pandas.DataFrame`, one row per output time of the
 scenario's grid, with the columns below (``docs/trajectory.md``) and
-``df.attrs`` metadata (``scenario``, ``scenario_hash``, ``model``,
-``model_settings``, ``package_version``, ``wall_time_s``). Model-specific extra
+``df.attrs`` metadata (``scenario``, ``scenario_hash``, ``problem_hash``, ``origin``, ``model``,
+``model_settings``, ``package_version``, ``wall_time_s``, ``n_booms``). Model-specific extra
 columns carry the model's own prefix (``ModelSpec.column_prefix``, e.g. ``ref_``), which
 the model names when it checks its trajectory (:func:`validate`).
 """
@@ -46,6 +46,22 @@ BOOM_COLUMN_TEMPLATES: dict[str, tuple[str, str]] = {
 }
 
 
+#: what kind of quantity each column is (what its comparison floor and the detection tables group by): a column's
+#: kind is looked up here, from the schema, never guessed from its name
+COLUMN_KINDS: dict[str, str] = {
+    "t_s": "time",
+    "orbit_fraction": "time",
+    **{c: "angle" for c in ("roll_rad", "yaw_rad", "pitch_rad")},
+    **{f"omega_{a}_radps": "rate" for a in "xyz"},
+    **{f"H_{a}_Nms": "angular momentum" for a in "xyz"},
+}
+BOOM_COLUMN_KINDS: dict[str, str] = {
+    "boom{i}_length_m": "length",
+    "boom{i}_tip_v_m": "tip deflection",
+    "boom{i}_tip_w_m": "tip deflection",
+}
+
+
 def boom_columns(i: int) -> list[str]:
     """Column names of boom ``i`` (1-based)."""
     return [tpl.format(i=i) for tpl in BOOM_COLUMN_TEMPLATES]
@@ -58,14 +74,31 @@ def required_columns(n_booms: int) -> list[str]:
     return cols
 
 
+def _boom_template(column: str) -> str | None:
+    """The boom column template ``column`` is an instance of (``boom3_tip_v_m`` -> ``boom{i}_tip_v_m``), if any."""
+    for tpl in BOOM_COLUMN_TEMPLATES:
+        head, tail = tpl.split("{i}")
+        middle = column[len(head) : len(column) - len(tail)]
+        if column.startswith(head) and column.endswith(tail) and middle.isdigit() and int(middle) >= 1:
+            return tpl
+    return None
+
+
 def column_unit(column: str) -> str:
+    """The schema unit of ``column`` ("" for a column the schema does not define)."""
     if column in BASE_COLUMNS:
         return BASE_COLUMNS[column][0]
-    for tpl, (unit, _) in BOOM_COLUMN_TEMPLATES.items():
-        head, tail = tpl.split("{i}")
-        if column.startswith(head) and column.endswith(tail) and column[len(head) : -len(tail)].isdigit():
-            return unit
-    return ""
+    tpl = _boom_template(column)
+    return BOOM_COLUMN_TEMPLATES[tpl][0] if tpl else ""
+
+
+def column_kind(column: str) -> str:
+    """The kind of quantity of a schema column (``angle``, ``rate``, ``tip deflection``, ``length``, ``angular
+    momentum``, ``time``); "" for a column the schema does not define (a model's own extras)."""
+    if column in COLUMN_KINDS:
+        return COLUMN_KINDS[column]
+    tpl = _boom_template(column)
+    return BOOM_COLUMN_KINDS[tpl] if tpl else ""
 
 
 class TrajectoryError(ValueError):
@@ -118,6 +151,7 @@ def metadata(scenario: Scenario, model: str, settings: Mapping[str, Any], wall_t
         "package_version": pkg_version,
         "wall_time_s": float(wall_time_s),
         "n_booms": len(scenario.booms),
+        "origin": dict(scenario.origin),  # library name or file, and the overrides: which scenario this is a run of
     }
 
 

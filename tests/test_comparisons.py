@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+import tempfile
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -14,6 +16,7 @@ import scenarios
 from comparisons.cli import main
 from comparisons.core.align import AlignmentError, align, large_excursion_time, wrap_angle
 from comparisons.core.gate import failed, gate, update_baselines
+from comparisons.core.identity import seal
 from comparisons.core.metrics import all_metrics, channel_metrics, dominant_frequency
 from comparisons.core.verdict import evaluate, verdict
 from scenarios import trajectory
@@ -162,7 +165,7 @@ def test_compare_refuses_different_problems(two_runs, tmp_path):
 
 def test_gate_passes_on_baseline_and_fails_on_worsened_metric(two_runs, tmp_path):
     """The gate accepts the run its baselines came from and rejects a deliberately worsened metric and a
-    verdict flip."""
+    verdict flip (in a metrics.json sealed as a run would write it; the same edit by hand is refused, exit 2)."""
     out = two_runs / "out"
     if not (out / "metrics.json").exists():
         main(["compare", str(two_runs / "a" / "trajectory.parquet"), str(two_runs / "b" / "trajectory.parquet"),
@@ -177,7 +180,9 @@ def test_gate_passes_on_baseline_and_fails_on_worsened_metric(two_runs, tmp_path
     m["normalized"] = m["normalized"] * 1.5 + 1e-3
     bad_dir = tmp_path / "worse"
     bad_dir.mkdir()
-    (bad_dir / "metrics.json").write_text(json.dumps(worse))
+    (bad_dir / "metrics.json").write_text(json.dumps(worse))  # edited by hand: its digest no longer verifies
+    assert main(["gate", str(bad_dir), "--baseline", str(base)]) == 2
+    (bad_dir / "metrics.json").write_text(json.dumps(seal(worse)))  # as a run with that metric would write it
     findings = gate(bad_dir / "metrics.json", base)
     assert failed(findings) and any(f.status == "worse" and f.channel == "pitch_rad" for f in findings)
     assert main(["gate", str(bad_dir), "--baseline", str(base)]) == 1
@@ -185,7 +190,7 @@ def test_gate_passes_on_baseline_and_fails_on_worsened_metric(two_runs, tmp_path
     baseline_verdict = doc["scenarios"]["gg_pitch_impulse_fixed_flexible"]["verdict"]
     if baseline_verdict == "pass":
         flipped["scenarios"]["gg_pitch_impulse_fixed_flexible"]["verdict"] = "fail"
-        (bad_dir / "metrics.json").write_text(json.dumps(flipped))
+        (bad_dir / "metrics.json").write_text(json.dumps(seal(flipped)))
         assert any(f.status == "flip" for f in gate(bad_dir / "metrics.json", base))
 
 
@@ -227,7 +232,7 @@ def test_validate_resumes_finished_scenarios(tmp_path, capsys):
     (tmp_path / "scenarios" / "analytic_pitch_libration" / "vs-reference-B" / "result.json").unlink()
     assert main(args) == 0
     out = capsys.readouterr().out
-    assert "gg_pitch_impulse_fixed_rigid vs reference: pass (finished earlier, reused)" in out
+    assert "gg_pitch_impulse_fixed_rigid vs reference: pass (finished earlier with the same identity, reused)" in out
     assert "analytic_pitch_libration: reference from cache" in out
     doc = json.loads((tmp_path / "metrics.json").read_text())
     assert doc["summary"] == {
@@ -290,17 +295,18 @@ def test_cache_key_tracks_what_a_model_depends_on():
 
 def test_resume_redoes_results_of_other_comparison_code(tmp_path, capsys, monkeypatch):
     """A stored result is reused only by the same comparisons code: after a change to the metrics or criteria
-    code the scenario is judged again (its trajectories still come from the cache)."""
-    import comparisons.runner as runner
+    code the scenario is judged again (its trajectories still come from the cache), and the log says why."""
+    import comparisons.core.identity as identity
 
     args = ["validate", "gg_pitch_impulse_fixed_rigid", "--out", str(tmp_path), "--models", "reference,reference",
             "--no-recording", "--quiet", "--set", "output.duration_s=1000"]  # fmt: skip
     assert main(args) == 0
     capsys.readouterr()
-    monkeypatch.setattr(runner, "comparisons_fingerprint", lambda: "other comparison code")
+    monkeypatch.setattr(identity, "judging_code", lambda: "other comparison code")
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "finished earlier" not in out and "reference from cache" in out
+    assert "not reused: the judging code (comparisons/, scenarios/) changed" in out
 
 
 def test_validate_on_dask_gives_the_serial_results(tmp_path):
@@ -313,7 +319,7 @@ def test_validate_on_dask_gives_the_serial_results(tmp_path):
         doc = json.loads((out / "metrics.json").read_text())
         keep = {}
         for name, r in doc["scenarios"].items():
-            r = {k: v for k, v in r.items() if k not in ("wall_time_s", "cached")}
+            r = {k: v for k, v in r.items() if k not in ("wall_time_s", "cached", "digest")}
             keep[name] = r
         return list(doc["scenarios"]), keep
 
@@ -377,3 +383,37 @@ def test_model_cost_estimates_rank_the_library():
         spinning = [costs[n] for n in ("spin_deploy_flexible", "spin_deploy_boom1_displaced")]
         rigid = [c for n, c in costs.items() if n.startswith("gg_") and n.endswith("_rigid")]
         assert rigid and min(spinning) > max(rigid), spec.name
+
+
+def test_every_channel_has_the_documented_floor_of_its_kind():
+    """Each compared channel's scale floor comes from its kind in the trajectory schema, never from a substring of its
+    name (``"_rad"`` is inside ``"_radps"``, which once floored the body rates at 1e-3 rad/s instead of 1e-6): the
+    table of docs/comparisons.md, held channel by channel for six booms."""
+    from comparisons.core.align import compared_channels
+    from comparisons.core.metrics import scale_floor
+
+    expected = {"roll_rad": 1e-3, "yaw_rad": 1e-3, "pitch_rad": 1e-3,
+                "omega_x_radps": 1e-6, "omega_y_radps": 1e-6, "omega_z_radps": 1e-6,
+                "H_x_Nms": 1e-4, "H_y_Nms": 1e-4, "H_z_Nms": 1e-4}  # fmt: skip
+    for i in range(1, 7):
+        expected.update({f"boom{i}_length_m": 1.0, f"boom{i}_tip_v_m": 1e-4, f"boom{i}_tip_w_m": 1e-4})
+    assert {c: scale_floor(c) for c in compared_channels(6)} == expected
+    assert scale_floor("ref_boom1_axial_m") == 0.0 and scale_floor("boom0_tip_v_m") == 0.0  # not schema columns
+
+
+def test_a_body_rate_bias_of_a_tenth_of_the_orbital_rate_fails():
+    """A bias of 4e-5 rad/s (9 % of the orbital rate) on omega_x of a pitch-only libration, where omega_x is at rest,
+    used to pass (normalized 0.04 against the 1e-3 floor of angles); against the rates' own 1e-6 rad/s floor it is
+    40 times the peak and fails, while a bias of 1e-8 rad/s (1 % of the floor, round-off level) still passes."""
+    sc = scenarios.load("gg_pitch_impulse_fixed_rigid", ["output.duration_orbits=0.25", "output.step_s=20.0"])
+    import reference_model
+    from comparisons.runner import compare_frames
+
+    a = reference_model.simulate(sc)
+    for bias, expected in ((4e-5, "fail"), (1e-8, "pass")):
+        b = a.copy()
+        b.attrs = dict(a.attrs, model="biased")
+        b["omega_x_radps"] = b["omega_x_radps"] + bias
+        result = compare_frames(sc, a, b, Path(tempfile.mkdtemp()), recording=False, plots=False)
+        rate = next(c for c in result.checks if c["channel"] == "omega_x_radps")
+        assert result.verdict == expected and result.metrics["omega_x_radps"]["scale"] == 1e-6, (bias, rate)

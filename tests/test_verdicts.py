@@ -19,6 +19,7 @@ import reference_model
 import scenarios
 from comparisons.cli import main
 from comparisons.core import verdict as V
+from comparisons.core.identity import seal
 from comparisons.outputs.report import CHECK_COLUMNS, junit_xml, md_text, report_html, report_markdown, xml_text
 from comparisons.runner import compare_frames
 from scenarios import trajectory
@@ -150,13 +151,16 @@ def test_gate_fails_closed_on_corrupt_or_incomplete_inputs(pair, tmp_path, capsy
     doc = json.loads(good)
     doc["scenarios"][NAME]["metrics"]["pitch_rad"]["normalized"] = None
     del doc["scenarios"][NAME]["metrics"]["roll_rad"]
-    (run / "metrics.json").write_text(json.dumps(doc))
+    (run / "metrics.json").write_text(json.dumps(doc))  # edited by hand: refused, never believed
+    assert main(["gate", str(run), "--baseline", str(base)]) == 2
+    assert "digest does not verify" in capsys.readouterr().err
+    (run / "metrics.json").write_text(json.dumps(seal(doc)))  # as a run that could not measure them writes it
     assert main(["gate", str(run), "--baseline", str(base)]) == 1
     out = capsys.readouterr().out
     assert re.search(r"UNMEASURED .*pitch_rad", out) and re.search(r"MISSING .*roll_rad", out)
 
     doc["scenarios"] = {}
-    (run / "metrics.json").write_text(json.dumps(doc))
+    (run / "metrics.json").write_text(json.dumps(seal(doc)))
     assert main(["gate", str(run), "--baseline", str(base)]) == 1
     assert "MISSING" in capsys.readouterr().out
 

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from comparisons.core.motion import excursion_time
 from scenarios import trajectory as schema
+
+if TYPE_CHECKING:
+    from scenarios.schema import Scenario
 
 ANGLE_CHANNELS = ("roll_rad", "yaw_rad", "pitch_rad")
 
@@ -63,6 +67,36 @@ class Aligned:
     def model_b(self) -> str:
         a, b = str(self.a.attrs.get("model", "a")), str(self.b.attrs.get("model", "b"))
         return f"{b}:B" if a == b else b
+
+
+def check_of_scenario(df: pd.DataFrame, scenario: Scenario, what: str) -> None:
+    """Refuse (AlignmentError naming the mismatch) a trajectory that is not of ``scenario``: another scenario name,
+    another physical problem, another boom count or another output grid (duration, step, samples). Model options,
+    criteria and texts may differ: a trajectory is judged by the scenario given, of the same problem."""
+    name = df.attrs.get("scenario")
+    if name != scenario.name:
+        raise AlignmentError(f"{what} is a trajectory of scenario {name!r}, not of {scenario.name!r}")
+    recorded = (df.attrs.get("xval_identity") or {}).get("scenario")
+    problem = df.attrs.get("problem_hash")
+    if problem and problem != scenario.problem_hash:
+        from comparisons.core.identity import scenario_changes, scenario_identity
+
+        changes = scenario_changes(recorded, scenario_identity(scenario)) if isinstance(recorded, dict) else []
+        raise AlignmentError(
+            f"{what} is of another problem than {scenario.name!r} as given"
+            + (f": {'; '.join(changes)}" if changes else " (problem hash differs)")
+            + " (name the scenario it ran with --scenario and --set)"
+        )
+    n_file, n_scenario = df.attrs.get("n_booms", schema.count_booms(df)), len(scenario.booms)
+    if n_file != n_scenario:
+        raise AlignmentError(f"{what} has {n_file} booms, the scenario {n_scenario}")
+    t, grid = df["t_s"].to_numpy(dtype=float), scenario.times_s()
+    if t.shape != grid.shape or not np.allclose(t, grid, rtol=0.0, atol=1e-9 * max(1.0, float(grid[-1]))):
+        span = f"{t.size} samples to {t[-1]:g} s" if t.size else "no samples"
+        raise AlignmentError(
+            f"{what}: {span}, the scenario's output grid {grid.size} samples to {grid[-1]:g} s every "
+            f"{scenario.output.step_s:g} s: it is not a run of this scenario's duration and grid"
+        )
 
 
 def align(a: pd.DataFrame, b: pd.DataFrame, threshold_rad: float, channels: tuple[str, ...]) -> Aligned:

@@ -259,6 +259,24 @@ class ExternalModelSpec:
                     out.append(f"trajectory: no {scenario.name}.parquet or .csv in {folder}")
                 return out
 
+        def fingerprint(scenario: Scenario | None) -> str | None:
+            """What the 'model's' result of a scenario is: the bytes of its file and of the column map (a stored
+            judgement of it is reused only while both are unchanged)."""
+            import hashlib
+
+            path = trajectory_file(folder, scenario.name) if scenario is not None else None
+            files = [Path(cmap.path)] if cmap.path else []
+            files += [path] if path is not None else []
+            h = hashlib.sha256()
+            for file in files:
+                if not file.is_file():
+                    return None
+                h.update(f"{file.name}\0".encode())
+                with file.open("rb") as fh:
+                    for block in iter(lambda fh=fh: fh.read(1 << 20), b""):
+                        h.update(block)
+            return "files:" + h.hexdigest()
+
         return _FolderSpec(
             name=cmap.model,
             version="external",
@@ -267,4 +285,5 @@ class ExternalModelSpec:
             capabilities=cmap.capabilities,
             source_packages=(),
             cacheable=False,  # the files may change under the same names
+            fingerprint=fingerprint,
         )

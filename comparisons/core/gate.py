@@ -5,15 +5,17 @@ compares several models with the reference): the compared pair of models, its ve
 ``normalized`` and ``max_abs`` errors of the run it was made from. The gate fails when
 
 * a scenario of the baseline is missing from the run, or a channel of the baseline is missing from it;
-* the run compares other models than the baseline (the baselines are keyed by model pair);
 * a verdict flips from pass, or the run's verdict is ``error`` (a model failed);
 * a gated metric of the run is null or not finite (it could not be measured), or a baseline's is;
 * a metric worsens beyond ``old * (1 + rel_drift) + floor`` (floor: 1e-4 for normalized errors, 1e-4 of
   the channel's scale for absolute ones), so round-off and harmless re-discretisations pass while real
   regressions do not.
 
-A corrupt metrics.json or baseline file, or a drift that is not a finite number >= 0, is bad input
-(:class:`GateInputError`, exit 2), never a pass.
+It refuses (exit 2, each mismatch named: a finding of status ``mismatch``) a run that is not evidence of what the
+baseline is of: another pair of models, or another scenario (its content hash after overrides differs: another
+duration, grid, physical problem, model options or criteria; the differing keys are named). A corrupt, hand-edited
+(its content digest does not verify) or identity-less metrics.json or baseline file, or a drift that is not a finite
+number >= 0, is bad input (:class:`GateInputError`, exit 2), never a pass.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from comparisons.core import identity
 from comparisons.core.errors import InputError
 from comparisons.core.jsonio import dumps, read_json
 from comparisons.core.verdict import ERROR, PASS
@@ -32,6 +35,8 @@ DEFAULT_REL_DRIFT = 0.10
 GATED_METRICS = ("normalized", "max_abs")
 #: findings that fail the gate
 FAILING = ("worse", "flip", "missing", "unmeasured", "error", "mismatch")
+#: findings that mean the run is not evidence of what the baseline is of: the gate refuses it (exit 2)
+REFUSED = ("mismatch",)
 
 
 class GateInputError(InputError):
@@ -67,37 +72,60 @@ def read_run(metrics_json: Path) -> dict[str, dict]:
     scenarios = doc.get("scenarios") if isinstance(doc, dict) else None
     if not isinstance(scenarios, dict):
         raise GateInputError(f"{metrics_json}: no 'scenarios' table (is it a metrics.json of xval validate?)")
+    problem = identity.seal_problem(doc)
+    if problem is not None:
+        raise GateInputError(f"{metrics_json}: {problem}; a run's metrics are gated only as written (rerun it)")
     for name, result in scenarios.items():
         if not isinstance(result, dict) or not isinstance(result.get("verdict"), str):
             raise GateInputError(f"{metrics_json}: scenarios.{name}: no verdict")
         if not isinstance(result.get("metrics", {}), dict):
             raise GateInputError(f"{metrics_json}: scenarios.{name}.metrics: expected a table")
+        if not isinstance((result.get("identity") or {}).get("scenario"), dict):
+            raise GateInputError(f"{metrics_json}: scenarios.{name}: no identity of its scenario (rerun it)")
     return scenarios
 
 
 def read_baseline(path: Path) -> dict:
+    """A baseline file, its shape checked, its digest verified and its scenario identity consistent with itself."""
     base = read_json(path, "baseline")
     if not isinstance(base, dict):
         raise GateInputError(f"{path}: expected a JSON object")
-    for key, kind in (("scenario", str), ("verdict", str), ("metrics", dict)):
+    for key, kind in (("scenario", str), ("verdict", str), ("metrics", dict), ("scenario_identity", dict)):
         if not isinstance(base.get(key), kind):
-            raise GateInputError(f"{path}: '{key}' missing or not a {kind.__name__}")
+            raise GateInputError(f"{path}: '{key}' missing or not a {kind.__name__} (regenerate: xval gate --update)")
     for channel, m in base["metrics"].items():
         if not isinstance(m, dict):
             raise GateInputError(f"{path}: metrics.{channel}: expected a table")
+    problem = identity.seal_problem(base)
+    if problem is not None:
+        raise GateInputError(f"{path}: {problem} (baselines are rewritten by xval gate --update, never by hand)")
+    ident = base["scenario_identity"]
+    if isinstance(ident.get("raw"), dict) and scenario_content_hash(ident["raw"]) != ident.get("content_hash"):
+        raise GateInputError(f"{path}: scenario_identity: its content_hash is not the hash of its table")
     return base
 
 
+def scenario_content_hash(raw: dict) -> str:
+    """``Scenario.content_hash`` of a stored scenario table (the same serialisation)."""
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(raw, sort_keys=True, separators=(",", ":"), default=str).encode()).hexdigest()
+
+
 def baseline_entry(case: str, result: dict) -> dict:
-    return {
-        "scenario": case,
-        "models": list(result.get("models", [])),
-        "scenario_hash": result.get("scenario_hash", ""),
-        "verdict": result["verdict"],
-        "metrics": {
-            c: {k: m.get(k) for k in (*GATED_METRICS, "scale")} for c, m in sorted(result.get("metrics", {}).items())
-        },
-    }
+    return identity.seal(
+        {
+            "scenario": case,
+            "models": list(result.get("models", [])),
+            "scenario_identity": identity.scenario_summary(result["identity"]["scenario"]),
+            "verdict": result["verdict"],
+            "metrics": {
+                c: {k: m.get(k) for k in (*GATED_METRICS, "scale")}
+                for c, m in sorted(result.get("metrics", {}).items())
+            },
+        }
+    )
 
 
 def update_baselines(metrics_json: Path, baseline_dir: Path) -> list[Path]:
@@ -144,9 +172,13 @@ def gate(metrics_json: Path, baseline_dir: Path, rel_drift: float = DEFAULT_REL_
 
 def _gate_scenario(name: str, base: dict, cur: dict, rel_drift: float) -> list[GateFinding]:
     out: list[GateFinding] = []
-    if base.get("models") and list(cur.get("models", [])) != list(base["models"]):
+    if list(cur.get("models", [])) != list(base.get("models", [])):
         msg = f"the baseline compares {' vs '.join(base['models'])}, this run {' vs '.join(cur.get('models', []))}"
         return [GateFinding(name, "", "models", None, None, "mismatch", msg)]
+    changes = identity.scenario_changes(base["scenario_identity"], cur["identity"]["scenario"])
+    if changes:
+        msg = "the run is of another scenario than the baseline: " + "; ".join(changes)
+        return [GateFinding(name, "", "scenario", None, None, "mismatch", msg)]
     if cur["verdict"] == ERROR:
         out.append(GateFinding(name, "", "verdict", None, None, "error", f"a model failed: {cur.get('error', '')}"))
     elif base["verdict"] == PASS and cur["verdict"] != PASS:
@@ -186,3 +218,8 @@ def _gate_scenario(name: str, base: dict, cur: dict, rel_drift: float) -> list[G
 
 def failed(findings: list[GateFinding]) -> bool:
     return any(f.status in FAILING for f in findings)
+
+
+def refused(findings: list[GateFinding]) -> list[GateFinding]:
+    """Findings that make the run no evidence for the baselines (the gate exits 2 naming them)."""
+    return [f for f in findings if f.status in REFUSED]

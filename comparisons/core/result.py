@@ -31,7 +31,13 @@ class ScenarioResult:
     failures: dict[str, dict] = field(default_factory=dict)  # model -> {t_s, message, partial}: a model failed
     missing: dict[str, list[str]] = field(default_factory=dict)  # model -> capabilities it lacks (not applicable)
     artifacts: dict[str, str] = field(default_factory=dict)
-    comparisons_code: str = ""  # fingerprint of comparisons/ + scenarios/: a result is reused only with the same
+    #: what produced it (comparisons.core.identity): the scenario, each model's name, version, code and options, the
+    #: judging code, the environment; a stored result is reused only when this equals the installed identity
+    identity: dict[str, Any] = field(default_factory=dict)
+    #: relative path of each artifact written -> its digest ("trajectory:" + the data's digest for a trajectory,
+    #: else the file's sha256): the evidence judged is the evidence stored
+    artifact_digests: dict[str, str] = field(default_factory=dict)
+    digest: str = ""  # sha256 of the rest of the stored result (comparisons.core.identity.seal)
 
     def as_dict(self) -> dict:
         return dict(self.__dict__, models=list(self.models))
@@ -41,6 +47,13 @@ class ScenarioResult:
         d = dict(d)
         d["models"] = tuple(d["models"])
         return cls(**d)
+
+    @property
+    def determinism_check(self) -> bool:
+        """A model compared with itself ("reference:A" vs "reference:B"): a check that it is deterministic, not a
+        validation of it."""
+        a, b = (m.split(":")[0] for m in self.models)
+        return a == b
 
     @property
     def compared(self) -> str:

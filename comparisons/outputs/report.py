@@ -7,10 +7,12 @@ page, HTML and table syntax in Markdown, and characters XML 1.0 forbids replaced
 
 metrics.json schema (``docs/comparisons.md``)::
 
-    {"schema_version": 3, "title": str, "created_utc": str, "models": [reference, compared, ...],
+    {"schema_version": 4, "title": str, "created_utc": str, "models": [reference, compared, ...],
+     "identity": {"command": [...], "judging_code": str, "environment": {...}},
      "summary": {"scenarios": int, "passed": int, "incomplete": int, "failed": int, "errors": int,
                  "not_applicable": int},
-     "scenarios": {CASE: ScenarioResult.as_dict()}}      CASE = NAME (two models) or "NAME vs MODEL" (more)
+     "scenarios": {CASE: ScenarioResult.as_dict()},      CASE = NAME (two models) or "NAME vs MODEL" (more)
+     "digest": sha256 of the rest}                       (comparisons.core.identity.seal)
 """
 
 from __future__ import annotations
@@ -27,12 +29,13 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
 
+from comparisons.core import identity
 from comparisons.core.jsonio import dumps, json_ready
 from comparisons.core.result import ScenarioResult
 from comparisons.core.verdict import ERROR, FAIL, FAILED, INCOMPLETE, NOT_APPLICABLE, NOT_EVALUATED, PASS, PASSED
 from scenarios.atomic import atomic_write_bytes
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 
 # --------------------------------------------------------------------------- escaping
@@ -221,14 +224,17 @@ def case_id(r: ScenarioResult, n_models: int) -> str:
 
 def metrics_document(results: list[ScenarioResult], title: str) -> dict:
     models = run_models(results)
-    return {
-        "schema_version": SCHEMA_VERSION,
-        "title": title,
-        "created_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "models": models,
-        "summary": summary_counts(results),
-        "scenarios": {case_id(r, len(models)): json_ready(r.as_dict()) for r in results},
-    }
+    return identity.seal(
+        {
+            "schema_version": SCHEMA_VERSION,
+            "title": title,
+            "created_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "models": models,
+            "identity": identity.run_identity(),
+            "summary": summary_counts(results),
+            "scenarios": {case_id(r, len(models)): json_ready(r.as_dict()) for r in results},
+        }
+    )
 
 
 def _finite(x: Any) -> bool:
