@@ -366,7 +366,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
             check_scenario(sc, [args.model, args.reference])
     with output_folder(Path(args.out), log=_stderr) as out:
         doc = certify(args.model, out, suites=specs, reference=args.reference, overrides=tuple(args.set),
-                      resume=not args.no_resume, progress=not args.quiet)  # fmt: skip
+                      resume=not args.no_resume, plots=not args.no_plots, progress=not args.quiet)  # fmt: skip
     s = doc["summary"]
     print(f"{args.model}: {doc['outcome']} ({s['passed']} passed, {s['failed']} failed, {s['incomplete']} incomplete, "
           f"{s['errors']} errors, {s['not_applicable']} not applicable): {doc['outcome_reason']}; "
@@ -478,6 +478,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--suite", action="append", default=[], metavar="NAME_OR_PATH",
                    help="one more suite (repeatable), e.g. your own folder of scenario files")  # fmt: skip
     p.add_argument("--no-resume", action="store_true", help="judge every scenario again (no stored result reused)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots (the verdicts are the same)")
     p.add_argument("--reference", default=DEFAULT_MODELS[0], help="the model to compare with (default reference)")
     p.add_argument("--trajectories", help="a folder of external trajectories NAME.csv/.parquet (with --map)")
     p.add_argument("--map", help="the column map (TOML) of the external trajectories: docs/models.md")

@@ -151,10 +151,12 @@ def certify(
     reference: str = registry.BUILTIN_MODELS[0],
     overrides: tuple[str, ...] = (),
     resume: bool = True,
+    plots: bool = True,
     progress: bool = True,
     log: Callable[[str], None] = print,
 ) -> dict:
-    """Validate ``model`` against ``reference`` on ``suites``; returns the conformance document (also written)."""
+    """Validate ``model`` against ``reference`` on ``suites``; returns the conformance document (also written).
+    ``plots``: the PNG plots of each report (never a verdict's input)."""
     if model == reference:
         raise InputError(
             f"certify: {model} against itself certifies nothing (it would agree by construction); "
@@ -170,7 +172,7 @@ def certify(
         scenarios = s.scenarios(overrides)
         needs.update({sc.name: required_capabilities(sc) for sc in scenarios})
         results = validate_scenarios(scenarios, out_dir / s.label, models=(reference, model), recording=False,
-                                     resume=resume, progress=progress, log=log)  # fmt: skip
+                                     plots=plots, resume=resume, progress=progress, log=log)  # fmt: skip
         write_reports(results, out_dir / s.label, f"Conformance of {model}: suite {s.source}")
         rows += [(s.label, r) for r in results]
     coverage = capability_coverage(frozenset(spec.capabilities), rows, needs)
