@@ -18,17 +18,18 @@ from comparisons.studies.paper import (
     write_paper_pages,
 )
 from reference_model import simulate
-from scenarios import trajectory
 
 
 @pytest.fixture(scope="module")
 def stored_run(tmp_path_factory):
-    """A validate-like folder with reference trajectories of three paper scenarios (shortened)."""
+    """A validate folder (the reference model against itself) of three paper scenarios (shortened)."""
+    from comparisons.runner import validate_scenarios
+
     root = tmp_path_factory.mktemp("paper")
-    for name in ("gg_pitch_impulse_fixed_flexible", "gg_pitch_impulse_fixed_rigid", "gg_roll_impulse_fixed_rigid"):
-        df = simulate(scenarios.load(name, ["output.duration_orbits=0.3"]))
-        trajectory.write(df, root / "scenarios" / name)
-        (root / "scenarios" / name / "trajectory.parquet").rename(root / "scenarios" / name / "a.parquet")
+    names = ("gg_pitch_impulse_fixed_flexible", "gg_pitch_impulse_fixed_rigid", "gg_roll_impulse_fixed_rigid")
+    validate_scenarios([scenarios.load(n, ["output.duration_orbits=0.3"]) for n in names], root,
+                       models=("reference", "reference"), recording=False, plots=False, progress=False,
+                       log=lambda _m: None)  # fmt: skip
     return root
 
 
@@ -59,7 +60,6 @@ def test_literal_readings_reproduce_the_former_library_numbers():
     """The *_literal scenarios keep the literal readings (roll about the local vertical, I22 = 18 along track, the
     physical tip fraction): the rigid closed form gives 39.6 deg of pitch there (39.7 with the flexible booms,
     0.2 deg), and the roll impulse about the vertical passes 60 deg of roll at 0.215 orbit (two output steps)."""
-    from reference_model import simulate
 
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible_literal", ["output.duration_orbits=0.3"])
     assert math.degrees(simulate(sc).pitch_rad.abs().max()) == pytest.approx(39.7, abs=0.2)
@@ -144,3 +144,22 @@ def test_paper_suite_validates_at_coarse_setting(tmp_path):
     assert rc == 0 and metrics["summary"]["passed"] == len(results)
     # the free-vibration cases of Figs. 7-8 run two bending periods (2100 s) so that their frequencies are judged
     assert all(r["window_end_s"] <= (2100.0 if n.startswith("gg_tip_") else 300.0) + 1e-9 for n, r in results.items())
+
+
+def test_paper_pages_refuse_a_trajectory_edited_after_judging(stored_run, tmp_path, capsys):
+    """xval paper measures the claims on a run's trajectories only as they were judged: one edited afterwards (its data
+    no longer match its result's artifact digest) is refused, exit 2 naming it, and nothing is drawn from it."""
+    import shutil
+
+    import pandas as pd
+
+    from comparisons.cli import main
+
+    run = tmp_path / "run"
+    shutil.copytree(stored_run, run)
+    path = run / "scenarios" / "gg_pitch_impulse_fixed_rigid" / "reference-A.parquet"
+    df = pd.read_parquet(path)
+    df["pitch_rad"] *= 1.01
+    df.to_parquet(path)
+    assert main(["paper", str(run), "--quiet"]) == 2
+    assert "not the trajectory its result was judged on" in capsys.readouterr().err

@@ -35,13 +35,27 @@ Runs = dict[str, pd.DataFrame]  # scenario name -> trajectory of one model
 
 def load_runs(run_dir: Path) -> dict[str, Runs]:
     """model -> scenario -> trajectory, from a validate output folder (``scenarios/NAME/MODEL.parquet``; the
-    model is read from each file's metadata, so partial trajectories of failed runs are left out)."""
+    model is read from each file's metadata, so partial trajectories of failed runs are left out). Each trajectory
+    must be the one its pair's result was judged on (``artifact_digests``): an edited, foreign or unrecorded file is
+    refused (ValueError naming it), never drawn or measured."""
+    from comparisons.core.identity import trajectory_digest
+    from comparisons.core.jsonio import read_json
+
     out: dict[str, Runs] = {}
     for case in sorted((Path(run_dir) / "scenarios").glob("*")):
+        recorded: dict[str, str] = {}
+        for result in case.glob("vs-*/result.json"):
+            doc = read_json(result, "result.json")
+            recorded.update((doc.get("artifact_digests") or {}) if isinstance(doc, dict) else {})
         for path in sorted(case.glob("*.parquet")):
             if path.stem.startswith("partial-"):
                 continue
+            rel = f"scenarios/{case.name}/{path.name}"
             df = trajectory.read(path)
+            if rel not in recorded:
+                raise ValueError(f"{path}: no result of this run records it (rerun xval validate): not measured")
+            if trajectory_digest(df) != recorded[rel]:
+                raise ValueError(f"{path}: not the trajectory its result was judged on (edited afterwards)")
             model = df.attrs.get("model")
             if model:
                 out.setdefault(str(model), {})[case.name] = df
@@ -62,9 +76,9 @@ def peak_deg(name: str, channel: str, until_orbit: float | None = None) -> Calla
 
 @functools.lru_cache(maxsize=64)
 def _library_scenario(name: str):
-    from scenarios import load
+    from scenarios import load_library
 
-    return load(name)
+    return load_library(name)  # a folder name of a stored run: a library name, never a path
 
 
 #: ``DataFrame.attrs`` key of the Scenario a study ran (a variant of the library scenario of that name)
