@@ -376,3 +376,19 @@ def test_identity_digests_are_exact():
     assert identity.trajectory_digest(df) == d0
     df.loc[1, "pitch_rad"] = np.nextafter(0.1, 1.0)
     assert identity.trajectory_digest(df) != d0
+
+
+def test_validate_with_nothing_applicable_says_so(plant, tmp_path, capsys):
+    """Every pair not applicable (a rigid-only model on a flexible case): exit 1 with 'no verdict: nothing applicable'
+    and the missing capability named on the console (before: exit 1 and '0/1 scenarios pass', no reason)."""
+    rc = main(["validate", "gg_pitch_impulse_fixed_flexible", "--models", "reference,plant", "--out", str(tmp_path),
+               *QUIET, *SHORT])  # fmt: skip
+    out = capsys.readouterr().out
+    assert rc == 1 and "no verdict: nothing applicable" in out and "plant lacks flexible_booms" in out
+
+
+def test_certify_names_the_suites_option_in_its_errors(tmp_path, capsys):
+    """An unknown suite given to certify --suites is named as --suites (before: '--suite nope')."""
+    assert main(["certify", "exudyn", "--suites", "nope", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--suites 'nope': unknown suite" in err
