@@ -22,11 +22,13 @@ SPEC = ModelSpec(
     description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha",
     simulate=simulate,
     # Exudyn's ObjectANCFCable has one isotropic bending stiffness: EI_v != EI_w is refused (ExudynModelError)
-    # and the cable node's slope carries no twist, so a tip body's transverse inertia must be axisymmetric.
+    # and the cable node's slope carries no twist, so a flexible boom's tip body must be axisymmetric (refused
+    # otherwise); a rigid boom's tip body is part of the hub body with its whole inertia C J C^T, so J_y != J_z is
+    # declared there (tests/test_capability_scenarios.py against the closed form).
     # exudyn.element = "beam3d" (ObjectBeamGeometricallyExact, exudyn_model/beam3d.py) takes EI_v != EI_w for
     # fixed-length booms with gravity off only, so anisotropic_bending stays undeclared (capabilities are static;
     # docs/exudyn-model.md, "Anisotropic bending")
-    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia"},
+    capabilities=frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia_on_flexible_booms"},
     column_prefix="exu_",
     source_packages=("exudyn_model", "scenarios"),
     refinements=refinements,

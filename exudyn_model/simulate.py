@@ -568,6 +568,13 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     opt = options_of(scenario)
     alloc_warning = exu_solver.solverCheckMemoryAllocationsThreshold
     EA, EI = _stiffness(scenario)
+    for i, b in enumerate(scenario.booms):
+        if not b.rigid and b.tip_inertia_kgm2[1] != b.tip_inertia_kgm2[2]:  # not declared: refuse, never run wrong
+            raise ExudynModelError(
+                f"booms[{i + 1}].tip_inertia_kgm2: a tip body with J_y != J_z ({b.tip_inertia_kgm2[1]:g}, "
+                f"{b.tip_inertia_kgm2[2]:g}) on a flexible boom: the cable's tip node has no twist, so its slope "
+                "carries J_y = J_z only (docs/exudyn-model.md, 'Tip bodies'); a rigid boom takes J_y != J_z"
+            )
     out_times = scenario.times_s()
     if len(out_times) < 2:
         raise ExudynModelError("output grid needs at least two times")

@@ -19,9 +19,10 @@ SPEC = ModelSpec(
     version=package_version(),
     description="assumed modes (cantilever eigenfunctions of s/L(t)), Kane's equations, numba; LSODA or Radau IIA",
     simulate=simulate,
-    # the tip body's transverse inertia is carried by the tip slope alone (docs/reference-model.md, section 9),
-    # which represents J_y = J_z only; properties along the material: section 10
-    capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia"},
+    # a flexible boom's tip body turns with the tip slope, which carries J_y = J_z only; a rigid boom's is fixed to
+    # the hub and carries J_y != J_z exactly (docs/reference-model.md, sections 9.3-9.4); properties along the
+    # material: section 10
+    capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia_on_flexible_booms"},
     column_prefix="ref_",
     source_packages=("reference_model", "scenarios"),
     refinements=refinements,

@@ -150,11 +150,18 @@ class ReferenceModel:
 
     def hub_inertia_with_tips(self) -> NDArray[np.float64]:
         """Hub inertia plus each tip body's axial moment J_x e_x e_x^T (doc 9.3: a boom without torsion turns its
-        tip body about the boom axis with the hub)."""
+        tip body about the boom axis with the hub) and, on a rigid boom whose tip body has J_y != J_z, the rest of
+        its transverse inertia (J_y - J_z) e_y e_y^T (doc 9.4: that body is fixed to the hub, and its J_z is carried
+        by the tip tangent, ``_tip_arrays``). Without such a tip body the sum is the one of the earlier model, term
+        for term."""
         J = np.array(self.scenario.hub.inertia, dtype=float)
         for b in self.booms:
             ex = b.C_Bb[:, 0]
-            J += b.spec.tip_inertia_kgm2[0] * np.outer(ex, ex)
+            Jx, Jy, Jz = b.spec.tip_inertia_kgm2
+            J += Jx * np.outer(ex, ex)
+            if not b.flexible and Jy != Jz:
+                ey = b.C_Bb[:, 1]
+                J += (Jy - Jz) * np.outer(ey, ey)
         return J
 
     def _tip_arrays(self) -> tuple:
@@ -164,7 +171,10 @@ class ReferenceModel:
         fs1 = foreshortening_integrals(B.kind, B.n, one)
         return (
             np.array([b.spec.tip_mass_kg for b in self.booms], dtype=float),
-            np.array([b.spec.tip_inertia_kgm2[1] for b in self.booms], dtype=float),  # J_y = J_z (capability)
+            # the transverse moment on the tip tangent (doc 9.3): J_y = J_z on a flexible boom (capability
+            # asymmetric_tip_inertia_on_flexible_booms is not declared), J_z on a rigid one, whose J_y - J_z is in the
+            # hub's inertia (doc 9.4); the two are the same number when J_y = J_z
+            np.array([b.spec.tip_inertia_kgm2[1 if b.flexible else 2] for b in self.booms], dtype=float),
             np.ascontiguousarray(evaluate(B.kind, B.n, one, 0)),
             np.ascontiguousarray(evaluate(B.kind, B.n, one, 1)),
             np.ascontiguousarray(evaluate(B.kind, B.n, one, 2)),

@@ -376,6 +376,7 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     KeyboardInterrupt or SystemExit propagates unchanged.
     """
     try:
+        _refuse_unmodelled(scenario)
         if scenario.hub_drive is not None:  # a prescribed hub rotation: only the modal coordinates are integrated
             from reference_model.driven import simulate_driven
 
@@ -386,6 +387,22 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
         if interrupt is not None:  # an interrupt that a compiled callee reported as another exception
             raise interrupt from None
         raise
+
+
+def _refuse_unmodelled(scenario: Scenario) -> None:
+    """Refuse what the model does not represent rather than run it wrong: a tip body with J_y != J_z on a flexible
+    boom (capability ``asymmetric_tip_inertia_on_flexible_booms``, not declared; docs/reference-model.md, section
+    9.4). The comparisons never run such a scenario (not applicable); this guards a direct call."""
+    for i, b in enumerate(scenario.booms):
+        if not b.rigid and b.tip_inertia_kgm2[1] != b.tip_inertia_kgm2[2]:
+            raise ReferenceModelError(
+                f"booms[{i + 1}].tip_inertia_kgm2: a tip body with J_y != J_z ({b.tip_inertia_kgm2[1]:g}, "
+                f"{b.tip_inertia_kgm2[2]:g}) on a flexible boom is not modelled (the body turns with the tip slope, "
+                "which carries J_y = J_z only: docs/reference-model.md, section 9.4); rigid = true, or J_y = J_z",
+                0.0,
+                np.zeros(0),
+                None,
+            )
 
 
 def _divergence_reason(model: ReferenceModel, y: NDArray[np.float64], defl_limit: NDArray[np.float64]) -> str:

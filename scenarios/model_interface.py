@@ -52,6 +52,9 @@ CAPABILITIES: dict[str, str] = {
     "it turns with the hub",
     "tip_masses": "a tip body on a boom: tip_mass_kg > 0 or tip_inertia_kgm2 with J_y = J_z (about the boom axis)",
     "asymmetric_tip_inertia": "a tip body whose transverse moments differ (tip_inertia_kgm2 with J_y != J_z)",
+    "asymmetric_tip_inertia_on_flexible_booms": "a tip body with J_y != J_z on a boom that bends (rigid = false): the "
+    "body turns with the tip slope, and its inertia about the two transverse axes depends on its twist about the "
+    "boom axis",
     "varying_properties": "boom density or bending stiffness varying along the material ([booms.distribution] or "
     "[booms.taper], scenarios/distribution.py)",
 }
@@ -103,6 +106,8 @@ def required_capabilities(scenario: Scenario) -> frozenset[str]:
         need.add("tip_masses")
     if any(b.tip_inertia_kgm2[1] != b.tip_inertia_kgm2[2] for b in booms):
         need.add("asymmetric_tip_inertia")
+        if any(not b.rigid and b.tip_inertia_kgm2[1] != b.tip_inertia_kgm2[2] for b in booms):
+            need.add("asymmetric_tip_inertia_on_flexible_booms")
     return frozenset(need)
 
 

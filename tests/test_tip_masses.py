@@ -280,33 +280,65 @@ def test_mass_properties_with_tip_bodies():
         np.testing.assert_allclose(mp.inertia_ref_B, J_O, rtol=1e-12, atol=1e-12 * np.abs(J_O).max())
 
 
-def test_rigid_despin_with_tip_bodies():
+#: the tip moments of the de-spin: axisymmetric, and J_y != J_z (a rigid boom's tip body is fixed to the hub, so the
+#: reference model and Exudyn carry its whole inertia: docs/reference-model.md, section 9.4)
+DESPIN_TIPS = {"axisymmetric": "[0.02, 0.01, 0.01]", "J_y != J_z": "[0.02, 0.005, 0.015]"}
+
+
+def _rigid_despin(tip_inertia: str, duration_s: float = 400.0) -> scenarios.Scenario:
+    return scenarios.load(
+        "spin_deploy_flexible",
+        ["booms.*.rigid=true", "booms.*.tip_mass_kg=0.5", f"booms.*.tip_inertia_kgm2={tip_inertia}",
+         "orbit.gravity=false", f"output.duration_s={duration_s}", "output.step_s=5.0", "reference.rtol=1e-10"],
+    )  # fmt: skip
+
+
+def _despin_izz(sc: scenarios.Scenario, t: np.ndarray) -> np.ndarray:
+    """I_zz(t) = I_hub + sum (rho L^3 / 3 + m_t L^2 + J_z): every boom in the hub x-y plane with its normal (z_i)
+    along hub z, so a tip body's moment about the spin axis is its J_z."""
+    total = sc.hub.inertia[2, 2] * np.ones_like(t)
+    for b in sc.booms:
+        assert tuple(b.normal) == (0.0, 0.0, 1.0)
+        Lt = b.length_m_at(t)
+        total += b.density_kgpm * Lt**3 / 3 + b.tip_mass_kg * Lt**2 + b.tip_inertia_kgm2[2]
+    return total
+
+
+@pytest.mark.parametrize("tip_inertia", DESPIN_TIPS.values(), ids=DESPIN_TIPS.keys())
+def test_rigid_despin_with_tip_bodies(tip_inertia: str):
     """Rigid booms with tip bodies deploying from a spinning hub, gravity off, all attached at the hub CM along
     +-x, +-y: no torque, so I_zz(t) omega_z(t) = I_zz(0) omega_z(0) with I_zz = I_hub + sum (rho L^3 / 3 +
-    m_t L^2 + J_t). Reference model at rtol 1e-10: tolerance 1e-8 relative on omega_z at every output time."""
-    sc = scenarios.load(
-        "spin_deploy_flexible",
-        ["booms.*.rigid=true", "booms.*.tip_mass_kg=0.5", "booms.*.tip_inertia_kgm2=[0.02, 0.01, 0.01]",
-         "orbit.gravity=false", "output.duration_s=400.0", "output.step_s=5.0", "reference.rtol=1e-10"],
-    )  # fmt: skip
+    m_t L^2 + J_z). Reference model at rtol 1e-10: tolerance 1e-8 relative on omega_z at every output time. With
+    J_y != J_z, taking J_y for the moment about the spin axis (the flexible boom's axisymmetric tip) would be 5.6e-4
+    off at t = 0."""
+    sc = _rigid_despin(tip_inertia)
     df = reference_simulate(sc)
-
-    def izz(t: np.ndarray) -> np.ndarray:
-        total = sc.hub.inertia[2, 2] * np.ones_like(t)
-        for b in sc.booms:
-            Lt = b.length_m_at(t)
-            total += b.density_kgpm * Lt**3 / 3 + b.tip_mass_kg * Lt**2 + b.tip_inertia_kgm2[1]
-        return total
-
     t = df.t_s.to_numpy()
     w = df.omega_z_radps.to_numpy()
-    np.testing.assert_allclose(w, izz(np.zeros(1)) * w[0] / izz(t), rtol=1e-8)
+    np.testing.assert_allclose(w, _despin_izz(sc, np.zeros(1)) * w[0] / _despin_izz(sc, t), rtol=1e-8)
+
+
+@pytest.mark.exudyn
+def test_models_agree_on_the_rigid_tip_bodies_momentum():
+    """The rigid de-spin with J_y != J_z at t = 0, in both models: H_z = I_zz(0) omega_z(0), the J_z of every tip
+    body included, to round-off (1e-12 relative; J_y in its place would be 5.6e-4 off), from two independent
+    assemblies of the rigid tip body (the reference's point mass, tip-tangent 'point' J_z and hub term
+    (J_y - J_z) e_y e_y^T; Exudyn's hub body with C diag(J) C^T)."""
+    pytest.importorskip("exudyn")
+    from exudyn_model import simulate as exudyn_simulate
+
+    short = _rigid_despin(DESPIN_TIPS["J_y != J_z"], duration_s=10.0)
+    expected = _despin_izz(short, np.zeros(1))[0]
+    for df in (reference_simulate(short), exudyn_simulate(short)):
+        assert df.H_z_Nms.iloc[0] == pytest.approx(expected * df.omega_z_radps.iloc[0], rel=1e-12)
+        assert np.hypot(df.H_x_Nms.iloc[0], df.H_y_Nms.iloc[0]) < 1e-12 * abs(df.H_z_Nms.iloc[0])
 
 
 def test_schema_tip_body_keys_and_capabilities():
-    """Schema: defaults, the triangle inequality, the ranges, and the capabilities a tip body requires; the
-    Basilisk and example models do not declare ``tip_masses``, the two full models do not declare
-    ``asymmetric_tip_inertia``."""
+    """Schema: defaults, the triangle inequality, the ranges, and the capabilities a tip body requires (J_y != J_z:
+    ``asymmetric_tip_inertia``, on a flexible boom also ``asymmetric_tip_inertia_on_flexible_booms``); the Basilisk
+    and example models do not declare ``tip_masses``, the two full models declare ``asymmetric_tip_inertia`` (rigid
+    booms: tests/test_capability_scenarios.py) but not its flexible case."""
     from scenarios.model_interface import CAPABILITIES
 
     base = scenarios.load("spin_deploy_flexible")
@@ -319,19 +351,60 @@ def test_schema_tip_body_keys_and_capabilities():
     assert required_capabilities(inertia_only) >= {"tip_masses"}
     assert "asymmetric_tip_inertia" not in required_capabilities(inertia_only)
     skew = scenarios.load("spin_deploy_flexible", ["booms.1.tip_inertia_kgm2=[0.2, 0.05, 0.15]"])
-    assert "asymmetric_tip_inertia" in required_capabilities(skew)
+    assert {"asymmetric_tip_inertia", "asymmetric_tip_inertia_on_flexible_booms"} <= required_capabilities(skew)
+    rigid_skew = scenarios.load("spin_deploy_flexible", ["booms.1.tip_inertia_kgm2=[0.2, 0.05, 0.15]",
+                                                         "booms.1.rigid=true"])  # fmt: skip
+    assert "asymmetric_tip_inertia" in required_capabilities(rigid_skew)
+    assert "asymmetric_tip_inertia_on_flexible_booms" not in required_capabilities(rigid_skew)
     with pytest.raises(ScenarioError, match="triangle inequality"):
         scenarios.load("spin_deploy_flexible", ["booms.1.tip_inertia_kgm2=[1.0, 0.1, 0.1]"])
     with pytest.raises(ScenarioError, match="tip_mass_kg"):
         scenarios.load("spin_deploy_flexible", ["booms.1.tip_mass_kg=-1.0"])
-    assert {"tip_masses", "asymmetric_tip_inertia"} <= set(CAPABILITIES)
+    assert {"tip_masses", "asymmetric_tip_inertia", "asymmetric_tip_inertia_on_flexible_booms"} <= set(CAPABILITIES)
     from basilisk_model.options import CAPABILITIES as BSK
     from reference_model import SPEC as REF
 
     assert "tip_masses" not in BSK
-    assert "tip_masses" in REF.capabilities and "asymmetric_tip_inertia" not in REF.capabilities
+    assert {"tip_masses", "asymmetric_tip_inertia"} <= REF.capabilities
+    assert "asymmetric_tip_inertia_on_flexible_booms" not in REF.capabilities
+    assert REF.missing(skew) and not REF.missing(rigid_skew)
     try:
         from exudyn_model import SPEC as EXU
     except ImportError:  # pragma: no cover
         return
-    assert "tip_masses" in EXU.capabilities and "asymmetric_tip_inertia" not in EXU.capabilities
+    assert {"tip_masses", "asymmetric_tip_inertia"} <= EXU.capabilities
+    assert "asymmetric_tip_inertia_on_flexible_booms" not in EXU.capabilities
+
+
+def test_flexible_asymmetric_tip_bodies_are_refused_by_both_models():
+    """A tip body with J_y != J_z on a flexible boom is what neither model represents (the tip slope or the cable's
+    tip node carries one transverse moment): called directly, each refuses it naming the key rather than run it
+    with J_y for both; the comparisons never run it (not applicable: asymmetric_tip_inertia_on_flexible_booms)."""
+    from reference_model import ReferenceModelError
+
+    sc = scenarios.load("analytic_cantilever_modes", ["booms.1.tip_inertia_kgm2=[0.2, 0.05, 0.15]"])
+    with pytest.raises(ReferenceModelError, match=r"booms\[1\]\.tip_inertia_kgm2"):
+        reference_simulate(sc)
+    try:
+        from exudyn_model import ExudynModelError
+        from exudyn_model import simulate as exudyn_simulate
+    except ImportError:  # pragma: no cover
+        return
+    with pytest.raises(ExudynModelError, match=r"booms\[1\]\.tip_inertia_kgm2"):
+        exudyn_simulate(sc)
+
+
+def test_axisymmetric_tip_bodies_assemble_as_before():
+    """The rigid boom's J_y != J_z term acts only when J_y != J_z: with axisymmetric tip bodies (J_y = J_z) on rigid
+    and flexible booms the reference model's hub inertia is exactly the hub's plus J_x e_x e_x^T and the moment on the
+    tip tangent exactly J_y, as before the term existed (bit for bit: every trajectory without such a tip body, the
+    quick-suite baselines and the paper claims among them, is unchanged)."""
+    sc = scenarios.load("spin_deploy_flexible", [*TIPS, "booms.3.rigid=true"])
+    model = ReferenceModel(sc)
+    expected = np.array(sc.hub.inertia, dtype=float)
+    for b in model.booms:
+        ex = b.C_Bb[:, 0]
+        expected += b.spec.tip_inertia_kgm2[0] * np.outer(ex, ex)
+    assert np.array_equal(model.hub_inertia_with_tips(), expected)
+    tip_J = model._tip_arrays()[1]
+    assert np.array_equal(tip_J, np.array([b.tip_inertia_kgm2[1] for b in sc.booms]))
