@@ -94,7 +94,8 @@ def test_three_models_each_compared_with_the_first(installed, tmp_path):
 
 
 def test_certify_writes_a_conformance_report(installed, tmp_path):
-    """xval certify on the analytic suite: the rigid cases pass, the flexible and deploying ones are not
+    """xval certify on the analytic suite: the rigid cases pass (the skewed, offset booms among them: the example's
+    own mass properties of rods from their attachment points), the flexible, deploying and tip-body ones are not
     applicable with the capability named, and the model conforms (exit 0)."""
     proc = xval(installed, "certify", "rigid_gg", "--suites", "analytic", "--out", str(tmp_path), "--quiet")
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -102,6 +103,8 @@ def test_certify_writes_a_conformance_report(installed, tmp_path):
     verdicts = {r["name"]: r["verdict"] for r in doc["results"]}
     assert verdicts["analytic_pitch_libration"] == "pass" and verdicts["analytic_pitch_eccentric"] == "pass"
     assert verdicts["analytic_spin_deploy_stiff"] == "not applicable" and doc["conforms"]
+    assert verdicts["analytic_libration_offset_skew_booms"] == "pass"
+    assert verdicts["analytic_libration_asymmetric_tip_bodies"] == "not applicable"
     md = (tmp_path / "conformance.md").read_text()
     assert "CONFORMS" in md and "deployment" in md and (tmp_path / "analytic" / "report.html").exists()
 
