@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.optimize import brentq
 
 from scenarios.library import apply_overrides, library_paths, load, read_toml
 from scenarios.model_interface import required_capabilities
@@ -23,6 +24,14 @@ exu_sim = importlib.import_module("exudyn_model.simulate")
 
 #: Southwell coefficient of the first flapping mode of a uniform cantilever rotating about its root (hub radius 0)
 SOUTHWELL_K1 = 1.193
+#: first root of cos(b) cosh(b) = -1
+BETA1 = 1.8751040687119611
+#: first flapping frequency of a uniform cantilever rotating about its root (hub radius 0), omega / sqrt(EI / rho L^4),
+#: at the non-dimensional rotation speeds Omega / sqrt(EI / rho L^4) = 0 .. 12: the exact (Frobenius series) values
+#: of Wright, Smith, Thresher & Wang (1982), "Vibration modes of centrifugally stiffened beams", J. Appl. Mech.
+#: 49(1), 197-202, Table 1, as reproduced by later work (e.g. Banerjee 2000, J. Sound Vib. 233(5), 857-875)
+WRIGHT_1982_FLAP = (3.5160, 3.6816, 4.1373, 4.7973, 5.5850, 6.4495, 7.3604, 8.2996, 9.2568, 10.2257, 11.2023,
+                    12.1843, 13.1702)  # fmt: skip
 
 
 def _library(name: str, overrides: list[str] | None = None) -> Scenario:
@@ -146,19 +155,34 @@ def test_kane_spinup_bounded_returns_and_models_agree(kane_runs):
 
 def test_kane_spinup_without_foreshortening_diverges(kane_runs):
     """Without the foreshortening (geometric stiffening) terms the in-plane frequency falls as
-    omega^2 = omega_0^2 - Omega^2, and the beam diverges once the rate passes omega_0 = 3.80 rad/s: the classic
-    failure of the linear theory that Kane et al. (1987) exposed. The reference model stops (deflection beyond half
-    the length) after the rate passes omega_0, with the tip beyond 5 x the correct peak."""
+    omega^2 = omega_0^2 - Omega^2, and the beam diverges once the rate passes the first cantilever frequency
+    omega_0 = (beta_1 L / L)^2 sqrt(EI / rho A) = 3.7977 rad/s (beta_1 L = 1.8751), which the spin-up profile passes
+    at t = 8.51 s: the classic failure of the linear theory that Kane et al. (1987) exposed. The reference model
+    stops at the first output time after that at which a modal coordinate exceeds half the boom's length
+    (|a_k| > 0.5 L = 5 m, reference_model.simulate.DEFLECTION_LIMIT_FRACTION; with the modes of unit mean square a
+    first-mode coordinate a is a tip deflection of 2 a), with the tip beyond 5 x the correct peak. The scenario's
+    text states those numbers (it said 3.75 rad/s and about 9 s, and a deflection limit)."""
     _, ref, _ = kane_runs
     correct_peak = np.abs(ref.boom1_tip_v_m.to_numpy()).max()
     sc = _library("literature_kane_spinup_no_stiffening")
+    b = sc.booms[0]
+    omega0 = (BETA1 / b.length_start_m) ** 2 * math.sqrt(b.bending_stiffness_v_Nm2 / b.density_kgpm)
+    assert omega0 == pytest.approx(3.7977, abs=5e-5)
+    t_cross = brentq(lambda t: sc.hub_drive.angle_rate_accel(t)[1] - omega0, 0.0, sc.hub_drive.spinup_time_s)
+    assert t_cross == pytest.approx(8.51, abs=5e-3)
+    text = sc.raw["assumptions"]
+    assert "3.7977 rad/s" in text and "8.51 s" in text and "3.75 rad/s" not in text
     with pytest.raises(ref_sim.ReferenceModelError) as info:
         ref_sim.simulate(sc)
     err = info.value
-    omega0 = 1.8751**2 * math.sqrt(14000.0 / 1.2) / 10.0**2
-    t_cross = next(t for t in np.arange(0, 15, 0.001) if sc.hub_drive.angle_rate_accel(t)[1] > omega0)
     assert err.t_s > t_cross
-    assert np.abs(err.partial.boom1_tip_v_m.to_numpy()).max() > 5.0 * correct_peak
+    assert "modal deflection exceeded 50% of its boom's length" in str(err)
+    n_q = 2 * ref_sim.options_of(sc).modes_per_direction  # one flexible boom, v and w
+    a = err.state[7 : 7 + n_q]  # the state [q, omega, a, adot] at the failure
+    assert np.abs(a).max() > ref_sim.DEFLECTION_LIMIT_FRACTION * b.total_length_m
+    last = err.partial.boom1_tip_v_m.to_numpy()
+    assert np.abs(last).max() > 5.0 * correct_peak
+    assert err.partial.t_s.iloc[-1] < err.t_s <= err.partial.t_s.iloc[-1] + sc.output.step_s + 1e-9
 
 
 # --------------------------------------------------------------------------- centrifugal stiffening
@@ -169,14 +193,74 @@ def _zero_crossing_frequency(t: np.ndarray, x: np.ndarray) -> float:
     return 2.0 * math.pi * (len(tc) - 1) / (tc[-1] - tc[0])
 
 
+def rotating_cantilever_flap(speed: float, terms: int = 300) -> float:
+    """The exact first flapping frequency mu = omega / sqrt(EI / rho L^4) of a uniform Euler-Bernoulli cantilever
+    rotating about its root (hub radius 0) at the non-dimensional speed lambda = Omega / sqrt(EI / rho L^4).
+
+    In x = s / L the mode obeys w_xxxx - (lambda^2 / 2) ((1 - x^2) w_x)_x = mu^2 w (the centrifugal tension
+    rho Omega^2 (L^2 - s^2) / 2), clamped at x = 0 (w = w_x = 0) and free at x = 1 (w_xx = 0, and w_xxx = 0 since
+    the tension vanishes there). Frobenius: w = sum a_n x^n with a_0 = a_1 = 0 and
+    (n+4)(n+3)(n+2)(n+1) a_(n+4) = (lambda^2 / 2) ((n+2)(n+1) a_(n+2) - n(n+1) a_n) + mu^2 a_n, an entire series;
+    mu is the first root of the 2 x 2 determinant of the free-end conditions on the solutions of (a_2, a_3) =
+    (1, 0) and (0, 1), bracketed on a 0.01 grid and refined by Brent's method (Wright et al. 1982 solve the same
+    problem by the same method)."""
+    lam2 = speed * speed
+
+    def det(mu: float) -> float:
+        ends = []
+        for a2, a3 in ((1.0, 0.0), (0.0, 1.0)):
+            a = [0.0] * (terms + 4)
+            a[2], a[3] = a2, a3
+            for n in range(terms):
+                a[n + 4] = (0.5 * lam2 * ((n + 2) * (n + 1) * a[n + 2] - n * (n + 1) * a[n]) + mu * mu * a[n]) / (
+                    (n + 4) * (n + 3) * (n + 2) * (n + 1)
+                )
+            w_xx = sum(n * (n - 1) * a[n] for n in range(2, terms + 4))
+            w_xxx = sum(n * (n - 1) * (n - 2) * a[n] for n in range(3, terms + 4))
+            ends.append((w_xx, w_xxx))
+        return ends[0][0] * ends[1][1] - ends[0][1] * ends[1][0]
+
+    lo, f_lo = 1.0, det(1.0)
+    while True:
+        hi = lo + 0.01
+        f_hi = det(hi)
+        if f_lo * f_hi < 0.0:
+            return brentq(det, lo, hi, xtol=1e-14, rtol=1e-15)
+        lo, f_lo = hi, f_hi
+
+
+def test_exact_rotating_cantilever_table_and_southwell():
+    """The rotating-cantilever eigenvalue above reproduces the published exact table (Wright et al. 1982, first
+    flapping mode at lambda = 0 .. 12) to its four decimals, and is converged in the series (150 and 300 terms agree
+    to 1e-12). At the rate of the stiffening test below (Omega = 3 rad/s on the Kane beam: lambda = 2.7775) it gives
+    flap 5.00860 rad/s and lead-lag sqrt(omega_flap^2 - Omega^2) = 4.01074 rad/s (the in-plane equation has the
+    extra -rho Omega^2 v), and Southwell's omega^2 = omega_0^2 + 1.193 Omega^2 (lag: 0.193) is 0.147 % (flap) and
+    0.229 % (lag) above them: not "within 0.2 %", as the test used to say, which is why the models are now judged
+    against the exact values."""
+    for k, published in enumerate(WRIGHT_1982_FLAP):
+        assert rotating_cantilever_flap(float(k)) == pytest.approx(published, abs=6e-5), k
+    unit = math.sqrt(14000.0 / (1.2 * 10.0**4))  # sqrt(EI / rho L^4) of the Kane beam
+    lam = 3.0 / unit
+    assert lam == pytest.approx(2.7775, abs=1e-4)
+    mu = rotating_cantilever_flap(lam)
+    assert abs(rotating_cantilever_flap(lam, terms=150) - mu) < 1e-12
+    flap, lag = mu * unit, math.sqrt(mu * mu - lam * lam) * unit
+    assert flap == pytest.approx(5.00860, abs=1e-5) and lag == pytest.approx(4.01074, abs=1e-5)
+    omega0_sq = (BETA1**2 * unit) ** 2
+    southwell_flap = math.sqrt(omega0_sq + SOUTHWELL_K1 * 9.0) / flap - 1.0
+    southwell_lag = math.sqrt(omega0_sq + (SOUTHWELL_K1 - 1.0) * 9.0) / lag - 1.0
+    assert southwell_flap == pytest.approx(1.47e-3, abs=1e-5) and southwell_lag == pytest.approx(2.29e-3, abs=1e-5)
+
+
 @pytest.mark.parametrize("model", ["reference", "exudyn"])
-def test_constant_rate_stiffening_follows_southwell(model):
-    """A 10 m cantilever on a hub driven at a constant Omega = 3 rad/s (Omega / sqrt(EI / rho L^4) = 2.8), released
-    from a 1 % first-mode deflection in both planes: the flapping (out-of-plane) frequency follows Southwell's
-    omega^2 = omega_0^2 + k Omega^2, k = 1.193 for the first mode of a uniform cantilever rotating about its root,
-    and the lead-lag (in-plane) one omega^2 = omega_0^2 + (k - 1) Omega^2. Tolerance 1 %: Southwell's form with a
-    constant k is within 0.2 % of the exact rotating-beam eigenvalue at this rate, the frequency read from ~12 zero
-    crossings to ~0.3 %, and the omitted stiffening would be 30 % off (flap) and 10 % (lag)."""
+def test_constant_rate_stiffening_matches_the_exact_rotating_beam(model):
+    """A 10 m cantilever on a hub driven at a constant Omega = 3 rad/s (Omega / sqrt(EI / rho L^4) = 2.78), released
+    from a 1 % first-mode deflection in both planes: the flapping (out-of-plane) and lead-lag (in-plane) frequencies
+    against the exact eigenvalues of the rotating cantilever (rotating_cantilever_flap; lag^2 = flap^2 - Omega^2).
+    Tolerance 0.3 %: the frequency read from ~12 zero crossings of a signal that carries the higher modes and the
+    1 % amplitude's nonlinearity (measured: reference at 4 modes 0.00 % and +0.003 %, Exudyn at 8 elements -0.01 %
+    and -0.05 %); Southwell's approximation would be 0.15 % and 0.23 % off, the omitted stiffening 30 % (flap) and
+    10 % (lag)."""
     sc = _with_drive(
         {"axis": [0.0, 0.0, 1.0], "t_s": [0.0, 1.0], "rate_radps": [3.0, 3.0]},
         output={"duration_s": 16.0, "step_s": 0.01},
@@ -188,12 +272,13 @@ def test_constant_rate_stiffening_follows_southwell(model):
     sc = Scenario.from_dict(data)
     df = (ref_sim if model == "reference" else exu_sim).simulate(sc)
     t = df.t_s.to_numpy()
-    omega0_sq = (1.8751**2 * math.sqrt(14000.0 / 1.2) / 100.0) ** 2
     W = 3.0
+    unit = math.sqrt(14000.0 / (1.2 * 10.0**4))
+    exact_flap = rotating_cantilever_flap(W / unit) * unit
     flap = _zero_crossing_frequency(t, df.boom1_tip_w_m.to_numpy())
     lag = _zero_crossing_frequency(t, df.boom1_tip_v_m.to_numpy())
-    assert flap == pytest.approx(math.sqrt(omega0_sq + SOUTHWELL_K1 * W * W), rel=0.01)
-    assert lag == pytest.approx(math.sqrt(omega0_sq + (SOUTHWELL_K1 - 1.0) * W * W), rel=0.01)
+    assert flap == pytest.approx(exact_flap, rel=3e-3)
+    assert lag == pytest.approx(math.sqrt(exact_flap**2 - W * W), rel=3e-3)
 
 
 # --------------------------------------------------------------------------- extrusion from a rotating base
@@ -272,3 +357,21 @@ def test_literature_suite_validates_at_coarse_setting(tmp_path):
     assert set(results) == {e.name for e in suite("literature-coarse")}
     failed = {n: (r["verdict"], r["worst_channel"], r["error"]) for n, r in results.items() if r["verdict"] != "pass"}
     assert not failed and rc == 0
+
+
+# --------------------------------------------------------------------------- deviations from the published beam
+def test_kane_beam_deviations_are_as_stated(kane_runs):
+    """The library's Kane beam deviates from some reproductions of the paper in two numbers, which the scenarios and
+    docs/literature.md state with their effect: rho A = 1.2 kg/m against 2766.67 kg/m^3 x 4e-4 m^2 = 1.1067 kg/m
+    (the reference model's peak tip deflection is then 7.9 % smaller: 0.530 against 0.575 m; stated as 'about 8 %',
+    checked to 7-9 %), and the Exudyn cables' EA = 1e7 N against the beam's E A = 7e10 Pa x 4e-4 m^2 = 2.8e7 N
+    (Exudyn runs at 2.8e7 N too and its tip moves by 0.16 mm, 0.03 % of the peak: checked below 0.1 %)."""
+    sc, ref, exu = kane_runs
+    light = ref_sim.simulate(_library("literature_kane_spinup", ["booms.1.density_kgpm=1.106668"]))
+    peak, peak_light = np.abs(ref.boom1_tip_v_m.to_numpy()).max(), np.abs(light.boom1_tip_v_m.to_numpy()).max()
+    assert 0.07 < 1.0 - peak_light / peak < 0.09
+    stiff = exu_sim.simulate(_library("literature_kane_spinup", ["exudyn.axial_stiffness_N=2.8e7"]))
+    assert np.abs(stiff.boom1_tip_v_m.to_numpy() - exu.boom1_tip_v_m.to_numpy()).max() < 1e-3 * peak
+    for name in ("literature_kane_spinup", "literature_kane_spinup_no_stiffening"):
+        text = read_toml(library_paths()[name])["assumptions"]
+        assert "1.1067 kg/m" in text and "2.8e7 N" in text and "about 8 %" in text, name
