@@ -474,7 +474,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.add_argument("--suites", default=None,
                    help="comma-separated suites: built-in names (xval suites) or paths to your own (a folder of "
-                   "scenario files, a scenario file, a suite file); default analytic,paper")  # fmt: skip
+                   "scenario files, a scenario file, a suite file); default analytic,paper,capabilities")  # fmt: skip
     p.add_argument("--suite", action="append", default=[], metavar="NAME_OR_PATH",
                    help="one more suite (repeatable), e.g. your own folder of scenario files")  # fmt: skip
     p.add_argument("--no-resume", action="store_true", help="judge every scenario again (no stored result reused)")

@@ -34,7 +34,7 @@ from scenarios.atomic import atomic_write_bytes
 from scenarios.model_interface import CAPABILITIES, required_capabilities
 from scenarios.suites import SuiteEntry, is_suite_path, suite, suite_from_path
 
-DEFAULT_SUITES = ("analytic", "paper")
+DEFAULT_SUITES = ("analytic", "paper", "capabilities")  # with these, every capability is exercised
 CONFORMS = "CONFORMS"
 CONFORMS_ON_TESTED = "CONFORMS ON WHAT WAS TESTED (declared capabilities untested)"
 DOES_NOT_CONFORM = "DOES NOT CONFORM"
