@@ -2,7 +2,7 @@
 
     xval list [--tag TAG]                       the built-in scenario library
     xval models                                 the registered models and their capabilities
-    xval certify MODEL --out DIR [--suites analytic,paper] [--suite PATH]   conformance of a model vs the reference
+    xval certify MODEL --out DIR [--suites analytic,paper,capabilities] [--suite PATH]   conformance vs the reference
     xval verify DIR [--rerun --out DIR2]        does a certificate or validation folder still hold here?
     xval suites                                 the named suites
     xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
