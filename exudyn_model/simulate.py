@@ -39,6 +39,9 @@ DEFLECTION_LIMIT_FRACTION = 0.5
 #: J_max |omega|^2 or the cable's EA (about 60 round-off floors of the hub terms, measured 1.6e-16 J omega^2, and 3
 #: of the axial ones, ~3e-15 EA; newton_absolute_tolerance)
 NEWTON_TOLERANCE_PER_FORCE = 1.0e-14
+#: elements per boom up to which the axial round-off floor is the one measured at the default 8 (above it the floor
+#: grows like elements^1.5: newton_absolute_tolerance)
+NEWTON_FLOOR_ELEMENTS = 8
 
 #: the prefix of this model's extra trajectory columns (``exudyn_model/outputs.py``, ``ModelSpec.column_prefix``)
 EXTRA_PREFIX = "exu_"
@@ -142,13 +145,22 @@ def newton_absolute_tolerance(scenario: Scenario, EA: dict[int, float]) -> tuple
     * the cable's axial force ``EA eps r'``, whose strain ``eps`` is a difference of O(1) numbers: ``F = EA`` (the
       largest EA used): at EA = 1e7 N (the literature cases) the residual stalled between 3e-8 and 5e-8 N.
 
+    The axial floor grows with the elements per boom ``n`` above the default 8: the slope of an element is a
+    difference of nodal positions of the boom's reach over its length (a relative round-off of ~n 1e-16 per
+    coordinate), summed into one L2 norm over ~sqrt(n) more coordinates, so the axial force counts
+    ``EA (n / 8)^1.5`` (measured on ``gg_pitch_impulse_fixed_flexible``, EA = 1e5 N: the residual stalled in
+    (1e-8, 2e-8] N at 64 elements, in (2e-8, 4e-8] N at 96 and 128, so the configured 1e-8 N failed the first
+    step from 64 elements on; the factor gives 2.3e-8 and 6.4e-8 N, and is 1 up to 8 elements).
+
     The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both (``EA``: the axial stiffness used per
     flexible boom, :func:`_stiffness`): about 60 floors of the hub terms and 3 of the axial ones, never tighter than
     configured; the configured 1e-8 N for every library scenario but the EA = 1e7 N literature cases (1e-7 N).
     """
     J = float(np.linalg.eigvalsh(hub_mass_properties(scenario, 0.0).inertia_ref_B).max())
     w = float(np.linalg.norm(initial_omega_B(scenario)))
-    F = max(J * w * w, max(EA.values(), default=0.0))
+    n = options_of(scenario).elements_per_boom
+    axial = max(EA.values(), default=0.0) * max(1.0, n / NEWTON_FLOOR_ELEMENTS) ** 1.5
+    F = max(J * w * w, axial)
     return max(options_of(scenario).newton_absolute_tolerance, NEWTON_TOLERANCE_PER_FORCE * F), F
 
 

@@ -55,6 +55,25 @@ def test_unreachable_newton_tolerance_is_raised_to_the_residual_floor():
     assert df.t_s.iloc[-1] == pytest.approx(100.0)
 
 
+def test_the_axial_floor_grows_with_the_elements_only_above_the_default():
+    """The tolerance's axial term is EA (n / 8)^1.5 above 8 elements per boom (the floor measured there: in
+    (2e-8, 4e-8] N at 128 elements for EA = 1e5 N, docs/exudyn-model.md) and EA itself up to 8, so that every run at
+    the default 8 elements or fewer uses the tolerance it used before (compared exactly, for the library's EA = 1e5
+    and 1e7 N cases)."""
+    from exudyn_model.simulate import _stiffness, newton_absolute_tolerance
+
+    for name in ("gg_pitch_impulse_fixed_flexible", "literature_kane_spinup"):
+        for n in (1, 4, 8):
+            sc = scenarios.load(name, [f"exudyn.elements_per_boom={n}"])
+            EA, _ = _stiffness(sc)
+            tol, F = newton_absolute_tolerance(sc, EA)
+            assert F >= max(EA.values()) and tol == max(1e-8, 1e-14 * F)
+            assert F == newton_absolute_tolerance(scenarios.load(name), EA)[1]
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", ["exudyn.elements_per_boom=128"])
+    tol, F = newton_absolute_tolerance(sc, _stiffness(sc)[0])
+    assert F == pytest.approx(1e5 * 16**1.5) and tol == pytest.approx(6.4e-8) and tol > 4e-8
+
+
 def test_anisotropic_bending_is_rejected():
     """Exudyn's cable has one bending stiffness: EI_v != EI_w is refused with the key in the message."""
     sc = scenarios.load(
