@@ -190,6 +190,10 @@ MAX_REVOLUTIONS = 1.0e4
 MIN_ORBIT_RADIUS_PER_BOOM_REACH = 1.0e3
 MAX_DEPLOY_RATE_MPS = RANGES["booms[*].deploy_rate_mps"].hi
 MAX_DRIVE_ACCEL_RADPS2 = 100.0
+#: booms of a scenario: at least one (the suite compares boom dynamics; a bare hub is no problem of it, and the
+#: Exudyn model has nothing to mesh), at most MAX_BOOMS
+MIN_BOOMS = 1
+MAX_BOOMS = 16
 
 #: name, bound, what it bounds, reason; the second table of docs/scenarios.md
 IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
@@ -210,6 +214,10 @@ IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
      "as the angular rate; the drive's revolutions count in the revolutions bound"),
     ("hub drive acceleration", MAX_DRIVE_ACCEL_RADPS2, "max |theta''| of [hub_drive] (rad/s^2)",
      "10 rad/s reached in 0.1 s: beyond any hub drive; both models resolve the drive's time scale"),
+    ("booms", MAX_BOOMS, f"the [[booms]] tables (at least {MIN_BOOMS})",
+     "the paper's program took six booms and the library's most is 6 (six_boom_skewed_deploying); 16 leaves room "
+     "for studies of cost growth; the models' cost grows with every boom (1000 booms: more than 5 min for a 60 s "
+     "run); a bare hub has no boom dynamics to compare"),
 )  # fmt: skip
 
 
@@ -219,6 +227,8 @@ def range_table_markdown() -> str:
     lines += ["", "| bound | limit | on | reason |", "|---|---|---|---|"]
     for name, value, on, reason in IMPLIED_BOUNDS:
         limit = (">= " if name.startswith("perigee") else "<= ") + format_number(value)
+        if name == "booms":
+            limit = f"{MIN_BOOMS} to {MAX_BOOMS}"
         lines.append(f"| {name} | {limit} | {on} | {reason} |")
     return "\n".join(lines)
 
@@ -799,6 +809,11 @@ class Scenario:
         raw_booms = data.get("booms", [])
         if not isinstance(raw_booms, list):
             raise ScenarioError(f"booms: expected an array of tables [[booms]], got {show_value(raw_booms)}")
+        if not MIN_BOOMS <= len(raw_booms) <= MAX_BOOMS:
+            raise ScenarioError(
+                f"booms: {len(raw_booms)} [[booms]] tables; a scenario has {MIN_BOOMS} to {MAX_BOOMS} booms "
+                "(docs/scenarios.md, bounds)"
+            )
         booms = tuple(BoomSpec.from_table(_table(b, f"booms[{i + 1}]")) for i, b in enumerate(raw_booms))
         names = [b.name for b in booms]
         if len(set(names)) != len(names):
