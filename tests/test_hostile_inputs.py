@@ -470,6 +470,8 @@ PROBES: list[Probe] = [
           2, "booms: 1000 [[booms]] tables; a scenario has 1 to 16 booms", "accepted (still running after 5 min)"),
     Probe("booms-none", S3, "`xval show booms.toml`, a scenario without booms", "cli", cli(scenario_with_booms(0)), 2,
           "booms: 0 [[booms]] tables", "accepted; Exudyn failed with a raw numpy error"),
+    Probe("all-nan-motion", S3, "`xval compare REF B.parquet`, every channel of B NaN", "cli", all_nan_motion, 1,
+          "motion of B: undetermined [undetermined: no finite attitude samples]", "B called a bounded libration"),
     Probe("exudyn-128-elements", S3, "`xval run gg_pitch_impulse_fixed_flexible --model exudyn --set "
           "exudyn.elements_per_boom=128` (the top of its range)", "cli",
           cli(lambda tmp: ["run", "gg_pitch_impulse_fixed_flexible", "--model", "exudyn", "--out", str(tmp / "o"),

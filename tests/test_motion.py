@@ -25,10 +25,13 @@ from comparisons.core.motion import (
     BOUNDED,
     TEST_JACOBI,
     TEST_NO_ESCAPE,
+    TEST_NO_FINITE,
+    TEST_NON_FINITE,
     TEST_PITCH,
     TEST_ROLL,
     TEST_SPIN_AXIS,
     TUMBLING,
+    UNDETERMINED,
     classify,
     classify_angles,
     excursion_time,
@@ -48,6 +51,28 @@ def _rates(sc):
 
 
 # --------------------------------------------------------------------------- the pure function
+def test_a_history_without_finite_samples_is_undetermined_never_bounded():
+    """All-NaN angles (a model that blew up, a file of NaNs) are no bounded libration: undetermined, no tumbling,
+    no large excursion. A bounded history whose last samples turn NaN is undetermined too (the run past the NaN
+    shows nothing); one that tumbled before its NaN samples stays tumbling, with the time the NaN start."""
+    t = np.arange(0.0, 1000.0, 1.0)
+    w = 2 * math.pi / 400.0
+    zero = np.zeros_like(t)
+    nan = np.full_like(t, np.nan)
+    m = classify_angles(t, nan, nan, nan)
+    assert m.kind == UNDETERMINED and m.test == TEST_NO_FINITE and not m.tumbling and not m.large_excursion
+    assert m.evidence["finite_samples"] == 0
+    lib = 30 * DEG * np.sin(w * t)
+    lib[900:] = np.nan
+    m = classify_angles(t, lib, zero, zero)
+    assert m.kind == UNDETERMINED and m.test == TEST_NON_FINITE and m.evidence["non_finite_from_s"] == 900.0
+    roll = np.pi - np.mod(np.pi - w * t, 2 * np.pi)  # circulating: out of the well at 101 s
+    roll[900:] = np.nan
+    m = classify_angles(t, roll, zero, zero)
+    assert m.kind == TUMBLING and m.test == TEST_ROLL and m.tumbling_time_s == t[np.argmax(w * t > np.pi / 2)]
+    assert m.evidence["non_finite_from_s"] == 900.0
+
+
 def test_analytic_histories_are_classified_by_the_angle_tests():
     """Histories in closed form, no model: a 75 deg roll libration is bounded and a large excursion at the first
     sample past 60 deg; a circulating roll tumbles at the first sample past 90 deg; a uniformly spinning pitch is

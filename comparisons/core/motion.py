@@ -37,7 +37,10 @@ if TYPE_CHECKING:
 
 BOUNDED = "bounded libration"
 TUMBLING = "tumbling"
-KINDS = (BOUNDED, TUMBLING)
+#: a history that cannot show either: no finite attitude sample, or non-finite ones before any escape (a model that
+#: blew up); never "bounded"
+UNDETERMINED = "undetermined"
+KINDS = (BOUNDED, TUMBLING, UNDETERMINED)
 
 #: names of the deciding test
 TEST_ROLL = "angle: roll through +-90 deg (hub z leaves the orbit-normal hemisphere)"
@@ -45,6 +48,8 @@ TEST_PITCH = "angle: pitch through +-90 deg (hub x leaves the local-vertical hem
 TEST_SPIN_AXIS = "angle: spin axis (hub z) turned past 90 deg from the orbit normal"
 TEST_JACOBI = "jacobi: energy below the separatrix (bounded for all time)"
 TEST_NO_ESCAPE = "angle: no escape within the run"
+TEST_NO_FINITE = "undetermined: no finite attitude samples"
+TEST_NON_FINITE = "undetermined: non-finite attitude samples before any escape"
 
 DEFAULT_EXCURSION_DEG = 60.0
 EXCURSION_CHANNELS = ("roll_rad", "yaw_rad")
@@ -58,7 +63,7 @@ SPIN_FACTOR = 10.0
 class MotionClass:
     """What the hub's motion is. Times are output-grid times (inf: never within the run)."""
 
-    kind: str  # "bounded libration" or "tumbling"
+    kind: str  # "bounded libration", "tumbling" or "undetermined" (non-finite attitude samples)
     tumbling_time_s: float  # first output time outside the initial well; inf when bounded
     large_excursion_time_s: float  # first output time |roll| or |yaw| > large_excursion_deg; inf if never
     large_excursion_deg: float
@@ -241,6 +246,24 @@ def classify_angles(
     ``jacobi_reason``, why it does not apply, for the evidence)."""
     t = np.asarray(t_s, dtype=float)
     roll, yaw, pitch = (np.asarray(a, dtype=float) for a in (roll_rad, yaw_rad, pitch_rad))
+    finite = np.isfinite(roll) & np.isfinite(yaw) & np.isfinite(pitch)
+    if not finite.any():
+        ev = {"spinning": bool(spinning), "finite_samples": 0, "samples": int(t.size)}
+        return MotionClass(UNDETERMINED, math.inf, math.inf, large_excursion_deg, TEST_NO_FINITE, bool(spinning), ev)
+    if not finite.all():  # classify what is finite; a blow-up before any escape leaves the motion undetermined
+        k = int(np.argmax(~finite))
+        head = classify_angles(
+            t[:k], roll[:k], yaw[:k], pitch[:k], spinning=spinning, large_excursion_deg=large_excursion_deg,
+            jacobi_reason="non-finite attitude samples", period_s=period_s, convention=convention,
+        ) if k else None  # fmt: skip
+        first = float(t[k]) if t.size == roll.size else math.nan
+        if head is not None and head.tumbling:
+            head.evidence["non_finite_from_s"] = first
+            return head
+        ev = {"spinning": bool(spinning), "finite_samples": int(finite.sum()), "samples": int(t.size),
+              "non_finite_from_s": first}  # fmt: skip
+        excursion = head.large_excursion_time_s if head is not None else math.inf
+        return MotionClass(UNDETERMINED, math.inf, excursion, large_excursion_deg, TEST_NON_FINITE, bool(spinning), ev)
     x0, z0 = _dcm_columns(roll, yaw, pitch, convention)
     vertical, normal = x0[:, 0], z0[:, 2]  # C_BO[0,0] and C_BO[2,2]
     t_roll = _first_sign_change(t, normal)
