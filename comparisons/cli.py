@@ -38,7 +38,12 @@ RESUME_HINT = "finished work is kept; run the same command again to resume"
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
+    from scenarios.tables import show_value
+
     scenarios = list_library()
+    tags = sorted({t for sc in scenarios for t in sc.tags})
+    if args.tag is not None and args.tag not in tags:
+        raise InputError(f"--tag {show_value(args.tag)}: no scenario has this tag (tags: {', '.join(tags)})")
     width = max(len(s.name) for s in scenarios)
     for sc in scenarios:
         if args.tag and args.tag not in sc.tags:
@@ -135,7 +140,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
           + f"; report: {paths['html']}")  # fmt: skip
     for r in results:
         vs = "" if len(models) == 2 else f" vs {r.compared}"
-        print(f"  {r.verdict.upper():14s} {r.name}{vs}  worst {r.worst_channel} {r.worst_normalized}")
+        print(f"  {r.verdict.upper():14s} {r.name}{vs}  {r.worst_text()}")
     # success: every pair passes, or is declared not applicable (named above), and at least one was compared
     return 0 if n_pass and n_pass + n_na == len(results) else 1
 
@@ -165,7 +170,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             return 2
         save_result(out, result)
         paths = write_reports([result], out, args.title or f"Comparison: {name}")
-    print(f"{result.verdict.upper()} {name}: worst {result.worst_channel} {result.worst_normalized}; {paths['html']}")
+    print(f"{result.verdict.upper()} {name}: {result.worst_text()}; {paths['html']}")
     return 0 if result.verdict == PASS else 1
 
 

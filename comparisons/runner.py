@@ -520,7 +520,7 @@ def _judge(plan: _Plan, out_dir: Path, writes: _Writes, log: Callable[[str], Non
                 log(f"{sc.name}: ERROR {exc}")
                 result = _error_result(sc, (reference, model), f"{type(exc).__name__}: {exc}", traceback.format_exc(4))
         save_result(out_dir, result)
-        log(f"{sc.name} vs {model}: {result.verdict} (worst {result.worst_channel} {result.worst_normalized})")
+        log(f"{sc.name} vs {model}: {result.verdict} ({result.worst_text()})")
         fresh[model] = result
     return [plan.done[m] if m in plan.done else fresh[m] for m in plan.pairs]
 

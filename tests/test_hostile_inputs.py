@@ -470,6 +470,11 @@ PROBES: list[Probe] = [
           2, "booms: 1000 [[booms]] tables; a scenario has 1 to 16 booms", "accepted (still running after 5 min)"),
     Probe("booms-none", S3, "`xval show booms.toml`, a scenario without booms", "cli", cli(scenario_with_booms(0)), 2,
           "booms: 0 [[booms]] tables", "accepted; Exudyn failed with a raw numpy error"),
+    Probe("report-html-controls", S3, "`xval validate NAME --title` with NUL, BEL, VT, an ANSI colour and U+202E",
+          "cli", report_file("report.html"), 0, "T\\x00\\x07\\x0b\\x1b[31mred\\x1b[0m \\u202eexe.live &amp; more",
+          "report.html kept them raw"),
+    Probe("report-md-controls", S3, "the same title in report.md (and its '&')", "cli", report_file("report.md"), 0,
+          "\\\\x1b\\[31mred\\\\x1b\\[0m \\\\u202eexe.live & more", "U+202E raw; '&' as &amp;"),
     Probe("all-nan-motion", S3, "`xval compare REF B.parquet`, every channel of B NaN", "cli", all_nan_motion, 1,
           "motion of B: undetermined [undetermined: no finite attitude samples]", "B called a bounded libration"),
     Probe("exudyn-128-elements", S3, "`xval run gg_pitch_impulse_fixed_flexible --model exudyn --set "
@@ -477,6 +482,11 @@ PROBES: list[Probe] = [
           cli(lambda tmp: ["run", "gg_pitch_impulse_fixed_flexible", "--model", "exudyn", "--out", str(tmp / "o"),
                            "--quiet", "--set", "exudyn.elements_per_boom=128", "--set", "output.duration_s=40"],
               stream="out"), 0, "exudyn gg_pitch_impulse_fixed_flexible: 3 samples", "Newton failure at t = 1 s"),
+    Probe("console-worst", S3, "`xval validate NAME --models reference,broken`, the model broken failing", "cli",
+          failing_model_console, 1, "no channel compared (broken: ModelFailure: diverged at t = 3 s)",
+          '"worst  None"'),
+    Probe("list-unknown-tag", S3, "`xval list --tag nosuchtag`", "cli", cli(lambda tmp: ["list", "--tag", "nosuchtag"]),
+          2, "--tag 'nosuchtag': no scenario has this tag (tags: analytic, ", "exit 0, nothing printed"),
 ]  # fmt: skip
 
 

@@ -246,10 +246,21 @@ def test_reports_show_the_evidence_of_every_check(hostile_results):
 
 
 def test_markdown_and_html_escape_scenario_text(hostile_results):
-    """Scenario text is shown literally: no raw <script> or <img onerror>, no table cell or heading injected."""
+    """Scenario text is shown literally: no raw <script> or <img onerror>, no table cell or heading injected. The
+    Markdown escapes with backslashes, never with HTML entities (its source reads as the text: no '&lt;' or
+    '&amp;'); rendered by a CommonMark renderer (markdown-it, when installed) it holds no tag of the text."""
     md = report_markdown(hostile_results, "t")
-    assert "<script>" not in md and "<img src=x" not in md and "<b>bold</b>" not in md
+    assert not re.search(r"(?<!\\)<(script|img|b>)", md), "an unescaped tag"
+    assert "&lt;" not in md and "&amp;" not in md and "&gt;" not in md
     assert not any(line.startswith("# heading") or line.startswith("## injected") for line in md.splitlines())
+    try:
+        from markdown_it import MarkdownIt
+    except ImportError:
+        pass
+    else:
+        rendered = MarkdownIt("commonmark").enable("table").render(md)
+        assert "<script>" not in rendered and "<img src=x" not in rendered and "<b>bold</b>" not in rendered
+        assert "&lt;script&gt;alert(1)&lt;/script&gt;" in rendered
     page = report_html(hostile_results, "t", ".")
     assert "<script>" not in page and "<img src=x" not in page and "&lt;script&gt;" in page
 

@@ -42,6 +42,20 @@ class ScenarioResult:
         d["models"] = tuple(d["models"])
         return cls(**d)
 
+    def worst_text(self) -> str:
+        """The console's summary of the pair's worst channel: ``worst pitch_rad 4.566e-06``, or what stands in
+        for it (a channel whose error is not finite; no channel compared, and why)."""
+        import math
+
+        value = self.worst_normalized
+        if self.worst_channel and value is not None and math.isfinite(value):
+            return f"worst {self.worst_channel} {value:.4g}"
+        if self.worst_channel:
+            return f"worst {self.worst_channel}: not finite"
+        why = " ".join(self.error.split())
+        why = why if len(why) <= 120 else why[:117] + "..."
+        return f"no channel compared ({why})" if why else f"no channel compared ({self.verdict})"
+
     @property
     def compared(self) -> str:
         """The compared model B's label: names the pair's folder (``vs-B``)."""

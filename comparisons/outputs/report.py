@@ -3,7 +3,9 @@
 Every table is built from one column specification (:class:`Column`): the header and each row's cells
 come from the same list, so no header can drift from its rows. Text that comes from scenario files or
 models (names, titles, sources, reasons, messages) is escaped for each format: HTML entities in the
-page, HTML and table syntax in Markdown, and characters XML 1.0 forbids replaced in JUnit.
+page, HTML, table and entity syntax in Markdown (backslash escapes, never entities), and characters XML 1.0 forbids
+replaced in JUnit; in the page and in Markdown, control characters (an ANSI escape's ESC among them) and the
+bidirectional controls are written as their escapes (:func:`visible`).
 
 metrics.json schema (``docs/comparisons.md``)::
 
@@ -36,22 +38,43 @@ SCHEMA_VERSION = 3
 
 
 # --------------------------------------------------------------------------- escaping
-_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]#!|~])")  # emphasis, code, links, headings, images, tables
+_MD_SPECIAL = re.compile(r"([\\`*_{}\[\]#!|~<>])")  # emphasis, code, links, headings, images, tables, HTML
+#: an HTML entity or character reference, which Markdown would render as the character it names
+_MD_ENTITY = re.compile(r"&(?=#[0-9]{1,7};|#[xX][0-9a-fA-F]{1,6};|[A-Za-z][A-Za-z0-9]{1,31};)")
 #: characters XML 1.0 does not allow (C0 controls but tab, newline, carriage return; surrogates; U+FFFE/F)
 _XML_FORBIDDEN = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+#: characters a page would not show as themselves: C0 controls but tab and newline (so also ESC, which starts an
+#: ANSI sequence, and CR), DEL, C1 controls, and the bidirectional controls (embeddings, overrides, isolates, marks),
+#: which reorder the text around them (U+202E shows "evil.exe" as "exe.live")
+_INVISIBLE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def visible(text: Any) -> str:
+    """``text`` with every control and bidirectional-control character written as its escape (``\\x1b``,
+    ``\\u202e``), so that a report shows what the scenario file or model wrote, in its order, and no terminal
+    sequence survives into it."""
+    return _INVISIBLE.sub(lambda m: f"\\x{ord(m[0]):02x}" if ord(m[0]) < 0x100 else f"\\u{ord(m[0]):04x}", str(text))
 
 
 def md_text(text: Any) -> str:
-    """Inline Markdown text that renders as the literal characters: one line, no HTML, no table or heading syntax."""
-    s = " ".join(str(text).split())  # newlines (and a '# heading' after them) become plain spaces
+    """Inline Markdown text that renders as the literal characters: one line, no HTML, no table or heading syntax,
+    no entity (backslash escapes, never HTML entities: the Markdown source reads as the text), control and
+    bidirectional characters made visible."""
+    s = " ".join(visible(text).split())  # newlines (and a '# heading' after them) become plain spaces
     s = _XML_FORBIDDEN.sub("\ufffd", s)
-    s = s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")  # no raw HTML
-    return _MD_SPECIAL.sub(r"\\\1", s)
+    s = _MD_SPECIAL.sub(r"\\\1", s)
+    return _MD_ENTITY.sub(r"\\&", s)
 
 
 def _md_cell(text: str) -> str:
-    """A generated (numeric or fixed) cell: only table syntax and HTML can matter."""
-    return html.escape(text, quote=False).replace("|", "\\|")
+    """A generated (numeric or fixed) cell: only table syntax and HTML can matter (backslash escapes)."""
+    s = visible(text).replace("|", "\\|").replace("<", "\\<").replace(">", "\\>")
+    return _MD_ENTITY.sub(r"\\&", s)
+
+
+def html_text(text: Any) -> str:
+    """Text for the HTML page: control and bidirectional characters made visible, then entities escaped."""
+    return html.escape(visible(text))
 
 
 def md_fence(text: str, lang: str = "") -> list[str]:
@@ -101,13 +124,13 @@ def md_table(columns: Sequence[Column], items: Sequence[Any]) -> str:
 
 
 def html_table(columns: Sequence[Column], items: Sequence[Any], table_class: str = "") -> str:
-    head = "".join(f"<th>{html.escape(c.header)}</th>" for c in columns)
+    head = "".join(f"<th>{html_text(c.header)}</th>" for c in columns)
     body = []
     for item in items:
         cells = []
         for c in columns:
-            cls = f' class="{html.escape(c.css(item))}"' if c.css is not None else ""
-            cells.append(f"<td{cls}>{html.escape(c.cell(item))}</td>")
+            cls = f' class="{html_text(c.css(item))}"' if c.css is not None else ""
+            cells.append(f"<td{cls}>{html_text(c.cell(item))}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
     cls = f' class="{table_class}"' if table_class else ""
     return f"<table{cls}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
@@ -364,7 +387,7 @@ def report_markdown(results: list[ScenarioResult], title: str) -> str:
                 out += [f"![{key}]({r.artifacts[key]})", ""]
         if "recording" in r.artifacts:
             out += [f"Recording: {md_text(r.artifacts['recording'])} (open with rerun)", ""]
-        settings = json.dumps(json_ready(r.settings), indent=1)
+        settings = json.dumps(json_ready(r.settings), indent=1)  # ASCII: controls and bidi characters as \\u escapes
         out += ["<details><summary>settings</summary>", "", *md_fence(settings, "json"), "</details>", ""]
     return "\n".join(out)
 
@@ -384,7 +407,7 @@ def _embedded_image(out_dir: Path, rel: str | None, alt: str) -> str:
     if not path.is_file():
         return ""
     data = base64.b64encode(path.read_bytes()).decode()
-    return f"<img alt='{html.escape(alt)}' src='data:image/png;base64,{data}'>"
+    return f"<img alt='{html_text(alt)}' src='data:image/png;base64,{data}'>"
 
 
 def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str:
@@ -393,8 +416,8 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
     s = doc["summary"]
     models = doc["models"]
     names = (
-        f"reference A = <code>{html.escape(models[0])}</code>, compared B = "
-        + ", ".join(f"<code>{html.escape(m)}</code>" for m in models[1:])
+        f"reference A = <code>{html_text(models[0])}</code>, compared B = "
+        + ", ".join(f"<code>{html_text(m)}</code>" for m in models[1:])
         if models
         else "none"
     )
@@ -409,25 +432,25 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
         )
     )
     parts = [
-        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html_text(title)}</title>",
         f"<style>{CSS}</style></head><body>",
-        f"<h1>{html.escape(title)}</h1>",
+        f"<h1>{html_text(title)}</h1>",
         f"<p class='badges'>{badges}</p>",
         html_table(summary_columns(models), results, "summary"),
-        f"<p>Models: {names}. {html.escape(_summary_sentence(s))}. Generated {doc['created_utc']}. "
-        f"Errors are B - A inside the comparison window. {html.escape(VERDICT_MEANING)}</p>",
+        f"<p>Models: {names}. {html_text(_summary_sentence(s))}. Generated {doc['created_utc']}. "
+        f"Errors are B - A inside the comparison window. {html_text(VERDICT_MEANING)}</p>",
     ]
     for r in results:
         cid = case_id(r, len(models))
-        parts.append(f"<h2 id='{html.escape(cid)}'>{html.escape(cid)}: "
+        parts.append(f"<h2 id='{html_text(cid)}'>{html_text(cid)}: "
                      f"<span class='{_verdict_css(r.verdict)}'>{r.verdict.upper()}</span></h2>")  # fmt: skip
-        parts.append(f"<p>{html.escape(r.title)}. Models: A = <code>{html.escape(r.models[0])}</code>, B = "
-                     f"<code>{html.escape(r.models[1])}</code>. Source: {html.escape(r.source)}.</p>")  # fmt: skip
+        parts.append(f"<p>{html_text(r.title)}. Models: A = <code>{html_text(r.models[0])}</code>, B = "
+                     f"<code>{html_text(r.models[1])}</code>. Source: {html_text(r.source)}.</p>")  # fmt: skip
         if r.verdict == NOT_APPLICABLE:
-            parts.append(f"<p class='not-applicable'>Not applicable: {html.escape(r.error)}</p>")
+            parts.append(f"<p class='not-applicable'>Not applicable: {html_text(r.error)}</p>")
             continue
         if r.verdict == ERROR:
-            parts.append(f"<pre>{html.escape(r.error)}</pre>")
+            parts.append(f"<pre>{html_text(r.error)}</pre>")
             if r.failures:
                 parts.append(html_table(FAILURE_COLUMNS, list(r.failures.items()), "failures"))
             parts.append(_embedded_image(out_dir, r.artifacts.get("failure_plot"), f"failure {r.name}"))
@@ -438,7 +461,7 @@ def report_html(results: list[ScenarioResult], title: str, out_dir: Path) -> str
         parts.append(html_table(CHANNEL_COLUMNS, list(r.metrics.items()), "channels"))
         for key in ("overlay", "errors_plot"):
             parts.append(_embedded_image(out_dir, r.artifacts.get(key), f"{key} {r.name}"))
-        settings = html.escape(json.dumps(json_ready(r.settings), indent=1))
+        settings = html_text(json.dumps(json_ready(r.settings), indent=1))
         parts.append(f"<details><summary>settings</summary><pre>{settings}</pre></details>")
     parts.append("</body></html>")
     return "\n".join(p for p in parts if p)
