@@ -153,7 +153,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from comparisons.runner import compare_frames, save_result
 
     maps = {k: load_column_map(Path(m)) if m else None for k, m in (("a", args.map_a), ("b", args.map_b))}
-    native = {k: _read_trajectory(Path(getattr(args, k))) for k in ("a", "b") if maps[k] is None}
+    native = {k: _read_trajectory(Path(getattr(args, k)), args.scenario, args.set, k.upper())
+              for k in ("a", "b") if maps[k] is None}  # fmt: skip
     name = args.scenario or next((df.attrs.get("scenario") for df in native.values()), None)
     if not name or not isinstance(name, str):
         raise ScenarioError(f"{args.a}: no scenario in the trajectory metadata (give --scenario NAME)")
@@ -174,16 +175,16 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0 if result.verdict == PASS else 1
 
 
-def _read_trajectory(path: Path):
-    """A stored trajectory, or an InputError naming the file (missing, a folder, not Parquet)."""
-    from scenarios import trajectory
+def _read_trajectory(path: Path, scenario: str | None, overrides: Sequence[str], label: str):
+    """A stored trajectory of the scenario its metadata names (or ``--scenario``), its rows bounded by that
+    scenario's grid before they are loaded; an InputError names the file (missing, a folder, a FIFO, not Parquet,
+    too many rows, text in a channel)."""
+    from comparisons.core.external import read_schema_trajectory, stored_attrs
 
-    if not path.is_file():
-        raise InputError(f"{path}: no such trajectory file")
-    try:
-        return trajectory.read(path)
-    except (OSError, ValueError) as exc:  # pyarrow raises ArrowInvalid (a ValueError) on a non-Parquet file
-        raise InputError(f"{path}: not a readable Parquet trajectory ({type(exc).__name__}: {exc})") from exc
+    name = scenario or stored_attrs(path).get("scenario")
+    if not name or not isinstance(name, str):
+        raise ScenarioError(f"{path}: no scenario in the trajectory metadata (give --scenario NAME)")
+    return read_schema_trajectory(path, load(name, overrides), label)
 
 
 def _cmd_gate(args: argparse.Namespace) -> int:

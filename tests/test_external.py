@@ -147,3 +147,66 @@ def test_certify_a_folder_of_external_trajectories(exported, tmp_path):
     assert verdicts.pop(CERTIFIED) == "pass" and set(verdicts.values()) == {"not applicable"}
     reasons = " ".join(r["error"] for r in doc["results"])
     assert "flexible_booms" in reasons and "no analytic_pitch_eccentric.parquet or .csv" in reasons
+
+
+ROLLING = "gg_roll_impulse_fixed_rigid"  # a roll impulse: roll, yaw and pitch all move (a 3D attitude history)
+
+
+@pytest.mark.parametrize("convention", ["roll_x0_yaw_y_pitch_z", "yaw_x0_roll_y_pitch_z", "roll_y0_yaw_x_pitch_z"])
+def test_angles_of_another_convention_are_mapped_back_to_round_off(tmp_path, convention):
+    """A tool that writes its attitude in another convention of docs/conventions.md: the reference trajectory's
+    angles rebuilt as C_BO and written in ``convention`` (pitch unwrapped), mapped with ``angle_convention``, give
+    back the scenario's own angles to round-off (1e-12 rad: CSV's 17 digits and two DCM products), and
+    ``orbit_fraction``, left out of the map, is computed as t / period (the models' definition, to 1e-15)."""
+    import tomllib
+
+    import pandas as pd
+
+    from comparisons.core.external import dcm_stack
+    from scenarios.frames import angles_from_dcm
+
+    sc = scenarios.load(ROLLING, SHORT)
+    df = reference_model.simulate(sc)
+    assert np.abs(df.roll_rad).max() > 1e-3 and np.abs(df.yaw_rad).max() > 1e-4  # the history is 3D
+    C = dcm_stack(df.roll_rad.to_numpy(), df.yaw_rad.to_numpy(), df.pitch_rad.to_numpy(), sc.attitude.convention)
+    roll, yaw, pitch = angles_from_dcm(C, convention)
+    columns = {c: df[c] for c in trajectory.required_columns(2) if c != "orbit_fraction"}
+    columns.update(roll_rad=roll, yaw_rad=yaw, pitch_rad=np.unwrap(pitch))
+    pd.DataFrame(columns).to_csv(tmp_path / "theirs.csv", index=False)
+    cmap = parse_column_map(tomllib.loads(
+        f'model = "their_tool"\nangle_convention = "{convention}"\n[columns]\n'
+        + "".join(f'{c} = "{c}"\n' for c in columns)
+    ))  # fmt: skip
+    got = read_external(tmp_path / "theirs.csv", cmap, sc)
+    for c in ("roll_rad", "yaw_rad", "pitch_rad"):
+        np.testing.assert_allclose(got[c], df[c], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got.orbit_fraction, df.orbit_fraction, rtol=1e-15, atol=0)
+    assert got.attrs["model_settings"]["angle_convention"] == convention
+
+
+def test_the_dcm_stack_is_the_frames_dcm():
+    """``external.dcm_stack`` (the vectorised C_BO of the conversion) equals ``scenarios.frames.dcm_body_from_orbital``
+    sample by sample in every convention (to 1e-15: the same products in another order)."""
+    from comparisons.core.external import dcm_stack
+    from scenarios.frames import CONVENTIONS, dcm_body_from_orbital
+
+    rng = np.random.default_rng(3)
+    r, y, p = rng.uniform(-3, 3, 20), rng.uniform(-1.5, 1.5, 20), rng.uniform(-20, 20, 20)
+    for convention in CONVENTIONS:
+        stack = dcm_stack(r, y, p, convention)
+        for k in range(20):
+            np.testing.assert_allclose(stack[k], dcm_body_from_orbital(r[k], y[k], p[k], convention), atol=1e-15)
+
+
+def test_the_legacy_convention_name_is_the_scenarios_own(exported):
+    """``angle_convention = "lips_modi"`` (the map's former single name) and no angle_convention at all both mean
+    the scenario's own convention: the angles pass unchanged (bit for bit against a map without the key)."""
+    import tomllib
+
+    sc, _, root = exported
+    plain = read_external(root / "theirs" / f"{NAME}.csv", parse_column_map(tomllib.loads(MAP)), sc)
+    legacy = read_external(root / "theirs" / f"{NAME}.csv",
+                           parse_column_map(tomllib.loads('angle_convention = "lips_modi"\n' + MAP)), sc)  # fmt: skip
+    for c in ("roll_rad", "yaw_rad", "pitch_rad"):
+        np.testing.assert_array_equal(plain[c], legacy[c])
+    assert legacy.attrs["model_settings"]["angle_convention"] == sc.attitude.convention

@@ -86,9 +86,14 @@ def align(a: pd.DataFrame, b: pd.DataFrame, threshold_rad: float, channels: tupl
     ta, tb = a.t_s.to_numpy(), b.t_s.to_numpy()
     if ta.shape != tb.shape:
         raise AlignmentError(f"output grids differ in length: {ta.size} vs {tb.size} samples")
-    scale = max(1.0, float(np.abs(ta).max()))
-    if not np.allclose(ta, tb, rtol=0.0, atol=1e-9 * scale):
-        k = int(np.argmax(np.abs(ta - tb) > 1e-9 * scale))
+    for t, name in ((ta, "first"), (tb, "second")):
+        if t.size and not np.isfinite(t).all():
+            k = int(np.argmax(~np.isfinite(t)))
+            raise AlignmentError(f"the {name} trajectory's time t_s is {t[k]} at sample {k}: not a time of the grid")
+    scale = max(1.0, float(np.abs(ta).max())) if ta.size else 1.0
+    close = np.abs(ta - tb) <= 1e-9 * scale
+    if not close.all():
+        k = int(np.argmax(~close))
         raise AlignmentError(f"output grids differ at sample {k}: t = {ta[k]} s vs {tb[k]} s")
     cols = compared_channels(int(na))
     for df, name in ((a, "first"), (b, "second")):
