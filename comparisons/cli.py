@@ -355,9 +355,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     def add_parallel(p: argparse.ArgumentParser, task: str = "model run") -> None:
         p.add_argument("--workers", type=int, default=None,
-                       help=f"local Dask worker processes, one task per {task} (0: serial, here; default: "
-                       f"${WORKERS_ENV} if set, else one per core)")  # fmt: skip
-        p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT)")
+                       help=f"local Dask worker processes, one task per {task} (0: serial, here; at most 4 per core; "
+                       f"default: ${WORKERS_ENV} if set, else one per core)")  # fmt: skip
+        p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT; it must greet "
+                       "within 10 s)")  # fmt: skip
 
     def add_set(p: argparse.ArgumentParser) -> None:
         p.add_argument(
@@ -480,6 +481,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    """Before any command runs: a worker count within its bounds, a scheduler that is one."""
+    from comparisons.core.executor import check_scheduler, check_workers
+
+    check_workers(getattr(args, "workers", None))
+    check_scheduler(getattr(args, "scheduler", None))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -487,6 +496,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if getattr(args, "workers", 0) is None:  # the command takes --workers and none was given
             args.workers = default_workers()
+        _check_options(args)
         return args.func(args)
     except (ScenarioError, InputError) as exc:
         print(f"error: {exc}", file=sys.stderr)

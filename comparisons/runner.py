@@ -14,6 +14,7 @@ compared model). Layout of an output folder (``docs/comparisons.md``)::
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import math
@@ -364,10 +365,13 @@ class RemoteModelFailure(ModelFailure):
         self.kind = kind
 
 
-def run_model_task(task: tuple[str, Scenario]) -> dict[str, Any]:
+def run_model_task(task: tuple[str, Scenario], shipped: dict[str, Any] | None = None) -> dict[str, Any]:
     """One model run as a Dask task: the trajectory, or the failure as plain data (model errors need not pickle).
-    Interrupts are not caught."""
+    ``shipped``: the client's runtime-registered models (``registry.runtime_specs()``, sent along by cloudpickle), so
+    that a worker process can run them. Interrupts are not caught."""
     model, scenario = task
+    if shipped:
+        registry.adopt(shipped)
     t0 = time.perf_counter()
     try:
         return {"df": simulator(model)(scenario, progress=False), "wall_s": time.perf_counter() - t0}
@@ -434,7 +438,8 @@ def prefetch(
     bar = _bar(progress, len(todo), "model run")
     try:
         with Executor(workers, scheduler) as ex:
-            for (model, sc), out in ex.imap(run_model_task, longest_first(list(todo.values())),
+            task = functools.partial(run_model_task, shipped=registry.runtime_specs())
+            for (model, sc), out in ex.imap(task, longest_first(list(todo.values())),
                                             key=lambda t: cache_key(*t)):  # fmt: skip
                 if "df" in out:
                     atomic_write_bytes(_cache_path(model, sc, cache_dir), _parquet_bytes(out["df"]))
@@ -472,7 +477,8 @@ def _validate_on_dask(plans, out_dir, cache, writes, progress, log, workers, sch
     bar = _bar(progress, len(tasks), "model run")
     try:
         with Executor(workers, scheduler) as ex:
-            for (model, sc), out in ex.imap(run_model_task, longest_first(tasks),
+            task = functools.partial(run_model_task, shipped=registry.runtime_specs())
+            for (model, sc), out in ex.imap(task, longest_first(tasks),
                                             key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):  # fmt: skip
                 k = index[id(sc)]
                 plan = plans[k]

@@ -55,6 +55,20 @@ def register(spec: ModelSpec) -> None:
     get.cache_clear()
 
 
+def runtime_specs() -> dict[str, ModelSpec]:
+    """The models registered for this process (:func:`register`), to ship with tasks to Dask workers: a worker is
+    another process, which knows only the entry points (docs/models.md, "Registered from Python")."""
+    return dict(_RUNTIME)
+
+
+def adopt(specs: dict[str, ModelSpec]) -> None:
+    """In a Dask worker: register the client's runtime models (:func:`runtime_specs`) that this process lacks."""
+    new = {name: spec for name, spec in specs.items() if _RUNTIME.get(name) is not spec}
+    if new:
+        _RUNTIME.update(new)
+        get.cache_clear()
+
+
 @functools.cache
 def get(name: str) -> ModelSpec:
     """The registered model ``name``, loaded (its heavy imports stay inside its functions)."""
