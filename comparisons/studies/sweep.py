@@ -36,6 +36,7 @@ module, never the reverse).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import itertools
@@ -53,8 +54,9 @@ import pandas as pd
 
 from comparisons.core import registry
 from comparisons.core.executor import Executor
-from comparisons.core.motion import DEFAULT_EXCURSION_DEG, classify
+from comparisons.core.motion import DEFAULT_EXCURSION_DEG, UNDETERMINED, classify
 from scenarios import ScenarioError, load, read_toml
+from scenarios.tables import format_number, number, show_value
 from scenarios.trajectory import atomic_write_bytes
 
 OUTCOMES = (
@@ -79,6 +81,12 @@ MAP_OUTCOMES = tuple(o for o in OUTCOMES if o not in ("motion", "tumbling", "tum
 BOUNDARY_FLAGS = ("tumbling", "large_excursion")
 #: bumped when the outcome columns change, so cached rows of an older definition are recomputed
 OUTCOME_VERSION = "motion-1"
+#: the most cases (parameter points x models) a spec may have: each is at least one model run (0.1 s to minutes; the
+#: library's sweeps take 11-37), so 10 000 is a day or more on 2 cores, and the results folder holds one file per
+#: case; a larger study is several specs. Checked before any point is built (a 10^9-point [sample] took 7.9 GB)
+MAX_CASES = 10_000
+#: the most bisection iterations of [refine] (each halves every bracket: 30 is a billionth of the first one)
+MAX_REFINE_ITERATIONS = 30
 
 
 @dataclass(frozen=True)
@@ -112,35 +120,50 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
     known = {"base", "models", "set", "grid", "sample", "outcome", "refine", "check", "title", "description"}
     for key in data:
         if key not in known:
-            raise _err(key, f"unknown key (known: {sorted(known)})")
+            raise _err(_key_text(key), f"unknown key (known: {sorted(known)})")
     base = data.get("base")
     if not isinstance(base, str) or not base:
         raise _err("base", "required: a library scenario name or a .toml path")
-    models = tuple(data.get("models", [registry.DEFAULT_MODELS[0]]))
     known_models = registry.model_names()
-    for m in models:
-        if m not in known_models:
-            raise _err("models", f"unknown model {m!r} (registered: {', '.join(known_models)})")
-    base_set = tuple(data.get("set", []))
+    models = _model_list(data.get("models", [registry.DEFAULT_MODELS[0]]), "models", known_models, required=True)
+    base_set = data.get("set", [])
+    if not isinstance(base_set, list) or not all(isinstance(x, str) for x in base_set):
+        raise _err("set", f"expected a list of KEY=VALUE overrides, got {show_value(base_set)}")
+    base_set = tuple(base_set)
     load(base, base_set)  # the base must validate on its own
     grid, sample = data.get("grid"), data.get("sample")
     if bool(grid) == bool(sample):
         raise _err("grid", "give exactly one of [grid] or [sample]")
     if grid:
+        if not isinstance(grid, dict):
+            raise _err("grid", f"expected a table of parameter = [values], got {show_value(grid)}")
         params = tuple(grid)
         for p, values in grid.items():
             if not isinstance(values, list) or not values:
-                raise _err(f"grid.{p}", "expected a non-empty list of values")
+                raise _err(f"grid.{_key_text(p)}", "expected a non-empty list of values")
+        n_points = math.prod(len(v) for v in grid.values())
+        _check_case_count(n_points, len(models), "grid", " x ".join(str(len(v)) for v in grid.values()) + " points")
         points = tuple(itertools.product(*grid.values()))
     else:
+        if not isinstance(sample, dict):
+            raise _err("sample", f"expected a table (n, seed, ranges), got {show_value(sample)}")
+        for key in sample:
+            if key not in ("n", "seed", "ranges"):
+                raise _err(f"sample.{_key_text(key)}", "unknown key (known: n, ranges, seed)")
         n, seed, ranges = sample.get("n"), sample.get("seed", 0), sample.get("ranges", {})
-        if not isinstance(n, int) or n < 1:
-            raise _err("sample.n", "expected a positive integer")
-        if not ranges:
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise _err("sample.n", f"expected a positive integer, got {show_value(n)}")
+        _check_case_count(n, len(models), "sample.n", f"{n} points")
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+            raise _err("sample.seed", f"expected an integer from 0 to 2^63 - 1, got {show_value(seed)}")
+        if not isinstance(ranges, dict) or not ranges:
             raise _err("sample.ranges", "expected a table of parameter = [low, high]")
         params = tuple(ranges)
-        points = tuple(latin_hypercube(n, [tuple(ranges[p]) for p in params], seed))
+        bounds = [_sample_range(ranges[p], f"sample.ranges.{_key_text(p)}") for p in params]
+        points = tuple(latin_hypercube(n, bounds, seed))
     outcome = data.get("outcome", {})
+    if not isinstance(outcome, dict):
+        raise _err("outcome", f"expected a table, got {show_value(outcome)}")
     if "unstable_if_angle_exceeds_deg" in outcome:
         raise _err(
             "outcome.unstable_if_angle_exceeds_deg",
@@ -149,8 +172,8 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
         )
     for key in outcome:
         if key not in ("large_excursion_deg", "map", "boundary"):
-            raise _err(f"outcome.{key}", "unknown key (known: large_excursion_deg, map, boundary)")
-    threshold = float(outcome.get("large_excursion_deg", DEFAULT_EXCURSION_DEG))
+            raise _err(f"outcome.{_key_text(key)}", "unknown key (known: large_excursion_deg, map, boundary)")
+    threshold = number(outcome.get("large_excursion_deg", DEFAULT_EXCURSION_DEG), "outcome.large_excursion_deg")
     if not 0 < threshold < 180:
         raise _err("outcome.large_excursion_deg", "must be in (0, 180) deg")
     map_outcome = outcome.get("map", "max_angle_deg")
@@ -163,21 +186,61 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
     r_param = r_tol = None
     r_iter = 8
     if refine:
+        if not isinstance(refine, dict):
+            raise _err("refine", f"expected a table (parameter, tolerance), got {show_value(refine)}")
         r_param, r_tol = refine.get("parameter"), refine.get("tolerance")
-        r_iter = int(refine.get("max_iterations", 8))
-        if r_param not in params or not grid:
+        r_iter = refine.get("max_iterations", 8)
+        if isinstance(r_iter, bool) or not isinstance(r_iter, int) or not 1 <= r_iter <= MAX_REFINE_ITERATIONS:
+            limit = f"an integer from 1 to {MAX_REFINE_ITERATIONS}"
+            raise _err("refine.max_iterations", f"{limit}, got {show_value(r_iter)}")
+        if not isinstance(r_param, str) or r_param not in params or not grid:
             raise _err("refine.parameter", f"must be one of the [grid] parameters {list(params)}")
-        if not isinstance(r_tol, (int, float)) or r_tol <= 0:
+        if isinstance(r_tol, bool) or not isinstance(r_tol, (int, float)) or not 0 < r_tol < math.inf:
             raise _err("refine.tolerance", "expected a positive number (in the parameter's unit)")
-    check = tuple((data.get("check") or {}).get("models", []))
-    for m in check:
-        if m not in known_models:
-            raise _err("check.models", f"unknown model {m!r} (registered: {', '.join(known_models)})")
+    check_table = data.get("check") or {}
+    if not isinstance(check_table, dict):
+        raise _err("check", f"expected a table (models), got {show_value(check_table)}")
+    check = _model_list(check_table.get("models", []), "check.models", known_models, required=False)
     spec = SweepSpec(base, models, base_set, params, points, threshold, map_outcome, flag, r_param, r_tol, r_iter,
                      check, source, data)  # fmt: skip
     for point in spec.points[:1] + spec.points[-1:]:  # every parameter must be a valid override, for every model
         registry.check_scenario(load(base, base_set + case_overrides(spec.parameters, point)), models + check)
     return spec
+
+
+def _key_text(key: object) -> str:
+    """A key of the spec as a message names it (cut short when absurdly long)."""
+    return key if isinstance(key, str) and len(key) <= 100 else show_value(key)
+
+
+def _model_list(value: Any, key: str, known: list[str], required: bool) -> tuple[str, ...]:
+    """A list of registered model names (non-empty when ``required``)."""
+    if not isinstance(value, list) or not all(isinstance(m, str) for m in value) or (required and not value):
+        what = "a non-empty list" if required else "a list"
+        raise _err(key, f"{what} of registered model names ({', '.join(known)}), got {show_value(value)}")
+    for m in value:
+        if m not in known:
+            raise _err(key, f"unknown model {show_value(m)} (registered: {', '.join(known)})")
+    return tuple(value)
+
+
+def _check_case_count(points: int, n_models: int, key: str, what: str) -> None:
+    if points * n_models > MAX_CASES:
+        raise _err(
+            key,
+            f"{what} x {n_models} model{'s' if n_models > 1 else ''} = {points * n_models} cases, more than "
+            f"{MAX_CASES} (each case is a model run; split the study into several specs)",
+        )
+
+
+def _sample_range(value: Any, key: str) -> tuple[float, float]:
+    """``[low, high]`` of a [sample] parameter: two finite numbers, low < high."""
+    if not isinstance(value, list) or len(value) != 2:
+        raise _err(key, f"expected [low, high], got {show_value(value)}")
+    lo, hi = (number(v, key, "finite numbers [low, high]") for v in value)
+    if not lo < hi:
+        raise _err(key, f"low {format_number(lo)} must be below high {format_number(hi)}")
+    return lo, hi
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -272,17 +335,23 @@ def outcomes(df: pd.DataFrame, scenario: Any, threshold_deg: float = DEFAULT_EXC
     }
 
 
-def run_case(case: Case) -> dict[str, Any]:
-    """One task: never raises for a model failure; the row says what happened."""
+def run_case(case: Case, shipped: dict[str, Any] | None = None) -> dict[str, Any]:
+    """One task: never raises for a model failure; the row says what happened. ``shipped``: the client's
+    runtime-registered models (``registry.runtime_specs()``), registered in a worker process that lacks them."""
     from comparisons.runner import simulator
 
+    if shipped:
+        registry.adopt(shipped)
     row: dict[str, Any] = {"case": case.key, "model": case.model, **{f"p:{k}": v for k, v in case.params.items()}}
     t0 = time.perf_counter()
     try:
         sc = load(case.base, case.overrides)
         df = simulator(case.model)(sc)
         row.update(outcomes(df, sc, case.threshold_deg))
-        row.update(status="ok", reason="")
+        if row["motion"] == UNDETERMINED:  # a history without finite samples is no result (never "bounded")
+            row.update(status="failed", reason=f"{row['tumbling_test']}: the model's trajectory is not finite")
+        else:
+            row.update(status="ok", reason="")
     except Exception as exc:  # a diverging solver or a bad combination is a result, not a crash
         row.update({k: math.nan for k in OUTCOMES})
         row.update(motion=None, tumbling=None, tumbling_test=None, large_excursion=None)
@@ -297,7 +366,21 @@ def results_dir(out: Path) -> Path:
 
 
 def done_keys(out: Path) -> set[str]:
+    """Keys of the cases with a results file (not verified: :func:`stored_row` reads one)."""
     return {p.stem.removeprefix("case-") for p in results_dir(out).glob("case-*.parquet")}
+
+
+def stored_row(out: Path, key: str) -> str | None:
+    """Why the stored result of case ``key`` cannot be used (unreadable, truncated, not one row of that case), or
+    None when it can."""
+    path = results_dir(out) / f"case-{key}.parquet"
+    try:
+        df = pd.read_parquet(path)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file (truncated, not Parquet) is a case to redo
+        return f"unreadable ({type(exc).__name__}: {show_value(str(exc))})"
+    if len(df) != 1 or "case" not in df.columns or "status" not in df.columns or df["case"].iloc[0] != key:
+        return "not the one row of this case"
+    return None
 
 
 def write_row(out: Path, row: dict[str, Any]) -> None:
@@ -306,11 +389,19 @@ def write_row(out: Path, row: dict[str, Any]) -> None:
     atomic_write_bytes(results_dir(out) / f"case-{row['case']}.parquet", buf.getvalue())
 
 
-def read_results(out: Path) -> pd.DataFrame:
-    files = sorted(results_dir(out).glob("case-*.parquet"))
-    if not files:
+def read_results(out: Path, log: Callable[[str], None] | None = None) -> pd.DataFrame:
+    """Every stored row; a file that cannot be read is left out (named through ``log``): a sweep run over it
+    redoes that case (:func:`run_sweep`)."""
+    frames = []
+    for f in sorted(results_dir(out).glob("case-*.parquet")):
+        try:
+            frames.append(pd.read_parquet(f))
+        except Exception as exc:  # noqa: BLE001 - a truncated file of a case no longer in the spec
+            if log is not None:
+                log(f"{f}: unreadable ({type(exc).__name__}), left out of the table")
+    if not frames:
         return pd.DataFrame()
-    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    return pd.concat(frames, ignore_index=True)
 
 
 def run_sweep(
@@ -327,26 +418,34 @@ def run_sweep(
     atomic_write_bytes(out / "spec.json", json.dumps(spec.raw, indent=2, default=str).encode())
 
     with Executor(workers, scheduler) as ex:
+        task = functools.partial(run_case, shipped=registry.runtime_specs())
 
         def submit(cases: list[Case]) -> None:
-            todo = [c for c in cases if c.key not in done_keys(out)]
+            stored = done_keys(out)
+            todo = []
+            for c in cases:
+                why = stored_row(out, c.key) if c.key in stored else "absent"
+                if why is not None and why != "absent":
+                    log(f"{results_dir(out) / f'case-{c.key}.parquet'}: {why}; running the case again")
+                if why is not None:
+                    todo.append(c)
             skipped = len(cases) - len(todo)
             if skipped:
                 log(f"{skipped} of {len(cases)} cases already done (resumed)")
-            ex.map(run_case, todo, lambda row: write_row(out, row), progress, desc="sweep", unit="case",
+            ex.map(task, todo, lambda row: write_row(out, row), progress, desc="sweep", unit="case",
                    key=lambda c: f"case-{c.key}")  # fmt: skip
 
         submit([make_case(spec, m, p) for p in spec.points for m in spec.models])
         if spec.refine_parameter:
             refine_boundary(spec, out, submit, log)
-    table = results_table(spec, out)
+    table = results_table(spec, out, log)
     atomic_write_bytes(out / "results.csv", table.to_csv(index=False).encode())
     return table
 
 
-def results_table(spec: SweepSpec, out: Path) -> pd.DataFrame:
+def results_table(spec: SweepSpec, out: Path, log: Callable[[str], None] | None = None) -> pd.DataFrame:
     """The results of the cases of this spec (grid, refinement, checks), sorted by parameters and model."""
-    df = read_results(out)
+    df = read_results(out, log)
     if df.empty:
         return df
     cols = [f"p:{p}" for p in spec.parameters]
