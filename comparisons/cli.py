@@ -481,15 +481,60 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: options and arguments that name a file or folder: an empty one would be the current folder (argparse dest ->
+#: what the message calls it)
+PATH_OPTIONS = {"out": "--out", "baseline": "--baseline", "trajectories": "--trajectories", "map": "--map",
+                "map_a": "--map-a", "map_b": "--map-b", "doc": "--doc", "run": "the run folder",
+                "spec": "the sweep spec", "a": "the trajectory A", "b": "the trajectory B",
+                "scenario": "the scenario"}  # fmt: skip
+
+
+def _check_argv(argv: Sequence[str]) -> None:
+    """Every argument is text xval can write back (UTF-8): a byte that is not UTF-8 (``--title $'T\\xff'``) arrives as
+    a surrogate escape, which no report, lock file or message could encode. InputError naming it, before anything
+    is created."""
+    import os
+
+    from scenarios.tables import show_value
+
+    for k, arg in enumerate(argv):
+        try:
+            arg.encode("utf-8")
+        except UnicodeEncodeError:
+            try:
+                shown = show_value(os.fsencode(arg))
+            except UnicodeError:
+                shown = show_value(arg)
+            if arg.startswith("-"):
+                where = arg.split("=", 1)[0] if arg.startswith("--") else "an option"
+            elif k and argv[k - 1].startswith("-"):
+                where = argv[k - 1].split("=", 1)[0]
+            else:
+                where = f"argument {k + 1}"
+            where = where if where.isascii() and where.isprintable() and len(where) < 40 else f"argument {k + 1}"
+            message = f"{where}: {shown} is not UTF-8 text (argument {k + 1}); xval takes UTF-8 arguments"
+            raise InputError(message) from None
+
+
 def _check_options(args: argparse.Namespace) -> None:
-    """Before any command runs: a worker count within its bounds, a scheduler that is one."""
+    """Before any command runs: no empty path, a worker count within its bounds, a scheduler that is one."""
     from comparisons.core.executor import check_scheduler, check_workers
 
+    for dest, name in PATH_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and not value.strip():
+            raise InputError(f"{name}: an empty path (give a folder or file; '.' for the current folder)")
     check_workers(getattr(args, "workers", None))
     check_scheduler(getattr(args, "scheduler", None))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        _check_argv(argv)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = _install_sigterm()

@@ -63,7 +63,8 @@ def output_folder(path: Path, option: str = "--out", log: Callable[[str], None] 
             ) from exc
         stamp = dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
         os.ftruncate(fd, 0)
-        os.pwrite(fd, f"pid {os.getpid()}, since {stamp}: {' '.join(sys.argv)[:300]}\n".encode(), 0)
+        command = " ".join(sys.argv)[:300].encode("utf-8", "backslashreplace")  # any argument, any bytes
+        os.pwrite(fd, f"pid {os.getpid()}, since {stamp}: ".encode() + command + b"\n", 0)
         removed = remove_stale_temporaries(path)
         if removed and log is not None:
             log(f"removed {len(removed)} temporary files left by an interrupted run in {path}")
