@@ -261,8 +261,9 @@ class _Greeter(threading.Thread):
 
 
 def scheduler_service(banner: bytes | None) -> Run:
-    """``xval validate NAME --scheduler tcp://127.0.0.1:PORT`` at a service that is no Dask scheduler (the probe's
-    wait shortened to 1 s: what is tested is that there is one, not its length)."""
+    """``xval validate NAME --scheduler tcp://127.0.0.1:PORT`` at a service that is no Dask scheduler. The probe's
+    wait is shortened to 1 s for the silent service (what is tested is that there is a wait, not its length) and
+    left long for the one that greets (its banner must arrive, however loaded the machine)."""
 
     def run(tmp_path: Path, capsys: Any) -> tuple[int, str]:
         from unittest import mock
@@ -273,7 +274,8 @@ def scheduler_service(banner: bytes | None) -> Run:
         service.start()
         try:
             address = f"tcp://127.0.0.1:{service.port}"
-            with mock.patch.object(executor, "SCHEDULER_PROBE_S", 1.0, create=True):
+            wait = 1.0 if banner is None else 60.0
+            with mock.patch.object(executor, "SCHEDULER_PROBE_S", wait, create=True):
                 argv = ["validate", NAME, "--out", str(tmp_path / "o"), "--set", SHORT, "--scheduler", address]
                 rc, err = cli(lambda tmp: argv)(tmp_path, capsys)
         finally:
