@@ -39,7 +39,12 @@ RESUME_HINT = "finished work is kept; run the same command again to resume"
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
+    from scenarios.tables import show_value
+
     scenarios = list_library()
+    tags = sorted({t for sc in scenarios for t in sc.tags})
+    if args.tag is not None and args.tag not in tags:
+        raise InputError(f"--tag {show_value(args.tag)}: no scenario has this tag (tags: {', '.join(tags)})")
     width = max(len(s.name) for s in scenarios)
     for sc in scenarios:
         if args.tag and args.tag not in sc.tags:
@@ -110,7 +115,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     from comparisons.core.registry import parse_model_list
     from comparisons.core.verdict import NOT_APPLICABLE, PASS
     from comparisons.outputs.report import write_reports
-    from comparisons.runner import check_unique_names, validate_scenarios, worst_text
+    from comparisons.runner import check_unique_names, validate_scenarios
 
     scenarios = _entries(args)  # validate every input before running anything
     check_unique_names(scenarios)
@@ -143,25 +148,28 @@ def _cmd_validate(args: argparse.Namespace) -> int:
               + f"; report: {paths['html']}")  # fmt: skip
     for r in results:
         vs = "" if len(models) == 2 else f" vs {r.compared}"
-        print(f"  {r.verdict.upper():14s} {r.name}{vs}  {worst_text(r)}")
+        print(f"  {r.verdict.upper():14s} {r.name}{vs}  {r.worst_text()}")
     # success: every pair passes, or is declared not applicable (named above), and at least one was compared
     return 0 if n_pass and n_pass + n_na == len(results) else 1
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from comparisons.core.align import AlignmentError, check_of_scenario
-    from comparisons.core.external import load_column_map, read_external
+    import math
+
+    from comparisons.core.align import AlignmentError, align, check_of_scenario
+    from comparisons.core.external import load_column_map, read_external, read_schema_trajectory
     from comparisons.core.identity import trajectory_digest
     from comparisons.core.verdict import PASS
     from comparisons.outputs.report import write_reports
-    from comparisons.runner import compare_frames, save_result, worst_text
+    from comparisons.runner import compare_frames, save_result
 
     maps = {k: load_column_map(Path(m)) if m else None for k, m in (("a", args.map_a), ("b", args.map_b))}
-    native = {k: _read_trajectory(Path(getattr(args, k))) for k in ("a", "b") if maps[k] is None}
+    files = {k: Path(getattr(args, k)) for k in ("a", "b")}
     if args.scenario:
         sc = load(args.scenario, args.set)  # typed by the user: a library name or a file
     else:
-        sc = _scenario_of_file(native, args)
+        sc = _scenario_of_file(files, maps, args.set)
+    native = {k: read_schema_trajectory(files[k], sc, k.upper()) for k in ("a", "b") if maps[k] is None}
     _check_tables(sc)
     for k, df in native.items():  # evidence of this scenario, its duration and grid, or refused
         try:
@@ -170,38 +178,39 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             raise InputError(str(exc)) from exc
     frames = {k: native[k] if maps[k] is None else read_external(Path(getattr(args, k)), maps[k], sc) for k in "ab"}
     a, b = frames["a"], frames["b"]
+    try:  # the two comparable with each other, before anything is written
+        align(a, b, math.radians(sc.criteria.instability_angle_deg), sc.criteria.instability_channels)
+    except AlignmentError as exc:
+        raise InputError(str(exc)) from exc
     identities = tuple(_file_identity(frames[k], Path(getattr(args, k)), trajectory_digest) for k in "ab")
     with output_folder(Path(args.out), log=_stderr) as out:
-        try:
-            result = compare_frames(sc, a, b, out, recording=not args.no_recording, plots=not args.no_plots,
-                                    identities=identities)  # fmt: skip
-        except AlignmentError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
+        result = compare_frames(sc, a, b, out, recording=not args.no_recording, plots=not args.no_plots,
+                                identities=identities)  # fmt: skip
         save_result(out, result)
         paths = write_reports([result], out, args.title or f"Comparison: {sc.name}")
-    print(f"{result.verdict.upper()} {sc.name}: {worst_text(result)}; {paths['html']}")
+    print(f"{result.verdict.upper()} {sc.name}: {result.worst_text()}; {paths['html']}")
     return 0 if result.verdict == PASS else 1
 
 
-def _scenario_of_file(native: dict, args: argparse.Namespace):
-    """The scenario a stored trajectory records: its library name and the overrides it was run with (never a path:
-    a scenario file is given with --scenario), then the command's --set."""
+def _scenario_of_file(files: dict, maps: dict, overrides: Sequence[str]):
+    """The scenario a stored trajectory records (the first file in the schema): its library name and the overrides
+    it was run with (never a path: a scenario file is given with --scenario), then the command's --set."""
+    from comparisons.core.external import stored_attrs
     from scenarios import load_library
 
-    key = "a" if "a" in native else "b"
-    if key not in native:
-        raise ScenarioError("compare: neither trajectory carries a scenario (give --scenario NAME or FILE)")
-    df, path = native[key], getattr(args, key)
-    name = df.attrs.get("scenario")
+    key = next((k for k in ("a", "b") if maps[k] is None), None)
+    if key is None:
+        raise ScenarioError("compare: both files come through column maps: name their scenario with --scenario")
+    attrs, path = stored_attrs(files[key]), files[key]
+    name = attrs.get("scenario")
     if not name or not isinstance(name, str):
         raise ScenarioError(f"{path}: no scenario in the trajectory metadata (give --scenario NAME)")
-    origin = ((df.attrs.get("xval_identity") or {}).get("scenario") or {}).get("origin") or df.attrs.get("origin")
+    origin = ((attrs.get("xval_identity") or {}).get("scenario") or {}).get("origin") or attrs.get("origin")
     origin = origin if isinstance(origin, dict) else {}
     if origin and not origin.get("library"):
         raise ScenarioError(f"{path}: it was run from a scenario file, not the library: give that file with --scenario")
     recorded = [o for o in origin.get("overrides", []) if isinstance(o, str)]
-    return load_library(name, [*recorded, *args.set], what=f"{path}: the scenario its metadata names,")
+    return load_library(name, [*recorded, *overrides], what=f"{path}: the scenario its metadata names,")
 
 
 def _file_identity(df, path: Path, digest) -> dict:
@@ -210,18 +219,6 @@ def _file_identity(df, path: Path, digest) -> dict:
     ident = dict(recorded) if isinstance(recorded, dict) else {"name": str(df.attrs.get("model", "?")), "code": None}
     ident.update({"from_file": str(path), "trajectory": digest(df)})
     return ident
-
-
-def _read_trajectory(path: Path):
-    """A stored trajectory, or an InputError naming the file (missing, a folder, not Parquet)."""
-    from scenarios import trajectory
-
-    if not path.is_file():
-        raise InputError(f"{path}: no such trajectory file")
-    try:
-        return trajectory.read(path)
-    except (OSError, ValueError) as exc:  # pyarrow raises ArrowInvalid (a ValueError) on a non-Parquet file
-        raise InputError(f"{path}: not a readable Parquet trajectory ({type(exc).__name__}: {exc})") from exc
 
 
 def _cmd_gate(args: argparse.Namespace) -> int:
@@ -443,9 +440,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     def add_parallel(p: argparse.ArgumentParser, task: str = "model run") -> None:
         p.add_argument("--workers", type=int, default=None,
-                       help=f"local Dask worker processes, one task per {task} (0: serial, here; default: "
-                       f"${WORKERS_ENV} if set, else one per core)")  # fmt: skip
-        p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT)")
+                       help=f"local Dask worker processes, one task per {task} (0: serial, here; at most 4 per core; "
+                       f"default: ${WORKERS_ENV} if set, else one per core)")  # fmt: skip
+        p.add_argument("--scheduler", help="address of an existing Dask scheduler (tcp://HOST:PORT; it must greet "
+                       "within 10 s)")  # fmt: skip
 
     def add_set(p: argparse.ArgumentParser) -> None:
         p.add_argument(
@@ -583,16 +581,70 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: options and arguments that name a file or folder: an empty one would be the current folder (argparse dest ->
+#: what the message calls it)
+PATH_OPTIONS = {"out": "--out", "baseline": "--baseline", "trajectories": "--trajectories", "map": "--map",
+                "map_a": "--map-a", "map_b": "--map-b", "doc": "--doc", "run": "the run folder",
+                "spec": "the sweep spec", "a": "the trajectory A", "b": "the trajectory B",
+                "scenario": "the scenario"}  # fmt: skip
+
+
+def _check_argv(argv: Sequence[str]) -> None:
+    """Every argument is text xval can write back (UTF-8): a byte that is not UTF-8 (``--title $'T\\xff'``) arrives as
+    a surrogate escape, which no report, lock file or message could encode. InputError naming it, before anything
+    is created."""
+    import os
+
+    from scenarios.tables import show_value
+
+    for k, arg in enumerate(argv):
+        try:
+            arg.encode("utf-8")
+        except UnicodeEncodeError:
+            try:
+                shown = show_value(os.fsencode(arg))
+            except UnicodeError:
+                shown = show_value(arg)
+            if arg.startswith("-"):
+                where = arg.split("=", 1)[0] if arg.startswith("--") else "an option"
+            elif k and argv[k - 1].startswith("-"):
+                where = argv[k - 1].split("=", 1)[0]
+            else:
+                where = f"argument {k + 1}"
+            where = where if where.isascii() and where.isprintable() and len(where) < 40 else f"argument {k + 1}"
+            message = f"{where}: {shown} is not UTF-8 text (argument {k + 1}); xval takes UTF-8 arguments"
+            raise InputError(message) from None
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Before any command runs: no empty path, a worker count within its bounds, a scheduler that is one."""
+    from comparisons.core.executor import check_scheduler, check_workers
+
+    for dest, name in PATH_OPTIONS.items():
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and not value.strip():
+            raise InputError(f"{name}: an empty path (give a folder or file; '.' for the current folder)")
+    check_workers(getattr(args, "workers", None))
+    check_scheduler(getattr(args, "scheduler", None))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     from comparisons.core.identity import set_command
 
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        _check_argv(argv)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
-    set_command(["xval", *(sys.argv[1:] if argv is None else argv)])
+    set_command(["xval", *argv])
     previous = _install_sigterm()
     try:
         if getattr(args, "workers", 0) is None:  # the command takes --workers and none was given
             args.workers = default_workers()
+        _check_options(args)
         return args.func(args)
     except (ScenarioError, InputError) as exc:
         print(f"error: {exc}", file=sys.stderr)

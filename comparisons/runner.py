@@ -14,6 +14,7 @@ compared model). Layout of an output folder (``docs/comparisons.md``)::
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import math
@@ -522,10 +523,13 @@ class RemoteModelFailure(ModelFailure):
         self.kind = kind
 
 
-def run_model_task(task: tuple[str, Scenario]) -> dict[str, Any]:
+def run_model_task(task: tuple[str, Scenario], shipped: dict[str, Any] | None = None) -> dict[str, Any]:
     """One model run as a Dask task: the trajectory, or the failure as plain data (model errors need not pickle).
-    Interrupts are not caught."""
+    ``shipped``: the client's runtime-registered models (``registry.runtime_specs()``, sent along by cloudpickle), so
+    that a worker process can run them. Interrupts are not caught."""
     model, scenario = task
+    if shipped:
+        registry.adopt(shipped)
     t0 = time.perf_counter()
     try:
         df = simulator(model)(scenario, progress=False)
@@ -606,7 +610,8 @@ def prefetch(
     by_task = {id(task): key for key, task in todo.items()}
     try:
         with Executor(workers, scheduler) as ex:
-            for task, out in ex.imap(run_model_task, longest_first(list(todo.values())),
+            run = functools.partial(run_model_task, shipped=registry.runtime_specs())
+            for task, out in ex.imap(run, longest_first(list(todo.values())),
                                      key=lambda t: by_task[id(t)]):  # fmt: skip
                 model, sc = task
                 key, ident = keys[by_task[id(task)]]
@@ -650,7 +655,8 @@ def _validate_on_dask(plans, out_dir, cache, writes, progress, log, workers, sch
     bar = _bar(progress, len(tasks), "model run")
     try:
         with Executor(workers, scheduler) as ex:
-            for (model, sc), out in ex.imap(run_model_task, longest_first(tasks),
+            task = functools.partial(run_model_task, shipped=registry.runtime_specs())
+            for (model, sc), out in ex.imap(task, longest_first(tasks),
                                             key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):  # fmt: skip
                 k = index[id(sc)]
                 plan = plans[k]
@@ -710,20 +716,9 @@ def _judge(plan: _Plan, out_dir: Path, writes: _Writes, log: Callable[[str], Non
                                        identities)  # fmt: skip
         save_result(out_dir, result)
         kind = " [determinism check: a model against itself]" if result.determinism_check else ""
-        log(f"{sc.name} vs {model}: {result.verdict}{kind} ({worst_text(result)})")
+        log(f"{sc.name} vs {model}: {result.verdict}{kind} ({result.worst_text()})")
         fresh[model] = result
     return [plan.done[m] if m in plan.done else fresh[m] for m in plan.pairs]
-
-
-def worst_text(r: ScenarioResult) -> str:
-    """The worst channel of a result in words, for the console: never "None"."""
-    if r.worst_channel and r.worst_normalized is not None:
-        return f"worst {r.worst_channel} {r.worst_normalized:.3g}"
-    if r.worst_channel:
-        return f"worst {r.worst_channel}: not measurable"
-    return {NOT_APPLICABLE: "not compared: " + (r.error or "not applicable"), ERROR: "no comparison: " + r.error}.get(
-        r.verdict, "no channel compared"
-    )
 
 
 def _labelled(models: tuple[str, str], identities: dict[str, dict] | None) -> dict[str, dict]:
