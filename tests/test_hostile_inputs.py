@@ -591,6 +591,203 @@ PROBES: list[Probe] = [
 ]  # fmt: skip
 
 
+# --------------------------------------------------------------------------- parts 1 and 2: identity, sensitivity
+S1, S2 = "1", "2"
+PLANTED = ROOT / "tests" / "planted"
+
+
+@contextlib.contextmanager
+def _plant(tmp_path: Path, **kw: Any):
+    """The editable test model (tests/planted/editable.py) installed for the probe, removed afterwards."""
+    from comparisons.core import registry
+
+    saved = dict(registry._RUNTIME)
+    sys.path[:0] = [str(tmp_path / "site"), str(PLANTED)]
+    import editable
+
+    try:
+        yield lambda **again: editable.install(tmp_path / "site", **{**kw, **again})
+    finally:
+        sys.path.remove(str(tmp_path / "site"))
+        sys.path.remove(str(PLANTED))
+        sys.modules.pop("plantmodel", None)
+        registry._RUNTIME.clear()
+        registry._RUNTIME.update(saved)
+        registry.get.cache_clear()
+
+
+def _log_line(text: str, needle: str) -> str:
+    return next((line for line in text.splitlines() if needle in line), text.strip().splitlines()[-1] if text else "")
+
+
+def stale_after_code_change(tmp_path: Path, capsys: Any) -> tuple[int, str]:
+    """validate into the folder of a good run after the model's code changed (its pitch sign flipped)."""
+    args = ["validate", NAME, "--models", "reference,plant", "--out", str(tmp_path / "o"), "--no-plots",
+            "--no-recording", "--quiet", "--set", SHORT]  # fmt: skip
+    with _plant(tmp_path) as install:
+        install()
+        assert main(args) == 0
+        install(sign=-1.0)
+        capsys.readouterr()
+        rc = main(args)
+    out = capsys.readouterr().out
+    return rc, _log_line(out, "not reused")
+
+
+def edited_result(tmp_path: Path, capsys: Any) -> tuple[int, str]:
+    """validate again after result.json was edited by hand (checks emptied, worst_normalized -1)."""
+    args = ["validate", NAME, "--models", "reference,reference", "--out", str(tmp_path / "o"), "--no-plots",
+            "--no-recording", "--quiet", "--set", SHORT]  # fmt: skip
+    assert main(args) == 0
+    path = tmp_path / "o" / "scenarios" / NAME / "vs-reference-B" / "result.json"
+    doc = json.loads(path.read_text())
+    doc.update(checks=[], worst_normalized=-1)
+    path.write_text(json.dumps(doc))
+    capsys.readouterr()
+    rc = main(args)
+    return rc, _log_line(capsys.readouterr().out, "not reused")
+
+
+def _baseline(tmp_path: Path) -> Path:
+    args = ["validate", NAME, "--models", "reference,reference", "--out", str(tmp_path / "full"), "--no-plots",
+            "--no-recording", "--quiet", "--set", SHORT]  # fmt: skip
+    assert main(args) == 0 and main(["gate", str(tmp_path / "full"), "--baseline", str(tmp_path / "base"),
+                                     "--update"]) == 0  # fmt: skip
+    return tmp_path / "base"
+
+
+def gate_short_run(tmp_path: Path) -> list[str]:
+    base = _baseline(tmp_path)
+    assert main(["validate", NAME, "--models", "reference,reference", "--out", str(tmp_path / "short"), "--no-plots",
+                 "--no-recording", "--quiet", "--set", "output.duration_s=60"]) == 0  # fmt: skip
+    return ["gate", str(tmp_path / "short"), "--baseline", str(base)]
+
+
+def gate_edited_baseline(tmp_path: Path) -> list[str]:
+    base = _baseline(tmp_path)
+    path = base / f"{NAME}.json"
+    doc = json.loads(path.read_text())
+    doc["scenario_identity"]["content_hash"] = "0" * 64
+    path.write_text(json.dumps(doc))
+    return ["gate", str(tmp_path / "full"), "--baseline", str(base)]
+
+
+def _flexible_runs(tmp_path: Path) -> tuple[Path, Path]:
+    for tag, modes in (("a", 2), ("b", 1)):
+        assert main(["run", "gg_pitch_impulse_fixed_flexible", "--out", str(tmp_path / tag), "--quiet", "--set",
+                     "output.duration_s=60", "--set", f"reference.modes_per_direction={modes}"]) == 0  # fmt: skip
+    return tmp_path / "a" / "trajectory.parquet", tmp_path / "b" / "trajectory.parquet"
+
+
+def compare_flexible(*extra: str) -> Callable[[Path], list[str]]:
+    def argv(tmp_path: Path) -> list[str]:
+        a, b = _flexible_runs(tmp_path)
+        return ["compare", str(a), str(b), "--out", str(tmp_path / "o"), "--no-plots", "--no-recording", *extra]
+
+    return argv
+
+
+def metadata_path(tmp_path: Path) -> list[str]:
+    import pandas as pd
+
+    other = tmp_path / "other.toml"
+    other.write_text(library_paths()[NAME].read_text())
+    df = pd.read_parquet(Assets.ref(tmp_path))
+    df.attrs = {"scenario": str(other), "model": "x"}
+    df.to_parquet(tmp_path / "forged.parquet")
+    return ["compare", str(tmp_path / "forged.parquet"), str(tmp_path / "forged.parquet"), "--out", str(tmp_path / "o")]
+
+
+def certify_plant(suite_text: str, capabilities: tuple[str, ...], stream: str = "out") -> Run:
+    """certify plant (the editable model declaring ``capabilities``) on a suite file of ``suite_text``."""
+
+    def run(tmp_path: Path, capsys: Any) -> tuple[int, str]:
+        (tmp_path / "mysuite.toml").write_text(suite_text)
+        with _plant(tmp_path) as install:
+            install(capabilities=capabilities)
+            capsys.readouterr()
+            rc = main(["certify", "plant", "--suite", str(tmp_path / "mysuite.toml"), "--out", str(tmp_path / "c"),
+                       "--quiet", "--no-plots", "--set", SHORT])  # fmt: skip
+        out, err = capsys.readouterr()
+        summary = next((line for line in out.splitlines() if line.startswith("plant: ")), out)
+        return rc, (summary if stream == "out" else err)
+
+    return run
+
+
+def certificate_overrides(tmp_path: Path, capsys: Any) -> tuple[int, str]:
+    rc, _ = certify_plant(f'scenarios = ["{NAME}"]\n', ("rigid_booms",))(tmp_path, capsys)
+    md = (tmp_path / "c" / "conformance.md").read_text()
+    return rc, _log_line(md, "overrides applied")
+
+
+def validate_nothing_applicable(tmp_path: Path, capsys: Any) -> tuple[int, str]:
+    with _plant(tmp_path) as install:
+        install()
+        capsys.readouterr()
+        rc = main(["validate", "gg_pitch_impulse_fixed_flexible", "--models", "reference,plant", "--out",
+                   str(tmp_path / "o"), "--no-plots", "--no-recording", "--quiet", "--set", SHORT])  # fmt: skip
+    return rc, _log_line(capsys.readouterr().out, "no verdict")
+
+
+def _sweep_self(tmp_path: Path) -> list[str]:
+    return ["sweep", str(spec_file(tmp_path, '[grid]\n"initial.pitch_rate_thetadot" = [0.5, 1.0]',
+                                   '["reference", "reference"]')), "--out", str(tmp_path / "o"), "--quiet"]  # fmt: skip
+
+
+PROBES += [
+    Probe("stale-model-code", S1, "`xval validate ... --models reference,plant` rerun after plant's code changed "
+          "(its pitch sign flipped)", "cli", stale_after_code_change, 1, "not reused: model plant: code changed",
+          "the stored PASS reused: exit 0 for a broken model"),
+    Probe("edited-result", S1, "the same folder after result.json was edited (checks emptied, worst -1)", "cli",
+          edited_result, 0, "not reused: its content digest does not verify", '"PASS worst -1"'),
+    Probe("gate-short-run", S1, "`xval gate` of a 60 s run against a 200 s baseline", "cli", cli(gate_short_run), 2,
+          "the run is of another scenario than the baseline", 'passed, reported "BETTER"'),
+    Probe("gate-edited-baseline", S1, "`xval gate` against a baseline whose scenario_hash was edited", "cli",
+          cli(gate_edited_baseline), 2, "its content digest does not verify", "passed"),
+    Probe("compare-other-scenario", S1, "`xval compare A B --scenario gg_pitch_impulse_fixed_rigid` on flexible-boom "
+          "files", "cli", cli(compare_flexible("--scenario", NAME)), 2,
+          "is a trajectory of scenario 'gg_pitch_impulse_fixed_flexible', not of", "PASS"),
+    Probe("compare-other-duration", S1, "`xval compare A B --set output.duration_s=30` on 60 s files", "cli",
+          cli(compare_flexible("--set", "output.duration_s=30")), 2, "is of another problem than",
+          "PASS, and metrics.json records a hash of neither file"),
+    Probe("metadata-path", S1, "`xval compare F F`, F's metadata naming another TOML file as its scenario", "cli",
+          cli(metadata_path), 2, "is never opened as a path", "that file loaded and used to judge"),
+    Probe("duplicate-names", S1, "`xval validate NAME NAME`", "cli",
+          cli(lambda tmp: ["validate", NAME, NAME, "--out", str(tmp / "o"), "--set", SHORT]), 2,
+          "appears twice in this run", '"2/2 pass", one entry in metrics.json'),
+    Probe("certify-self", S1, "`xval certify reference`", "cli",
+          cli(lambda tmp: ["certify", "reference", "--out", str(tmp / "o")]), 2, "against itself certifies nothing",
+          "CONFORMS"),
+    Probe("converge-self", S1, "`xval converge NAME --models reference,reference`", "cli",
+          cli(lambda tmp: ["converge", NAME, "--models", "reference,reference", "--out", str(tmp / "o")]), 2,
+          "names one model twice", "a table of zeros"),
+    Probe("sweep-self", S1, 'a sweep spec with `models = ["reference", "reference"]`', "cli", cli(_sweep_self), 2,
+          "is named twice", "accepted"),
+    Probe("certificate-overrides", S1, "`xval certify plant --suite S --set output.duration_s=200`, then read "
+          "conformance.md", "cli", certificate_overrides, 0, "overrides applied to every scenario",
+          "the overrides missing: a certificate of cut runs read like a full one"),
+    Probe("rate-floor", S2, "`xval compare REF B`, B's omega_x biased by 4e-5 rad/s (9 % of the orbital rate)",
+          "cli", compare_native(native_copy(lambda df: df.__setitem__("omega_x_radps", df.omega_x_radps + 4e-5)),
+                                stream="out"), 1, f"FAIL {NAME}",
+          "PASS (rates floored at 1e-3 rad/s, not 1e-6)"),
+    Probe("untested-capability", S2, "`xval certify plant` declaring attachment_offsets, on a suite without offsets",
+          "cli", certify_plant(f'scenarios = ["{NAME}"]\n', ("rigid_booms", "attachment_offsets")), 1,
+          "CONFORMS ON WHAT WAS TESTED", "CONFORMS: a declared capability certified without being exercised"),
+    Probe("certify-nothing-applicable", S3, "`xval certify plant` (rigid only) on a suite of flexible cases", "cli",
+          certify_plant('scenarios = ["gg_pitch_impulse_fixed_flexible"]\n', ("rigid_booms",)), 1,
+          "NO VERDICT: nothing applicable", "DOES NOT CONFORM although its rule is met"),
+    Probe("validate-nothing-applicable", S3, "`xval validate FLEXIBLE --models reference,plant` (rigid only)", "cli",
+          validate_nothing_applicable, 1, "no verdict: nothing applicable", "exit 1 without saying why"),
+    Probe("certify-suites-empty", S3, "`xval certify exudyn --suites ''`", "cli",
+          cli(lambda tmp: ["certify", "exudyn", "--suites", "", "--out", str(tmp / "o")]), 2,
+          "--suites: no suite named", 'exit 1 "DOES NOT CONFORM"'),
+    Probe("certify-suites-name", S3, "`xval certify exudyn --suites nope`", "cli",
+          cli(lambda tmp: ["certify", "exudyn", "--suites", "nope", "--out", str(tmp / "o")]), 2,
+          "--suites 'nope': unknown suite", 'an error about "--suite"'),
+]  # fmt: skip
+
+
 # --------------------------------------------------------------------------- the tests
 #: outcomes of the probes run so far in this process (the table test reuses them; it runs any it lacks)
 OUTCOMES: dict[str, tuple[int, str, Path]] = {}
@@ -631,7 +828,7 @@ def test_probe(probe, tmp_path, capsys):
 def _stable(text: str, tmp_path: Path) -> str:
     """The first line of ``text``, trimmed, with what changes between runs or with the code replaced: temporary
     paths, ports, this machine's core count, case hashes, timings, measured numbers and byte counts, the library's
-    tag list and the installed models."""
+    tag list, the installed models, code fingerprints and quoted absolute paths."""
     line = text.strip().splitlines()[0] if text.strip() else ""
     for root in sorted({str(tmp_path.parent), str(tmp_path.parent.resolve())}, key=len, reverse=True):
         line = line.replace(root, "TMP")
@@ -645,6 +842,8 @@ def _stable(text: str, tmp_path: Path) -> str:
         (r"\d+ bytes, more than", "N bytes, more than"),
         (r"\(tags: [^)]*\)?", "(tags: TAGS)"),
         (r"model names \([^)]*\)", "model names (MODELS)"),
+        (r"fingerprint [0-9a-f]{12} -> [0-9a-f]{12}", "fingerprint F0 -> F1"),
+        (r"'/[^']*'", "'PATH'"),
     ):
         line = re.sub(pattern, stand_in, line)
     return line if len(line) <= 200 else line[:197] + "..."

@@ -10,7 +10,6 @@ real model would. Every expected outcome is exact (a reuse or not, an exit statu
 
 from __future__ import annotations
 
-import importlib
 import json
 import sys
 from pathlib import Path
@@ -25,40 +24,19 @@ NAME = "gg_pitch_impulse_fixed_rigid"
 SHORT = ["--set", "output.duration_orbits=0.1", "--set", "output.step_s=20.0"]
 QUIET = ["--no-recording", "--no-plots", "--quiet"]
 
-MODEL_SOURCE = """
-import reference_model
-from scenarios.model_interface import ModelSpec, required_capabilities
-
-SIGN = {sign}
-
-
-def simulate(scenario, *, progress=False):
-    df = reference_model.simulate(scenario)
-    df["pitch_rad"] = SIGN * df["pitch_rad"]
-    df.attrs["model"] = "plant"
-    return df
-
-
-SPEC = ModelSpec(name="plant", version="{version}", description="the reference model, pitch times SIGN",
-                 simulate=simulate, capabilities=frozenset({{"rigid_booms"}}), column_prefix="ref_")
-"""
-
 
 @pytest.fixture
 def plant(tmp_path, monkeypatch):
-    """Install (write, import, register) the test model; returns a function that rewrites it (sign, version)."""
+    """Install (write, import, register) the test model (tests/planted/editable.py); returns a function that
+    rewrites it (sign, version)."""
     folder = tmp_path / "site"
-    (folder / "plantmodel").mkdir(parents=True)
     monkeypatch.syspath_prepend(str(folder))
+    monkeypatch.syspath_prepend(str(Path(__file__).parent / "planted"))
     monkeypatch.setattr(registry, "_RUNTIME", dict(registry._RUNTIME))
+    import editable
 
     def install(sign: float = 1.0, version: str = "1.0"):
-        (folder / "plantmodel" / "__init__.py").write_text(MODEL_SOURCE.format(sign=sign, version=version))
-        importlib.invalidate_caches()
-        module = importlib.reload(sys.modules["plantmodel"]) if "plantmodel" in sys.modules else (
-            importlib.import_module("plantmodel"))  # fmt: skip
-        registry.register(module.SPEC)
-        return module
+        return editable.install(folder, sign, version)
 
     install()
     yield install

@@ -44,6 +44,7 @@ import json
 import math
 import os
 import time
+import uuid
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -201,6 +202,9 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
     if not isinstance(check_table, dict):
         raise _err("check", f"expected a table (models), got {show_value(check_table)}")
     check = _model_list(check_table.get("models", []), "check.models", known_models, required=False)
+    if models[0] in check:
+        raise _err("check.models", f"{show_value(models[0])} is the model whose boundary is refined: checking it "
+                   "against itself measures nothing; name other models")  # fmt: skip
     spec = SweepSpec(base, models, base_set, params, points, threshold, map_outcome, flag, r_param, r_tol, r_iter,
                      check, source, data)  # fmt: skip
     for point in spec.points[:1] + spec.points[-1:]:  # every parameter must be a valid override, for every model
@@ -221,6 +225,9 @@ def _model_list(value: Any, key: str, known: list[str], required: bool) -> tuple
     for m in value:
         if m not in known:
             raise _err(key, f"unknown model {show_value(m)} (registered: {', '.join(known)})")
+    twice = sorted({m for m in value if value.count(m) > 1})
+    if twice:
+        raise _err(key, f"{show_value(twice[0])} is named twice: a model's cases against itself measure nothing")
     return tuple(value)
 
 
@@ -296,7 +303,9 @@ def make_case(spec: SweepSpec, model: str, values: tuple[Any, ...]) -> Case:
 
     overrides = spec.base_overrides + case_overrides(spec.parameters, values)
     sc = load(spec.base, overrides)
-    key = hashlib.sha256(f"{cache_key(model, sc)}|{spec.threshold_deg}|{OUTCOME_VERSION}".encode()).hexdigest()[:20]
+    # a model that cannot be fingerprinted gets a key of its own each time: its stored cases are never reused
+    identity = cache_key(model, sc) or f"unfingerprinted-{uuid.uuid4()}"
+    key = hashlib.sha256(f"{identity}|{spec.threshold_deg}|{OUTCOME_VERSION}".encode()).hexdigest()[:20]
     return Case(model, dict(zip(spec.parameters, values)), overrides, spec.base, spec.threshold_deg, key)
 
 
