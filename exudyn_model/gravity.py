@@ -2,26 +2,20 @@
 
 The simulation frame has inertial axes and its origin on the Keplerian orbit of the system CM, so every mass
 element feels ``a(r) = -mu (R + r) / |R + r|^3 + mu R / |R|^3`` (the second term is the frame's own
-acceleration). Boom loads are consistent generalised forces of that field (Gauss quadrature over each element,
-slope coordinates included); the hub gets the force on its point masses and the gravity-gradient torque of its
-inertia.
+acceleration). The booms' consistent element loads of that field are computed per step by the compiled kernel
+(``kernel.step_loads``); here are the field itself and the loads on rigid lines, point masses, inertias and tip
+bodies.
 """
 
 from __future__ import annotations
-
-from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.kinematics import cross
-from exudyn_model.mesh import W_GAUSS, BoomMesh, gauss_shapes
+from exudyn_model.mesh import BoomMesh
+from exudyn_model.quadrature import gauss_legendre
 from scenarios.schema import BoomSpec, Scenario
-
-
-@lru_cache(maxsize=8)
-def _leggauss(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    return np.polynomial.legendre.leggauss(n)
 
 
 def tidal_acceleration(r: NDArray[np.float64], R: NDArray[np.float64], mu: float) -> NDArray[np.float64]:
@@ -30,26 +24,6 @@ def tidal_acceleration(r: NDArray[np.float64], R: NDArray[np.float64], mu: float
     d = np.linalg.norm(p, axis=-1, keepdims=True)
     # written as a difference of two nearly equal terms; |a| / |mu/R^2| ~ 1e-5, so ~1e-11 relative accuracy
     return -mu * p / d**3 + mu * R / np.linalg.norm(R) ** 3
-
-
-def element_loads(
-    coords: NDArray[np.float64], lengths: NDArray[np.float64], rho: float, R: NDArray[np.float64], mu: float
-) -> NDArray[np.float64]:
-    """Consistent nodal forces (n_nodes, 6) of the tidal field on a chain of cable elements.
-
-    ``coords``: (n_el, 4, 3) element coordinates ``[r0, r0', r1, r1']``; f_e = rho l sum_g w_g S_g^T a(r_g).
-    """
-    S = gauss_shapes(lengths)  # (n_el, n_g, 4)
-    r = np.einsum("egk,ekc->egc", S, coords)
-    a = tidal_acceleration(r, R, mu)
-    fe = np.einsum("e,g,egk,egc->ekc", rho * lengths, W_GAUSS, S, a)  # (n_el, 4, 3)
-    n_el = len(lengths)
-    f = np.zeros((n_el + 1, 6))
-    f[:-1, :3] += fe[:, 0]
-    f[:-1, 3:] += fe[:, 1]
-    f[1:, :3] += fe[:, 2]
-    f[1:, 3:] += fe[:, 3]
-    return f
 
 
 def rigid_line_loads(
@@ -68,7 +42,7 @@ def rigid_line_loads(
     ``spec``: a boom with properties along the material (``BoomSpec.distribution``): the rod is its deployed
     material, density rho(sigma = length - s) at arc length s from ``start``, integrated piece by piece between the
     distribution's stations (exact for its piecewise-linear density up to the field's curvature)."""
-    xg, wg = _leggauss(n_points)
+    xg, wg = gauss_legendre(n_points)
     if spec is None or spec.distribution is None:
         s = 0.5 * length * (xg + 1.0)
         r = start + np.outer(s, direction)

@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.gravity import rigid_line_loads
+from exudyn_model.hermite import DDN_GAUSS, DN_GAUSS, N_GAUSS
 from exudyn_model.material import (
-    ROOT_POINTS,
     RootUpdate,
     element_mass_per_length,
     element_quadrature,
@@ -32,14 +32,8 @@ from exudyn_model.material import (
     root_update,
     stowed_mass,
 )
-from exudyn_model.mesh import (
-    DDN_GAUSS,
-    DN_GAUSS,
-    N_GAUSS,
-    W_GAUSS,
-    XI_GAUSS,
-    BoomMesh,
-)
+from exudyn_model.mesh import BoomMesh
+from exudyn_model.quadrature import ROOT_POINTS, W_GAUSS, XI_GAUSS
 from scenarios.schema import DeploymentProfile, Scenario
 
 

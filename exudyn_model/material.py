@@ -36,14 +36,11 @@ from functools import lru_cache
 import numpy as np
 from numpy.typing import NDArray
 
+from exudyn_model.hermite import hermite, hermite_dxi2, plain_hermite
+from exudyn_model.quadrature import W_GAUSS, XI_GAUSS, composite_rule
 from scenarios.distribution import PROPERTIES, MaterialDistribution
 from scenarios.schema import BoomSpec
 
-GAUSS_POINTS = 5  # as mesh.GAUSS_POINTS: exact for rho (linear) times the degree-6 mass integrands
-_XG, _WG = np.polynomial.legendre.leggauss(GAUSS_POINTS)
-_XI5, _W5 = 0.5 * (_XG + 1.0), 0.5 * _WG
-#: points of the root element's composite rule: two 5-point rules, split at a step (or kink) inside it
-ROOT_POINTS = 2 * GAUSS_POINTS
 #: a multiple of l_e closer than this fraction of l_e to a step is dropped (the step is the node): elements stay
 #: between 0.3 l_e and 1.3 l_e long
 STEP_MERGE_FRACTION = 0.3
@@ -234,7 +231,7 @@ def element_quadrature(
     l = float(length_m)
     dist = spec.distribution
     if not composite:
-        xi, w = _XI5.copy(), _W5.copy()
+        xi, w = XI_GAUSS.copy(), W_GAUSS.copy()
     else:
         cut = 0.5
         if dist is not None:
@@ -243,8 +240,7 @@ def element_quadrature(
             ]
             if inside:
                 cut = 1.0 - (inside[0] - sigma_out_m) / l
-        xi = np.concatenate((cut * _XI5, cut + (1.0 - cut) * _XI5))
-        w = np.concatenate((cut * _W5, (1.0 - cut) * _W5))
+        xi, w = composite_rule(cut)
     sigma = sigma_out_m + (1.0 - xi) * l
     rho = np.asarray(spec.property_at(sigma, _RHO), dtype=float) if dist is None else _value(dist, sigma, _RHO)
     return xi, w, rho * l * w
@@ -257,8 +253,7 @@ def delta_mass_matrix(
     ``mass_per_length`` the rest of the material's inertia: sum_g (m_g - mass_per_length l w_g) S_g^T S_g with
     S = [S1, l S2, S3, l S4] (x) I_3 (the cable's Hermite interpolation)."""
     l = float(length_m)
-    x = xi
-    s = np.stack((1 - 3 * x**2 + 2 * x**3, l * (x - 2 * x**2 + x**3), 3 * x**2 - 2 * x**3, l * (-(x**2) + x**3)), -1)
+    s = hermite(xi, l)
     c = m - mass_per_length * l * w
     return _times_eye3((s * c[:, None]).T @ s)
 
@@ -279,8 +274,7 @@ def delta_stiffness_matrix(
     the energy is invariant under translations and rotations of q, so its forces are internal (no net force or
     moment). Exact for the piecewise-linear EI with the element's quadrature (``element_quadrature``)."""
     l = float(length_m)
-    x = xi
-    B = np.stack((-6 + 12 * x, l * (-4 + 6 * x), 6 - 12 * x, l * (-2 + 6 * x)), -1) / l**2
+    B = hermite_dxi2(xi, l) / l**2
     sigma = sigma_out_m + (1.0 - xi) * l
     dist = spec.distribution
     EI = np.asarray(spec.property_at(sigma, _EI), dtype=float) if dist is None else _value(dist, sigma, _EI)
@@ -288,21 +282,12 @@ def delta_stiffness_matrix(
     return _times_eye3((B * c[:, None]).T @ B)
 
 
-def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """The plain cubic Hermite polynomials (l = 1) and their first two xi-derivatives at xi, shape (n, 4) each
-    (``mesh.hermite`` and its derivatives with l = 1)."""
-    x = xi
-    N = np.stack((1 - 3 * x**2 + 2 * x**3, x - 2 * x**2 + x**3, 3 * x**2 - 2 * x**3, -(x**2) + x**3), -1)
-    dN = np.stack((-6 * x + 6 * x**2, 1 - 4 * x + 3 * x**2, 6 * x - 6 * x**2, -2 * x + 3 * x**2), -1)
-    ddN = np.stack((-6 + 12 * x, -4 + 6 * x, 6 - 12 * x, -2 + 6 * x), -1)
-    return N, dN, ddN
-
-
 @lru_cache(maxsize=256)
 def _composite_rule(cut: float) -> tuple[NDArray[np.float64], ...]:
-    xi = np.concatenate((cut * _XI5, cut + (1.0 - cut) * _XI5))
-    w = np.concatenate((cut * _W5, (1.0 - cut) * _W5))
-    return (xi, w, *_plain_hermite(xi))
+    """The root element's composite rule with the plain Hermite polynomials at its points (cached by the cut: the
+    root element's material changes every step, its cut rarely)."""
+    xi, w = composite_rule(cut)
+    return (xi, w, *plain_hermite(xi))
 
 
 @dataclass(frozen=True)

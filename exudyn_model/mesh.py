@@ -1,11 +1,8 @@
-"""Boom mesh geometry: Hermite shape functions of the ANCF cable, initial shapes, exact element split.
+"""The boom mesh: Lagrangian node coordinates, initial layout and shape, the exact split of the growing root
+element, its sliding material's kinematics and the impulsive change of a deployment rate.
 
-Node coordinates follow Exudyn's ``NodePointSlope1``: ``[r, r']`` with the slope taken per unit arc
-length of the undeformed element, so an element of length ``l`` interpolates
-
-    r(xi) = S1 r0 + l S2 r0' + S3 r1 + l S4 r1',   xi in [0, 1]
-
-(the cubic Hermite form of ``ObjectANCFCable``). Everything here is plain numpy.
+Node coordinates follow Exudyn's ``NodePointSlope1``, ``[r, r']`` (the cable's Hermite interpolation:
+``exudyn_model/hermite.py``). Everything here is plain numpy.
 """
 
 from __future__ import annotations
@@ -15,70 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from exudyn_model.hermite import hermite, hermite_dxi, hermite_dxi2, hermite_dxi3, plain_hermite
 from exudyn_model.material import element_mass_per_length, material_nodes, next_material_node, node_sigma
 from scenarios.schema import BoomSpec
 from scenarios.shapes import first_mode_shape
-
-GAUSS_POINTS = 5  # exact for the mass (degree 6) and angular-momentum integrands of a cubic element
-_XG, _WG = np.polynomial.legendre.leggauss(GAUSS_POINTS)
-XI_GAUSS = 0.5 * (_XG + 1.0)
-W_GAUSS = 0.5 * _WG
-
-
-def hermite(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
-    """Shape-function values ``[S1, l S2, S3, l S4]`` at ``xi`` (shape (..., 4))."""
-    x = np.asarray(xi, dtype=float)
-    one = np.ones_like(np.asarray(length, dtype=float))  # broadcasts xi (n_g,) against lengths (n_el, 1)
-    return np.stack(
-        (
-            one * (1 - 3 * x**2 + 2 * x**3),
-            length * (x - 2 * x**2 + x**3),
-            one * (3 * x**2 - 2 * x**3),
-            length * (-(x**2) + x**3),
-        ),
-        axis=-1,
-    )
-
-
-N_GAUSS = hermite(XI_GAUSS, 1.0)  # (n_g, 4) plain Hermite polynomials at the Gauss points
-
-
-def gauss_shapes(lengths: NDArray[np.float64] | list[float]) -> NDArray[np.float64]:
-    """Shape values (n_el, n_g, 4) at the Gauss points of elements of the given lengths.
-
-    ``S = N [1, l, 1, l]`` with the plain polynomials N at the Gauss points computed once (the root length changes
-    every step, so a cache keyed by lengths would miss every step).
-    """
-    ls = np.asarray(lengths, dtype=float)
-    scale = np.ones((ls.size, 1, 4))
-    scale[:, 0, 1] = ls
-    scale[:, 0, 3] = ls
-    return N_GAUSS[None, :, :] * scale
-
-
-def hermite_dxi(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
-    """d/dxi of :func:`hermite`."""
-    x = np.asarray(xi, dtype=float)
-    one = np.ones_like(np.asarray(length, dtype=float))
-    return np.stack(
-        (
-            one * (-6 * x + 6 * x**2),
-            length * (1 - 4 * x + 3 * x**2),
-            one * (6 * x - 6 * x**2),
-            length * (-2 * x + 3 * x**2),
-        ),
-        axis=-1,
-    )
-
-
-def hermite_dxi2(xi: NDArray[np.float64] | float, length: float) -> NDArray[np.float64]:
-    x = np.asarray(xi, dtype=float)
-    one = np.ones_like(np.asarray(length, dtype=float))
-    return np.stack((one * (-6 + 12 * x), length * (-4 + 6 * x), one * (6 - 12 * x), length * (-2 + 6 * x)), axis=-1)
-
-
-DN_GAUSS = hermite_dxi(XI_GAUSS, 1.0)
-DDN_GAUSS = hermite_dxi2(XI_GAUSS, 1.0)
 
 
 @dataclass
@@ -109,11 +46,6 @@ class BoomMesh:
         """(n_el, 4, 3): ``[r0, r0', r1, r1']`` per element."""
         q = self.q if q is None else q
         return np.stack((q[:-1, :3], q[:-1, 3:], q[1:, :3], q[1:, 3:]), axis=1)
-
-    def gauss_points(self, q: NDArray[np.float64] | None = None, xi: NDArray[np.float64] = XI_GAUSS):
-        """Positions (n_el, n_g, 3) at ``xi`` of every element and the shape values (n_el, n_g, 4)."""
-        S = hermite(xi[None, :], np.asarray(self.lengths)[:, None])  # (n_el, n_g, 4)
-        return np.einsum("egk,ekc->egc", S, self.element_coords(q)), S
 
     def split_root(self, growth_rate_mps: float = 0.0) -> None:
         """Split the root element exactly at ``element_length`` from its outer node.
@@ -161,8 +93,7 @@ class BoomMesh:
         ls = np.asarray(self.lengths)
         k0 = np.einsum("ek,ekc->ec", hermite_dxi2(0.0, ls), ec) / ls[:, None] ** 2
         k1 = np.einsum("ek,ekc->ec", hermite_dxi2(1.0, ls), ec) / ls[:, None] ** 2
-        d3 = np.stack((np.full_like(ls, 12.0), 6.0 * ls, np.full_like(ls, -12.0), 6.0 * ls), axis=-1)  # d3N/dxi3
-        k3 = np.einsum("ek,ekc->ec", d3, ec) / ls[:, None] ** 3
+        k3 = np.einsum("ek,ekc->ec", hermite_dxi3(ls), ec) / ls[:, None] ** 3
         return self._nodal_mean(k0, k1), self._nodal_mean(k3, k3)
 
     def change_deployment_rate(self, delta_rate_mps: float) -> None:
@@ -213,7 +144,7 @@ def root_convective_terms(
     """
     U = growth_rate_mps
     xi = np.asarray(xi, dtype=float)
-    N, dN, ddN = _plain_hermite(xi)
+    N, dN, ddN = plain_hermite(xi)
     sc = np.array([1.0, length, 1.0, length])[:, None]
     # rows [r0, r0', r1, r1'] of the two nodes; c = [r0, l r0', r1, l r1'] and its rate at fixed l
     e = q2.reshape(4, 3)
@@ -230,38 +161,6 @@ def root_convective_terms(
     dv = U * (N @ slopes) + g * r_xi
     da = 2.0 * U * (N @ slope_rates) + 2.0 * g * c_rate_xi + g**2 * r_xixi + dg * r_xi
     return dv, da
-
-
-def _plain_hermite(xi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """N, N', N'' (the plain polynomials, l = 1) at xi; at the Gauss points (every step) the precomputed ones."""
-    if xi is XI_GAUSS:
-        return N_GAUSS, DN_GAUSS, DDN_GAUSS
-    return hermite(xi, 1.0), hermite_dxi(xi, 1.0), hermite_dxi2(xi, 1.0)
-
-
-def root_inertia_force(
-    q2: NDArray[np.float64],
-    qd2: NDArray[np.float64],
-    length: float,
-    rho: float,
-    growth_rate_mps: float,
-    quadrature: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
-) -> NDArray[np.float64]:
-    """Generalised force (2, 6) on the root element's nodes that makes its inertia that of the sliding material.
-
-    f = -rho l sum_g w_g S_g^T (a_mat - S q'')_g (Gauss, exact: the integrand is a polynomial of degree <= 6).
-    ``quadrature`` = (xi, m): a boom with properties along the material, the root element's own points and the
-    material's masses there (``material.element_quadrature``, composite), f = -sum_g m_g S_g^T (a_mat - S q'')_g.
-    """
-    if quadrature is None:
-        _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, XI_GAUSS)
-        fe = (-rho * length) * (N_GAUSS * W_GAUSS[:, None]).T @ da  # (4, 3) for [r0, l r0', r1, l r1'] ...
-    else:
-        xi, m = quadrature
-        _, da = root_convective_terms(q2, qd2, length, growth_rate_mps, xi)
-        fe = -(hermite(xi, 1.0) * m[:, None]).T @ da
-    fe[1::2] *= length  # ... and S = N [1, l, 1, l]: the slope rows carry l
-    return fe.reshape(2, 6)
 
 
 def material_rates(

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exudyn_model.hermite import N_GAUSS, hermite
 from exudyn_model.hub import Deployment, MassProperties, deployment_at, hub_mass_properties, rigid_flow_momentum_B
 from exudyn_model.kernel import uniform_boom_momentum
 from exudyn_model.kinematics import cross, ep_rates, ep_to_matrix, g_local, matrix_to_ep
@@ -25,8 +26,9 @@ from exudyn_model.material import (
     element_quadrature,
     node_sigma,
 )
-from exudyn_model.mesh import N_GAUSS, W_GAUSS, XI_GAUSS, BoomMesh, hermite, root_convective_terms
+from exudyn_model.mesh import BoomMesh, root_convective_terms
 from exudyn_model.options import options_of
+from exudyn_model.quadrature import W_GAUSS, XI_GAUSS
 from scenarios.schema import Scenario
 
 _NO_ROOT_FLOW = np.zeros((XI_GAUSS.size, 3))  # a root element at rest in its canister adds no material velocity

@@ -9,7 +9,8 @@ pytest.importorskip("exudyn")
 
 import scenarios  # noqa: E402
 from exudyn_model import simulate  # noqa: E402
-from exudyn_model.mesh import BoomMesh, hermite, hermite_dxi  # noqa: E402
+from exudyn_model.hermite import hermite, hermite_dxi  # noqa: E402
+from exudyn_model.mesh import BoomMesh  # noqa: E402
 
 pytestmark = pytest.mark.exudyn
 

@@ -489,12 +489,15 @@ def test_compiled_loads_equal_the_scalar_formulas_with_distributions():
     the exit; and the segment table's hub mass properties and stowed masses against ``hub.hub_mass_properties`` for a
     tapered rigid boom too. A perturbed state with the orbit at 6 000 km; round-off: 1e-9 relative for the tidal
     field (a difference of terms 1e5 times larger, as tests/test_exudyn_loads.py), 1e-12 for the rest."""
+    from oracles.exudyn_loads import root_inertia_force
+
     from exudyn_model.gravity import rigid_line_loads, tidal_acceleration
+    from exudyn_model.hermite import hermite
     from exudyn_model.hub import deployment_at
     from exudyn_model.kinematics import matrix_to_ep
     from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
     from exudyn_model.material import element_quadrature, node_sigma
-    from exudyn_model.mesh import BoomMesh, hermite, root_inertia_force
+    from exudyn_model.mesh import BoomMesh
 
     data = _raw("spin_deploy_flexible")
     data["booms"] = [data["booms"][0], data["booms"][2], data["booms"][1]]

@@ -1,21 +1,23 @@
 """The vectorised per-step loads (exudyn_model/loads.py, numpy only) equal the scalar formulas they replace.
 
 The pre-step function computes the loads of every step on stacked arrays (all booms, elements and Gauss points at
-once) and takes time-only quantities from a table built at the segment start; the scalar functions of gravity.py,
-hub.py and mesh.py stay the definitions (and the outputs' momentum uses them). Agreement to round-off.
+once) and takes time-only quantities from a table built at the segment start; the scalar functions of gravity.py and
+hub.py and the oracles of tests/oracles/exudyn_loads.py (the element loads and the root material's inertia written
+out in numpy) stay the definitions. Agreement to round-off.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles.exudyn_loads import element_loads, gauss_shapes, root_inertia_force
 
 import scenarios
-from exudyn_model.gravity import element_loads, inertia_torque, point_loads, rigid_line_loads
+from exudyn_model.gravity import inertia_torque, point_loads, rigid_line_loads
 from exudyn_model.hub import deployment_at, hub_mass_properties
 from exudyn_model.kinematics import cross, matrix_to_ep
 from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads, profile_rates
-from exudyn_model.mesh import BoomMesh, root_inertia_force
+from exudyn_model.mesh import BoomMesh
 
 RNG = np.random.default_rng(14)
 
@@ -71,7 +73,7 @@ def test_profile_rates_equal_rate_at_including_breakpoints():
 @pytest.mark.parametrize("name", ["spin_deploy_flexible", "gg_pitch_impulse_deploying_rigid"])
 def test_state_loads_equal_scalar_formulas(name):
     """Gravity (hub point masses, hub inertia torque, rigid booms, consistent element loads), the mechanism's thrust
-    and the root material's inertia, on a perturbed state, against gravity.py / mesh.py."""
+    and the root material's inertia, on a perturbed state, against gravity.py and the oracles."""
     sc = scenarios.load(name)
     t = 37.0
     dep = deployment_at(sc, t)
@@ -160,8 +162,10 @@ def test_compiled_boom_momentum_equals_the_numpy_sums(rate_mps):
     definition it replaced: Gauss sums of m r, m v, m r x v over the elements, S = N [1, l, 1, l], the growing root
     element's material velocity added at its points when the boom deploys. Perturbed nodes and rates (no symmetry
     to hide a wrong index); round-off tolerance (the same sums in another order)."""
+    from exudyn_model.hermite import N_GAUSS
     from exudyn_model.kernel import uniform_boom_momentum
-    from exudyn_model.mesh import N_GAUSS, W_GAUSS, XI_GAUSS, gauss_shapes, root_convective_terms
+    from exudyn_model.mesh import root_convective_terms
+    from exudyn_model.quadrature import W_GAUSS, XI_GAUSS
 
     b = scenarios.load("spin_deploy_flexible").booms[1]
     lengths = np.array([0.7, 1.5, 1.5, 1.5, 1.5])

@@ -15,16 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles.exudyn_loads import root_inertia_force
 
 import scenarios
-from exudyn_model.mesh import (
-    XI_GAUSS,
-    BoomMesh,
-    hermite,
-    material_rates,
-    root_convective_terms,
-    root_inertia_force,
-)
+from exudyn_model.hermite import hermite
+from exudyn_model.mesh import BoomMesh, material_rates, root_convective_terms
+from exudyn_model.quadrature import XI_GAUSS
 
 U = 0.1  # m/s
 L0 = 7.0  # m
