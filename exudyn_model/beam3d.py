@@ -9,8 +9,9 @@ Scope (``exudyn.element = "beam3d"``): **fixed-length** uniform flexible booms, 
 drive or hub torque;
 anything else is refused by :func:`unsupported` with an error naming the field. The element's nodes are rigid-body
 nodes (position and rotation), so the cable's deployment scheme (root element stretched every step, exact Hermite
-splits, the sliding material's convective terms, all on ``[r, r']``) does not carry over; the model's capabilities
-therefore stay those of the cable (``anisotropic_bending`` is not declared: docs/exudyn-model.md).
+splits, the sliding material's convective terms, all on ``[r, r']``) does not carry over. What this path represents
+is ``exudyn_model.capabilities(options)`` with ``element = "beam3d"``; ``SPEC`` still declares the cable's
+(docs/exudyn-model.md, "Anisotropic bending").
 
 Outputs reuse the cable model's rows (``outputs.state_row``): each node is presented as ``[r, t]`` with ``t`` the
 first axis of its cross-section frame (the tangent up to the shear angle, ~F / GA) and its rate ``omega x t``.
@@ -18,7 +19,6 @@ first axis of its cross-section frame (the tangent up to the shear angle, ~F / G
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict
 from typing import Any
@@ -27,14 +27,15 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
-from exudyn_model.hub import hub_mass_properties
+from exudyn_model.failures import ExudynModelError, divergence
+from exudyn_model.hub import deployment_at, hub_mass_properties
+from exudyn_model.initial import initial_omega_B, initial_state
 from exudyn_model.kinematics import cross, ep_rates, matrix_to_ep
 from exudyn_model.mesh import BoomMesh
-from exudyn_model.options import ExudynOptions, options_of
-from exudyn_model.outputs import state_row
-from exudyn_model.simulate import ExudynModelError, divergence, initial_omega_B, initial_state
+from exudyn_model.options import ExudynOptions
+from exudyn_model.outputs import state_row, trajectory_frame, validate
+from exudyn_model.step_rule import beam3d_step_s
 from exudyn_model.system import HubState, ModelState
-from scenarios import trajectory
 from scenarios.schema import BoomSpec, Scenario
 
 
@@ -128,23 +129,23 @@ def equilibrium_rotations(x: NDArray, d: NDArray, EI: float, GA: float) -> NDArr
 
 
 class Beam3DSystem:
-    """Hub body and booms of ``ObjectBeamGeometricallyExact`` elements, clamped to the hub by a GenericJoint."""
+    """Hub body and booms of ``ObjectBeamGeometricallyExact`` elements, clamped to the hub by a GenericJoint; the
+    sections from the options (:func:`boom_section`)."""
 
-    def __init__(self, scenario: Scenario, state: ModelState):
+    def __init__(self, scenario: Scenario, state: ModelState, opt: ExudynOptions):
         import exudyn as exu
         import exudyn.itemInterface as ii
 
         self.exu = exu
-        opt = options_of(scenario)
         self.SC = exu.SystemContainer()
         mbs = self.mbs = self.SC.AddSystem()
         hub = state.hub
-        mp = hub_mass_properties(scenario, state.t)
-        ep = matrix_to_ep(hub.A)
+        mp = hub_mass_properties(scenario, deployment_at(scenario, state.t))
+        ep = matrix_to_ep(hub.C_NB)
         self.nH = mbs.AddNode(
             ii.NodeRigidBodyEP(
-                referenceCoordinates=list(hub.r) + list(ep),
-                initialVelocities=list(hub.v) + list(ep_rates(hub.omega_N, ep)),
+                referenceCoordinates=list(hub.r_BN_N) + list(ep),
+                initialVelocities=list(hub.v_BN_N) + list(ep_rates(hub.omega_BN_N, ep)),
             )
         )
         self.oH = mbs.AddObject(
@@ -157,7 +158,7 @@ class Beam3DSystem:
         for mesh in state.meshes:
             b = mesh.spec
             axes = b.axes_B  # rows e_x, e_y, e_z (hub components)
-            R_root = hub.A @ axes.T  # boom frame -> inertial
+            R_root = hub.C_NB @ axes.T  # boom frame -> inertial
             e_x = R_root[:, 0]
             sec = boom_section(b, opt)
             # the element's stress-free state is its nodes' reference configuration: the straight boom; the
@@ -178,7 +179,7 @@ class Beam3DSystem:
                 node = ii.NodeRigidBodyEP(
                     referenceCoordinates=list(r_ref) + list(p_ref),
                     initialCoordinates=list(mesh.q[k, :3] - r_ref) + list(p - p_ref),
-                    initialVelocities=list(mesh.qd[k, :3]) + list(ep_rates(hub.omega_N, p)),
+                    initialVelocities=list(mesh.qd[k, :3]) + list(ep_rates(hub.omega_BN_N, p)),
                 )
                 nodes.append(mbs.AddNode(node))
             for k in range(mesh.n_elements):
@@ -209,8 +210,8 @@ class Beam3DSystem:
             w = np.asarray(mbs.GetNodeOutput(n, ov.AngularVelocity))
             return r, R, v, w
 
-        r, A, v, w = pose(self.nH)
-        hub = HubState(r, A, v, w)
+        r, C_NB, v, w = pose(self.nH)
+        hub = HubState(r, C_NB, v, w)
         meshes = []
         for mesh, nodes in zip(self.meshes, self.boom_nodes, strict=True):
             q = np.zeros((len(nodes), 6))
@@ -223,48 +224,26 @@ class Beam3DSystem:
         return ModelState(t, hub, meshes)
 
 
-def beam3d_step_s(scenario: Scenario, opt: ExudynOptions, spin_radps: float) -> float:
-    """The fixed step: ``deployment.step_for_interval``'s rule with ``beam3d_steps_per_bending_period`` and the
-    stiffer plane's EI (the shorter period), dividing the output step.
-
-    Newton of this element diverged in the first step at the cable's 80 steps per period (measured,
-    docs/exudyn-model.md "Anisotropic bending"), hence its own, finer rule.
-    """
-    from exudyn_model.deployment import first_bending_period_s, nice_ceil
-
-    h = opt.step_s
-    if spin_radps > 0.0:
-        h = min(h, max(opt.min_step_s, 2.0 * math.pi / (opt.steps_per_revolution * spin_radps)))
-    for b in scenario.booms:
-        if not b.rigid:
-            EI = max(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2)
-            T1 = first_bending_period_s(EI, b.density_kgpm, b.length_start_m)
-            h = min(h, max(opt.min_step_s, T1 / opt.beam3d_steps_per_bending_period))
-    dt_out = scenario.output.step_s
-    return dt_out / nice_ceil(int(math.ceil(dt_out / h - 1e-9)))
-
-
-def simulate_beam3d(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
-    """``exudyn_model.simulate`` with ``exudyn.element = "beam3d"``: one generalized-alpha run, fixed step.
-
-    The step is the cable model's rule (``deployment.step_for_interval``) with the stiffer plane's EI (the shorter
-    bending period). Failures raise ``ExudynModelError`` as the cable path does.
-    """
+def run(scenario: Scenario, options: ExudynOptions, *, progress: bool = False) -> pd.DataFrame:
+    """The model with ``exudyn.element = "beam3d"``: one generalized-alpha run at a fixed step
+    (``step_rule.beam3d_step_s``: the rule with the stiffer plane's EI, the shorter bending period). Failures raise
+    ``ExudynModelError`` as the cable path does; ``progress`` is accepted for the common signature (one segment, no
+    bar)."""
     import exudyn as exu
 
     reason = unsupported(scenario)
     if reason is not None:
         raise ExudynModelError(reason)
     wall0 = time.perf_counter()
-    opt = options_of(scenario)
+    opt = options
     out_times = scenario.times_s()
     if len(out_times) < 2:
         raise ExudynModelError("output grid needs at least two times")
     spin = float(np.linalg.norm(initial_omega_B(scenario)))
     h = beam3d_step_s(scenario, opt, spin)
     per_out = int(round(scenario.output.step_s / h))
-    state = initial_state(scenario)
-    system = Beam3DSystem(scenario, state)
+    state = initial_state(scenario, opt.elements_per_boom)
+    system = Beam3DSystem(scenario, state, opt)
     rows: list[dict[str, float]] = []
     failure: list[tuple[float, str]] = []
     errors: list[BaseException] = []
@@ -324,10 +303,8 @@ def simulate_beam3d(scenario: Scenario, *, progress: bool = False) -> pd.DataFra
         raise ExudynModelError(f"Exudyn model (beam3d), scenario {scenario.name!r}: {why} at t = {t_f:.6g} s", t_f)
     if len(rows) != len(out_times):
         raise ExudynModelError(f"internal: {len(rows)} output rows for {len(out_times)} output times", 0.0)
-    df = pd.DataFrame(rows)
-    df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
     settings: dict[str, Any] = asdict(opt)
     settings.update({"exudyn_version": exu.__version__, "segments": 1, "steps": ti.numberOfSteps, "step_s_used": h})
-    df.attrs.update(trajectory.metadata(scenario, "exudyn", settings, time.perf_counter() - wall0))
-    trajectory.validate(df, scenario, extra_prefix="exu_")
+    df = trajectory_frame(scenario, rows, settings, time.perf_counter() - wall0)
+    validate(df, scenario)
     return df

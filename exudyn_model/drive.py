@@ -12,25 +12,26 @@ The joint's Lagrange multipliers are the drive's reaction; the torque the drive 
 reported as ``exu_hub_torque_{x,y,z}_Nm`` (:func:`drive_torque_columns`).
 
 After an element split or a deployment-rate jump the free-hub model restores the system's momentum and angular
-momentum with a rigid velocity field (``system.restore_momentum``). A driven hub's rotation is prescribed: the
+momentum with a rigid velocity field (``momentum.restore_momentum``). A driven hub's rotation is prescribed: the
 drive takes the angular reaction, so only the linear momentum is restored (a rigid translation velocity,
 :func:`restore_linear_momentum`); the angular momentum is not conserved by a driven system.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.hub import Deployment, MassProperties
-from exudyn_model.system import ModelState, add_rigid_velocity, momentum
+from exudyn_model.momentum import add_rigid_velocity, momentum
+from exudyn_model.outputs import COLUMN_PREFIX
+from exudyn_model.system import ModelState
 from scenarios.hub_drive import HubDriveSpec
 from scenarios.schema import Scenario
 
-TORQUE_COLUMNS = ("exu_hub_torque_x_Nm", "exu_hub_torque_y_Nm", "exu_hub_torque_z_Nm")
+TORQUE_COLUMNS = tuple(f"{COLUMN_PREFIX}hub_torque_{c}_Nm" for c in "xyz")
 
 
 def axis_frame(axis_B: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -42,21 +43,10 @@ def axis_frame(axis_B: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.column_stack((x, np.cross(z, x), z))
 
 
-def drive_omega_N(drive: HubDriveSpec, A0: NDArray[np.float64], t: float) -> NDArray[np.float64]:
-    """The hub's prescribed inertial angular velocity (inertial components) at t; A0 the hub attitude at t = 0
-    (the axis is fixed in the hub and, being the rotation axis, in inertial space)."""
-    return A0 @ (drive.angle_rate_accel(t)[1] * drive.axis_B)
-
-
-def max_drive_rate_radps(scenario: Scenario) -> float:
-    """The largest rate of the drive (the spin rule's estimate for a driven hub), 0 without a drive."""
-    return 0.0 if scenario.hub_drive is None else scenario.hub_drive.max_abs_rate_radps()
-
-
 class HubDriveJoint:
     """The generic joint that prescribes the hub's rotation in one Exudyn system (see the module docstring)."""
 
-    def __init__(self, system: Any, drive: HubDriveSpec, A0: NDArray[np.float64]):
+    def __init__(self, system: Any, drive: HubDriveSpec, C_NB0: NDArray[np.float64]):
         import exudyn as exu
         import exudyn.itemInterface as ii
 
@@ -66,10 +56,11 @@ class HubDriveJoint:
         self.Ra = Ra
         origin = [0.0, 0.0, 0.0]
         ground = mbs.AddObject(ii.ObjectGround(referencePosition=origin))
-        # the joint frames are the markers' frames (localHT): A0 Ra on ground, Ra on the hub
+        # the joint frames are the markers' frames (localHT): C_NB0 Ra on ground, Ra on the hub (C_NB0: the hub
+        # attitude at t = 0)
         m0 = mbs.AddMarker(
             ii.MarkerBodyRigid(
-                bodyNumber=ground, localHT=exu.HT(rotation=(np.asarray(A0) @ Ra).tolist(), translation=origin)
+                bodyNumber=ground, localHT=exu.HT(rotation=(np.asarray(C_NB0) @ Ra).tolist(), translation=origin)
             )
         )
         m1 = mbs.AddMarker(
@@ -93,43 +84,31 @@ class HubDriveJoint:
         self.mbs = mbs
         mbs.Assemble()
 
-    def torque_B(self, A: NDArray[np.float64]) -> NDArray[np.float64]:
+    def torque_B(self) -> NDArray[np.float64]:
         """The drive's torque on the hub, hub axes, from the joint's reaction (``TorqueLocal``: joint frame J0,
         i.e. the ground frame turned by theta; on the hub body, marker 1)."""
         import exudyn as exu
 
         m_J = np.asarray(self.mbs.GetObjectOutput(self.joint, exu.OutputVariableType.TorqueLocal), dtype=float)
-        # J0 = A0 Ra Rz(theta) = A Ra (the constraint holds): J0 components -> hub axes is Ra
+        # J0 = C_NB0 Ra Rz(theta) = C_NB Ra (the constraint holds): J0 components -> hub axes is Ra
         return self.Ra @ m_J
 
 
-def drive_torque_columns(joint: HubDriveJoint | None, A: NDArray[np.float64]) -> dict[str, float]:
+def drive_torque_columns(joint: HubDriveJoint | None) -> dict[str, float]:
     """The extra torque columns of one output row (empty without a drive)."""
     if joint is None:
         return {}
-    tq = joint.torque_B(A)
+    tq = joint.torque_B()
     return {c: float(v) for c, v in zip(TORQUE_COLUMNS, tq, strict=True)}
 
 
 def restore_linear_momentum(
-    scenario: Scenario, state: ModelState, mp: MassProperties, t: float | Deployment, P_target: NDArray
+    scenario: Scenario, state: ModelState, mp: MassProperties, dep: Deployment, P_target: NDArray
 ) -> NDArray:
     """Give the whole model the rigid translation velocity that brings its momentum back to ``P_target``
-    (the driven hub's counterpart of ``system.restore_momentum``: no rigid rotation, the drive takes the angular
+    (the driven hub's counterpart of ``momentum.restore_momentum``: no rigid rotation, the drive takes the angular
     reaction). Returns dv."""
-    M, _, P0, _ = momentum(scenario, state, mp, t)
+    M, _, P0, _ = momentum(scenario, state, mp, dep)
     dv = (np.asarray(P_target) - P0) / M  # a rigid translation changes P by M dv exactly
     add_rigid_velocity(state, dv, np.zeros(3))
-    if not np.all(np.isfinite(dv)):  # pragma: no cover - M > 0 always
-        raise ValueError("non-finite momentum correction")
     return dv
-
-
-def angle_check(drive: HubDriveSpec, A0: NDArray[np.float64], A: NDArray[np.float64], t: float) -> float:
-    """Angle [rad] between the hub attitude A and the prescribed one at t (the constraint's drift)."""
-    theta = drive.angle_rate_accel(t)[0]
-    e = drive.axis_B
-    K = np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]])
-    R = np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * K @ K
-    D = (A0 @ R).T @ A
-    return float(math.acos(max(-1.0, min(1.0, 0.5 * (np.trace(D) - 1.0)))))

@@ -76,10 +76,6 @@ def deployment_at(scenario: Scenario, t_s: float, piece_t_s: float | None = None
     )
 
 
-def _as_deployment(scenario: Scenario, when: float | Deployment) -> Deployment:
-    return when if isinstance(when, Deployment) else deployment_at(scenario, float(when))
-
-
 def _point_inertia(m: float, a: NDArray[np.float64]) -> NDArray[np.float64]:
     return m * ((a @ a) * np.eye(3) - np.outer(a, a))
 
@@ -94,9 +90,8 @@ def _rod_inertia(b: BoomSpec, a: NDArray[np.float64], e: NDArray[np.float64], L:
     return J
 
 
-def hub_mass_properties(scenario: Scenario, when: float | Deployment) -> MassProperties:
-    """Mass properties of the hub body at a time [s] or for given boom lengths."""
-    dep = _as_deployment(scenario, when)
+def hub_mass_properties(scenario: Scenario, dep: Deployment) -> MassProperties:
+    """Mass properties of the hub body for the boom lengths of ``dep``."""
     m = scenario.hub.mass_kg
     S = np.zeros(3)
     J = scenario.hub.inertia.copy()
@@ -134,15 +129,12 @@ def tip_body_on_hub(b: BoomSpec, L: float) -> tuple[float, NDArray[np.float64], 
     return b.tip_mass_kg, b.tip_mass_kg * p, J_tip + _point_inertia(b.tip_mass_kg, p)
 
 
-def rigid_flow_momentum_B(
-    scenario: Scenario, when: float | Deployment
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def rigid_flow_momentum_B(scenario: Scenario, dep: Deployment) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Momentum and angular momentum (about O_0, hub axes) of rigid-boom material sliding out at U relative to hub.
 
     The hub body carries a rigid boom's mass as if fixed to it; the material actually moves outward at U_i, which
     adds m U e_x and, about O_0, U int rho (a + s e) x e ds = m U (a x e), m = int rho ds its deployed mass.
     """
-    dep = _as_deployment(scenario, when)
     P = np.zeros(3)
     H = np.zeros(3)
     for b, L, U in zip(scenario.booms, dep.lengths_m, dep.rates_mps, strict=True):

@@ -1,10 +1,10 @@
 """Compiled per-step loads of the Exudyn model (numba): one call per time step for all booms.
 
-The same formulas as the scalar definitions (``gravity.element_loads``, ``gravity.point_loads``,
-``gravity.inertia_torque``, ``mesh.root_inertia_force`` and the flexible booms' mechanism thrust in
-``simulate._Segment._mechanism_loads``), written as plain loops over booms, elements and Gauss points, so the
-pre-step function costs a few microseconds of arithmetic instead of ~100 numpy calls
-(docs/exudyn-model.md, "Performance"). tests/test_exudyn_loads.py checks it against the scalar functions.
+The consistent tidal element loads, the hub's point-mass and inertia loads (``gravity.point_loads``,
+``gravity.inertia_torque``), the growing root element's sliding-material inertia and the flexible booms' mechanism
+thrust (``mechanism.py``), written as plain loops over booms, elements and Gauss points, so the pre-step function
+costs a few microseconds of arithmetic instead of ~100 numpy calls (docs/performance.md). tests/test_exudyn_loads.py
+checks it against ``gravity.py`` and the plain numpy definitions of tests/oracles/exudyn_loads.py.
 """
 
 from __future__ import annotations
@@ -12,16 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
-
-try:  # numba is a hard dependency in pyproject; the fallback keeps the code importable for reading
-    from numba import njit
-except ImportError:  # pragma: no cover
-
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
 
 
 @njit(cache=True)
@@ -279,7 +271,7 @@ def uniform_boom_momentum(
     q: NDArray, qd: NDArray, lengths: NDArray, rho: float, N: NDArray, w: NDArray, dv_root: NDArray
 ) -> tuple[float, NDArray, NDArray, NDArray]:
     """Mass, first moment, momentum and angular momentum about the frame origin of a uniform boom's elements
-    (``system.momentum``'s sums for a boom without a property distribution, in loops instead of ~10 numpy calls
+    (``momentum.momentum``'s sums for a boom without a property distribution, in loops instead of ~10 numpy calls
     per boom and output row).
 
     ``q``, ``qd`` (n_nodes, 6): node positions and slopes ``[r, r']`` and their rates; ``lengths`` (n_el,);

@@ -9,8 +9,8 @@ root element's sliding material) and ``hub.py``:
 * what depends on the state (hub pose, node coordinates) is one call of the numba kernel ``kernel.step_loads`` for
   all booms, elements and Gauss points (:class:`StateLoads`); rigid booms' tidal loads are added in Python.
 
-docs/exudyn-model.md ("Performance") has the profile that motivated it; tests/test_exudyn_loads.py checks it against
-the scalar formulas.
+docs/performance.md has the profile that motivated it; tests/test_exudyn_loads.py checks it against the scalar
+formulas of ``gravity.py`` and the oracles of tests/oracles/exudyn_loads.py.
 """
 
 from __future__ import annotations

@@ -45,7 +45,7 @@ from scenarios.schema import BoomSpec
 #: between 0.3 l_e and 1.3 l_e long
 STEP_MERGE_FRACTION = 0.3
 _RHO = "density_kgpm"
-_EI = "bending_stiffness_v_Nm2"  # the model is isotropic (exudyn_model/simulate.py refuses EI_v != EI_w)
+_EI = "bending_stiffness_v_Nm2"  # the model is isotropic (plan.stiffness refuses EI_v != EI_w)
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ Node coordinates follow Exudyn's ``NodePointSlope1``, ``[r, r']`` (the cable's H
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -124,6 +125,35 @@ class BoomMesh:
         qd[1:, :3] += dU * (self.q[1:, 3:] - remaining[1:] * kappa[1:])
         qd[1:, 3:] += dU * (2.0 * kappa[1:] - remaining[1:] * dkappa[1:])
         self.qd = qd
+
+
+def root_length(mesh: BoomMesh, t_s: float) -> float:
+    """Length of the root element at t: the deployed length less the material elements'."""
+    return float(mesh.spec.length_m_at(t_s)) - mesh.material_length
+
+
+def _split_root_length(mesh: BoomMesh) -> float:
+    """Root length at which the root element splits: 2 l_e (the split leaves a root element of l_e), or for a boom
+    whose properties have steps the next material element's length plus l_e (``BoomMesh.next_element_length``)."""
+    if mesh.spec.distribution is None:
+        return 2.0 * mesh.element_length
+    return mesh.next_element_length() + mesh.element_length
+
+
+def needs_split(mesh: BoomMesh, t_s: float) -> bool:
+    """Whether the root element has reached its split length at t."""
+    return mesh.spec.length_final_m > mesh.spec.length_start_m and root_length(mesh, t_s) >= _split_root_length(
+        mesh
+    ) * (1.0 - 1e-12)
+
+
+def split_time_s(mesh: BoomMesh) -> float:
+    """Time at which the root element reaches its split length (2 l_e for a uniform boom; inf if never)."""
+    target = mesh.material_length + _split_root_length(mesh)
+    prof = mesh.spec.profile
+    if target > prof.length_m[-1] + 1e-9:
+        return math.inf
+    return float(np.interp(target, prof.length_m, prof.t_s))
 
 
 def root_convective_terms(

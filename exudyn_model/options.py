@@ -2,20 +2,17 @@
 
 Every numeric option has a documented closed range (``OPTION_RANGES``; the table in ``docs/exudyn-model.md``,
 "Options", is generated from it) and an invalid value raises ``ScenarioError`` (a ``ValueError``) naming the key
-(``exudyn.step_s: ...``). :func:`check_scenario` bounds the number of steps the model's step rule
-(``exudyn_model/deployment.py``) may take over the run, so that no accepted scenario runs without end.
+(``exudyn.step_s: ...``). ``MAX_STEPS`` is the bound ``step_rule.check_scenario`` puts on the steps the model's step
+rule may take over a run, so that no accepted scenario runs without end.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
-from exudyn_model.material import period_properties
 from scenarios.schema import Scenario
-from scenarios.shapes import BETA1
 from scenarios.tables import Range, ScenarioError, Table, range_rows_markdown
 
 TABLE = "exudyn"
@@ -63,12 +60,12 @@ class ExudynOptions:
     ``axial_stiffness_N``: EA used for every flexible boom (None: the boom's own EA); ``newton_*_tolerance``: the
     Newton iteration's; ``modified_newton``: one Jacobian per step, reused by that step's iterations (Exudyn's
     ``useModifiedNewton`` with ``modifiedNewtonJacUpdatePerStep``; false: full Newton, a Jacobian per iteration; at
-    the default 1e-8 N it is faster and more accurate than full Newton at 1e-7: docs/exudyn-model.md, "Modified
+    the default 1e-8 N it is faster and more accurate than full Newton at 1e-7: docs/performance.md, "Modified
     Newton at a tighter tolerance"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or EXUdense);
     ``lobatto_axial_integration``: ANCF useReducedOrderIntegration = 2 (else 0, full Gauss);
     ``momentum_projection``: after each element split, give the whole model the rigid velocity change that restores
-    its momentum and angular momentum (``system.restore_momentum``; a rate jump's reaction is the hub's,
-    ``system.hub_takes_momentum``); false leaves the split's jump in place, so that conservation across splits is
+    its momentum and angular momentum (``momentum.restore_momentum``; a rate jump's reaction is the hub's,
+    ``momentum.hub_takes_momentum``); false leaves the split's jump in place, so that conservation across splits is
     measured, not imposed (docs/exudyn-model.md, "What the momentum projection hides"). Either way the jumps are
     recorded (``model_settings.momentum_events``). ``element``: ``"cable"`` (ObjectANCFCable) or ``"beam3d"``
     (ObjectBeamGeometricallyExact: anisotropic bending, fixed-length booms, gravity off; exudyn_model/beam3d.py),
@@ -95,10 +92,6 @@ class ExudynOptions:
     beam3d_torsional_stiffness_Nm2: float | None = None
     beam3d_radius_of_gyration_m: float = 0.1
     beam3d_steps_per_bending_period: float = 640.0
-
-    def settings(self) -> dict[str, Any]:
-        """The options as the plain dict written to ``df.attrs["model_settings"]``."""
-        return asdict(self)
 
 
 def parse_options(table: Mapping[str, Any]) -> ExudynOptions:
@@ -136,45 +129,10 @@ def parse_options(table: Mapping[str, Any]) -> ExudynOptions:
 
 
 def options_of(scenario: Scenario) -> ExudynOptions:
-    """The Exudyn model's options of ``scenario``."""
+    """The Exudyn model's options of ``scenario``: for the entry points called without parsed options (the public
+    ``simulate``, ``check_scenario``, ``estimate_cost_s``, the refinements); everything below them receives the
+    parsed options."""
     return parse_options(scenario.model_table(TABLE))
-
-
-def smallest_step_s(scenario: Scenario, options: ExudynOptions) -> float:
-    """The smallest step the step rule (``exudyn_model/deployment.py``) can choose for this scenario: its spin rule
-    at |omega(0)| <= |initial rate| + theta'(0), and its bending rule at each flexible boom's start length (the
-    shortest; lengths only grow), each floored at ``min_step_s``."""
-    ini = scenario.initial
-    thetadot0 = float(scenario.orbit.kepler.true_anomaly_rate_radps(0.0))
-    h = options.step_s
-    spin = math.hypot(ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps) + thetadot0
-    if scenario.hub_drive is not None:  # a driven hub spins at the drive's rates (exudyn_model/drive.py)
-        spin = max(spin, scenario.hub_drive.max_abs_rate_radps())
-    if spin > 0.0:
-        h = min(h, max(options.min_step_s, 2.0 * math.pi / (options.steps_per_revolution * spin)))
-    for b in scenario.booms:
-        if b.rigid:
-            continue
-        # the stiffer plane, and for a boom with properties along the material its largest EI and smallest density:
-        # the shortest period
-        EI, rho = period_properties(b, max(b.bending_stiffness_v_Nm2, b.bending_stiffness_w_Nm2))
-        T1 = 2.0 * math.pi * b.length_start_m**2 / (BETA1**2 * math.sqrt(EI / rho))
-        per_period = options.beam3d_steps_per_bending_period if options.element == "beam3d" else None
-        h = min(h, max(options.min_step_s, T1 / (per_period or options.steps_per_bending_period)))
-    return h
-
-
-def check_scenario(scenario: Scenario) -> None:
-    """Refuse a scenario for which the step rule may take more than MAX_STEPS steps (ScenarioError naming
-    ``exudyn.min_step_s``, the key that bounds it)."""
-    h = smallest_step_s(scenario, options_of(scenario))
-    duration = scenario.output.duration_s
-    steps = duration / h
-    if steps > MAX_STEPS:
-        raise ScenarioError(
-            f"exudyn.min_step_s: the Exudyn step rule may go down to {h:g} s, {steps:.3g} steps over "
-            f"{duration:g} s, more than {MAX_STEPS:g} (raise min_step_s or shorten the output duration)"
-        )
 
 
 def options_markdown() -> str:

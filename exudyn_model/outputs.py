@@ -1,6 +1,6 @@
-"""Trajectory rows in the shared schema (scenarios/trajectory.py) from a model state.
+"""Trajectory rows in the shared schema (scenarios/trajectory.py) from a model state, and the trajectory frame.
 
-Extra columns (prefix ``exu_``):
+Extra columns (prefix :data:`COLUMN_PREFIX`, ``exu_``):
 
 * ``exu_boom{i}_node{k}_{x,y,z}_m``: node k (0 = attachment node, outward) of boom i, position relative to the
   hub CM O_0 in hub axes; NaN for nodes not yet created (deployment adds nodes). Rigid booms report their root
@@ -8,25 +8,35 @@ Extra columns (prefix ``exu_``):
 * ``exu_boom{i}_n_elements``: elements of boom i at that time.
 * ``exu_cm_offset_m``: distance of the system CM from the Keplerian orbit point (orbit-attitude coupling
   neglected, so this should stay small).
+* ``exu_hub_torque_{x,y,z}_Nm``: a driven hub's drive torque (``exudyn_model/drive.py``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
+import pandas as pd
 
-from exudyn_model.hub import MassProperties, hub_mass_properties
+from exudyn_model.hub import MassProperties, deployment_at, hub_mass_properties
 from exudyn_model.kinematics import cross
-from exudyn_model.system import ModelState, momentum
+from exudyn_model.momentum import momentum
+from exudyn_model.system import ModelState
+from scenarios import trajectory
 from scenarios.frames import angles_from_dcm
 from scenarios.schema import Scenario
+
+#: the prefix of this model's extra trajectory columns (its ``ModelSpec.column_prefix``)
+COLUMN_PREFIX = "exu_"
+MODEL_NAME = "exudyn"
 
 
 @lru_cache(maxsize=1024)
 def _node_columns(boom: int, node: int) -> tuple[str, str, str]:
     """The column names of node ``node`` of boom ``boom`` (1-based), built once instead of in every row."""
-    return tuple(f"exu_boom{boom}_node{node}_{c}_m" for c in "xyz")  # type: ignore[return-value]
+    return tuple(f"{COLUMN_PREFIX}boom{boom}_node{node}_{c}_m" for c in "xyz")  # type: ignore[return-value]
 
 
 def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProperties | None = None) -> dict[str, float]:
@@ -35,12 +45,13 @@ def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProper
     t = state.t
     hub = state.hub
     kep = scenario.orbit.kepler
-    C_BN = hub.A.T
+    C_BN = hub.C_NB.T
     C_BO = C_BN @ kep.dcm_orbital_from_inertial(t).T
     roll, yaw, pitch = angles_from_dcm(C_BO, scenario.attitude.convention)  # the scenario's convention
-    w_B = C_BN @ hub.omega_N
-    mp = hub_mass_properties(scenario, t) if mass_properties is None else mass_properties
-    M, S, P, H = momentum(scenario, state, mp, t)
+    w_B = C_BN @ hub.omega_BN_N
+    dep = deployment_at(scenario, t)
+    mp = hub_mass_properties(scenario, dep) if mass_properties is None else mass_properties
+    M, S, P, H = momentum(scenario, state, mp, dep)
     r_cm = S / M
     H_cm = H - cross(r_cm, P)  # sum (r - r_cm) x m (v - v_cm) = H_O - r_cm x P
     row: dict[str, float] = {
@@ -62,7 +73,7 @@ def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProper
         axes = b.axes_B
         a = np.array(b.attach_m)
         if i in meshes:
-            nodes_B = (meshes[i].q[:, :3] - hub.r) @ hub.A  # rows: A^T (r - r_h)
+            nodes_B = (meshes[i].q[:, :3] - hub.r_BN_N) @ hub.C_NB  # rows: C_BN (r - r_hub)
             n_el = meshes[i].n_elements
         else:
             nodes_B = np.vstack((a, a + L * axes[0]))
@@ -71,9 +82,25 @@ def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProper
         row[f"boom{i + 1}_length_m"] = L
         row[f"boom{i + 1}_tip_v_m"] = float(rel @ axes[1])
         row[f"boom{i + 1}_tip_w_m"] = float(rel @ axes[2])
-        row[f"exu_boom{i + 1}_n_elements"] = float(n_el)
+        row[f"{COLUMN_PREFIX}boom{i + 1}_n_elements"] = float(n_el)
         for k, p in enumerate(nodes_B.tolist()):
             kx, ky, kz = _node_columns(i + 1, k)
             row[kx], row[ky], row[kz] = p
-    row["exu_cm_offset_m"] = float(np.linalg.norm(r_cm))
+    row[f"{COLUMN_PREFIX}cm_offset_m"] = float(np.linalg.norm(r_cm))
     return row
+
+
+def trajectory_frame(
+    scenario: Scenario, rows: list[dict[str, float]], settings: Mapping[str, Any], wall_time_s: float
+) -> pd.DataFrame:
+    """The rows as a schema frame (pitch unwrapped) with the trajectory metadata: a whole run, or the partial one
+    of a failure."""
+    df = pd.DataFrame(rows)
+    df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
+    df.attrs.update(trajectory.metadata(scenario, MODEL_NAME, settings, wall_time_s))
+    return df
+
+
+def validate(df: pd.DataFrame, scenario: Scenario) -> None:
+    """The schema check of a whole run, the extra columns prefixed :data:`COLUMN_PREFIX`."""
+    trajectory.validate(df, scenario, extra_prefix=COLUMN_PREFIX)

@@ -4,13 +4,14 @@ switches for ``xval paper --switches``."""
 
 from __future__ import annotations
 
-from exudyn_model.options import options_of
+from exudyn_model.options import ExudynOptions, options_of
 from scenarios.model_interface import Refinement
 from scenarios.schema import Scenario
 
 
-def refinements(scenario: Scenario) -> list[Refinement]:
-    ex = options_of(scenario)
+def refinements(scenario: Scenario, options: ExudynOptions | None = None) -> list[Refinement]:
+    """The two studies around the scenario's options (``options``: parsed already; None: parsed here)."""
+    ex = options_of(scenario) if options is None else options
     e_fine, h_fine = 2 * ex.elements_per_boom, ex.step_s / 2
     points = [
         Refinement("exudyn elements", float(e), (f"exudyn.elements_per_boom={e}", f"exudyn.step_s={h_fine}"))
@@ -23,7 +24,8 @@ def refinements(scenario: Scenario) -> list[Refinement]:
     return points
 
 
-def switches(scenario: Scenario) -> dict[str, tuple[str, ...]]:
+def switches(scenario: Scenario, options: ExudynOptions | None = None) -> dict[str, tuple[str, ...]]:
     """Twice the scenario's elements per boom (the model has no CM-shift or foreshortening switch: both are
-    inherent in its exact kinematics)."""
-    return {"refined": (f"exudyn.elements_per_boom={2 * options_of(scenario).elements_per_boom}",)}
+    inherent in its exact kinematics). ``options``: parsed already (None: parsed here)."""
+    ex = options_of(scenario) if options is None else options
+    return {"refined": (f"exudyn.elements_per_boom={2 * ex.elements_per_boom}",)}

@@ -3,8 +3,8 @@
 
 One ``LoadTorqueVector`` on a rigid marker of the hub body with ``bodyFixed=True`` (a follower torque: its
 components are in the body's local frame, the hub axes B, as the table's) and a ``loadVectorUserFunction`` that
-returns the table's torque at the solver's time. The solver segments of :func:`exudyn_model.simulate.simulate` end at
-the table's entries (its ``breakpoints_s``), and each segment's load evaluates the **piece of that segment**
+returns the table's torque at the solver's time. The solver segments of the cable path (``exudyn_model/cable.py``)
+end at the table's entries (its ``breakpoints_s``), and each segment's load evaluates the **piece of that segment**
 (``HubTorqueSpec.piece_at`` at the segment's midpoint), ends included: generalized-alpha enforces the equations
 at the end of each step, so the last step before an entry sees the left limit of the torque there, not the next
 piece's value, and the first step after it the right limit (exact for the step and linear interpolations).
@@ -57,7 +57,7 @@ def commanded_rate_estimate_radps(scenario: Scenario, J_kgm2: NDArray[np.float64
     """The rate the command adds, estimated as ``int |J^-1 tau| dt`` with J the inertia of the rigid hub body
     about its CM (hub, stowed material, rigid booms, tip bodies; the flexible booms only add inertia): exact for a
     rigid body turned about a principal axis, an estimate otherwise. The step rule's spin estimate (as the initial
-    rate is one: ``deployment.step_for_interval``); 0 without a torque."""
+    rate is one: ``exudyn_model/step_rule.py``); 0 without a torque."""
     spec = scenario.hub_torque
     if spec is None:
         return 0.0

@@ -20,7 +20,7 @@ from scenarios.schema import Scenario
 from scenarios.tables import ScenarioError
 
 ref_sim = importlib.import_module("reference_model.simulate")
-exu_sim = importlib.import_module("exudyn_model.simulate")
+exu_sim = importlib.import_module("exudyn_model")
 
 #: Southwell coefficient of the first flapping mode of a uniform cantilever rotating about its root (hub radius 0)
 SOUTHWELL_K1 = 1.193

@@ -8,7 +8,9 @@ import pytest
 pytest.importorskip("exudyn")
 
 import scenarios  # noqa: E402
-from exudyn_model.simulate import _stiffness, initial_state  # noqa: E402
+from exudyn_model.initial import initial_state  # noqa: E402
+from exudyn_model.options import options_of  # noqa: E402
+from exudyn_model.plan import ExudynPlan  # noqa: E402
 from exudyn_model.system import ExudynSystem  # noqa: E402
 
 pytestmark = pytest.mark.exudyn
@@ -31,13 +33,13 @@ def _fixed_hub_system(elements: int):
             f"exudyn.elements_per_boom={elements}",
         ],
     )
-    state = initial_state(sc)
-    state.hub.omega_N[:] = 0.0  # the orbital rate of the initial condition is irrelevant here
-    state.hub.v[:] = 0.0
+    plan = ExudynPlan.of(sc, options_of(sc))
+    state = initial_state(sc, plan.options.elements_per_boom)
+    state.hub.omega_BN_N[:] = 0.0  # the orbital rate of the initial condition is irrelevant here
+    state.hub.v_BN_N[:] = 0.0
     for m in state.meshes:
         m.qd[:] = 0.0
-    EA, EIs = _stiffness(sc)
-    system = ExudynSystem(sc, state, EA, EIs)
+    system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
     mbs = system.mbs
     nG = mbs.AddNode(ii.NodePointGround())
     mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
@@ -60,7 +62,7 @@ def test_static_tip_load_matches_cantilever_formula():
     sc, state, system = _fixed_hub_system(elements=4)
     mbs = system.mbs
     b = sc.booms[0]
-    axes_N = state.hub.A @ b.axes_B.T  # columns e_x, e_y, e_z in inertial components
+    axes_N = state.hub.C_NB @ b.axes_B.T  # columns e_x, e_y, e_z in inertial components
     delta = 1e-3 * L
     F = 3 * EI * delta / L**3
     tip = system.boom_nodes[0][-1]
@@ -73,7 +75,7 @@ def test_static_tip_load_matches_cantilever_formula():
     s.linearSolver.solverType = exu.LinearSolverType.EXUdense
     mbs.SolveStatic(s)
     r_tip = np.array(mbs.GetNodeOutput(tip, exu.OutputVariableType.Position))
-    rel = axes_N.T @ (r_tip - (state.hub.r + state.hub.A @ np.array(b.attach_m)))
+    rel = axes_N.T @ (r_tip - (state.hub.r_BN_N + state.hub.C_NB @ np.array(b.attach_m)))
     assert rel[1] == pytest.approx(delta, rel=1e-4)
     assert abs(rel[2]) < 1e-9 * L
 

@@ -25,9 +25,12 @@ import scipy.linalg
 
 pytest.importorskip("exudyn")
 
-from exudyn_model.hub import Deployment, hub_mass_properties  # noqa: E402
-from exudyn_model.simulate import _stiffness, initial_state  # noqa: E402
-from exudyn_model.system import ExudynSystem, add_rigid_velocity, momentum  # noqa: E402
+from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties  # noqa: E402
+from exudyn_model.initial import initial_state as exudyn_initial_state  # noqa: E402
+from exudyn_model.momentum import add_rigid_velocity, momentum  # noqa: E402
+from exudyn_model.options import options_of  # noqa: E402
+from exudyn_model.plan import ExudynPlan  # noqa: E402
+from exudyn_model.system import ExudynSystem  # noqa: E402
 from scenarios import library_paths  # noqa: E402
 from scenarios.schema import BoomSpec, Scenario  # noqa: E402
 
@@ -147,13 +150,13 @@ def held_hub_system(sc: Scenario):
     tests/test_exudyn_clamp.py): (state, system), not yet assembled."""
     import exudyn.itemInterface as ii
 
-    state = initial_state(sc)
-    state.hub.omega_N[:] = 0.0
-    state.hub.v[:] = 0.0
+    plan = ExudynPlan.of(sc, options_of(sc))
+    state = exudyn_initial_state(sc, plan.options.elements_per_boom)
+    state.hub.omega_BN_N[:] = 0.0
+    state.hub.v_BN_N[:] = 0.0
     for m in state.meshes:
         m.qd[:] = 0.0
-    EA, EI = _stiffness(sc)
-    system = ExudynSystem(sc, state, EA, EI)
+    system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
     mbs = system.mbs
     ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
     for c in (0, 1, 2, 4, 5, 6):
@@ -251,7 +254,7 @@ def test_static_tip_load_on_a_tapered_boom():
                 epsabs=0.0, epsrel=1e-13)[0]  # fmt: skip
     delta = 1e-3 * L10
     F = delta / flex
-    axes_N = state.hub.A @ b.axes_B.T
+    axes_N = state.hub.C_NB @ b.axes_B.T
     tip = system.boom_nodes[0][-1]
     mT = mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=tip))
     mbs.AddLoad(ii.LoadForceVector(markerNumber=mT, loadVector=list(F * axes_N[:, 1])))
@@ -262,7 +265,7 @@ def test_static_tip_load_on_a_tapered_boom():
     s.linearSolver.solverType = exu.LinearSolverType.EXUdense
     mbs.SolveStatic(s)
     r_tip = np.array(mbs.GetNodeOutput(tip, exu.OutputVariableType.Position))
-    rel = axes_N.T @ (r_tip - (state.hub.r + state.hub.A @ np.array(b.attach_m)))
+    rel = axes_N.T @ (r_tip - (state.hub.r_BN_N + state.hub.C_NB @ np.array(b.attach_m)))
     assert rel[1] == pytest.approx(delta, rel=2e-5)
     assert abs(rel[2]) < 1e-9 * L10
 
@@ -308,15 +311,14 @@ def _closed_form_mass_inertia(sc: Scenario, L: float) -> tuple[float, np.ndarray
 
 def _model_mass_inertia(sc: Scenario, lengths_m: list[float]):
     """The model's mass and inertia about O_0 at each deployed length: the mesh grown and split as in a run
-    (``deployment.needs_split``, ``BoomMesh.split_root``), laid straight along the boom axis, the hub at the origin
-    with A = I; the inertia's columns are the angular momenta (``system.momentum``, the model's own sum over the
+    (``mesh.needs_split``, ``BoomMesh.split_root``), laid straight along the boom axis, the hub at the origin
+    with A = I; the inertia's columns are the angular momenta (``momentum.momentum``, the model's own sum over the
     material's density at every element's quadrature points) of unit rigid rotations about O_0. Also the Exudyn
     system's mass: hub body + sum of its cables' massPerLength x length."""
-    from exudyn_model.deployment import needs_split
-    from exudyn_model.mesh import arc_positions
+    from exudyn_model.mesh import arc_positions, needs_split
     from exudyn_model.system import HubState, ModelState
 
-    mesh = initial_state(sc).meshes[0]
+    mesh = exudyn_initial_state(sc, options_of(sc).elements_per_boom).meshes[0]
     b = sc.booms[0]
     a, e = np.array(b.attach_m), np.array(b.direction)
     out = []
@@ -337,9 +339,9 @@ def _model_mass_inertia(sc: Scenario, lengths_m: list[float]):
             add_rigid_velocity(state, np.zeros(3), np.eye(3)[k])
             M, _, _, H = momentum(sc, state, mp, dep)
             J[:, k] = H
-        EA, EI = _stiffness(sc)
-        system = ExudynSystem(sc, ModelState(t, HubState(np.zeros(3), np.eye(3), np.zeros(3), np.zeros(3)), [mesh]),
-                              EA, EI)  # fmt: skip
+        at_rest = ModelState(t, HubState(np.zeros(3), np.eye(3), np.zeros(3), np.zeros(3)), [mesh])
+        plan = ExudynPlan.of(sc, options_of(sc))
+        system = ExudynSystem(sc, at_rest, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
         get = system.mbs.GetObjectParameter
         m_exu = get(system.oH, "mass") + sum(
             get(o, "massPerLength") * get(o, "length") for o in system.boom_elements[0]
@@ -434,7 +436,7 @@ def test_angular_momentum_of_a_deploying_tapered_and_stepped_pair(projection):
     projection H drifts by less than 5e-5 of |H| (measured 3.9e-6, off and on alike; a uniform pair of densities
     0.04 / 0.02 kg/m: 5.8e-6). The pair is unsymmetric, so the system CM would move if P were not kept: it stays
     within 5e-5 m of the origin (measured 8.9e-6 m; the uniform 0.04 / 0.02 pair: 2.8e-6 m). The rate jump at
-    100 s (the hub's reaction, system.hub_takes_momentum, either way) changed H by 8.0e-6 before the hub took it
+    100 s (the hub's reaction, momentum.hub_takes_momentum, either way) changed H by 8.0e-6 before the hub took it
     (the uniform pair: 1.5e-5)."""
     from exudyn_model import simulate
 
@@ -493,7 +495,6 @@ def test_compiled_loads_equal_the_scalar_formulas_with_distributions():
 
     from exudyn_model.gravity import rigid_line_loads, tidal_acceleration
     from exudyn_model.hermite import hermite
-    from exudyn_model.hub import deployment_at
     from exudyn_model.kinematics import matrix_to_ep
     from exudyn_model.loads import BoomConstants, SegmentSchedule, StateLoads
     from exudyn_model.material import element_quadrature, node_sigma
@@ -558,7 +559,7 @@ def test_compiled_loads_equal_the_scalar_formulas_with_distributions():
     cut = 1.0 - (9.0 - m1.material_length) / m1.lengths[0]
     assert xi[:5].max() < cut < xi[5:].min() and w[:5].sum() == pytest.approx(cut, rel=1e-14)
     # the hub: its mass properties, the stowed masses and the exit densities
-    mp = hub_mass_properties(sc, t)
+    mp = hub_mass_properties(sc, deployment_at(sc, t))
     assert abs(tab.mass[0] / mp.mass - 1.0) < 1e-13
     np.testing.assert_allclose(tab.com[0], mp.com_B, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(tab.inertia6[0], mp.exudyn_inertia(), rtol=1e-12)
@@ -586,14 +587,14 @@ def test_steps_become_material_nodes_through_deployment():
     the step, once the root has given them off; no material element holds the step; material elements are 0.3 l_e
     to 1.3 l_e long, the root element l_e to 2.3 l_e; the step is a node from the split after it passes the exit
     (L >= 8 + l_e) on. Exact bookkeeping: to 1e-9 m."""
-    from exudyn_model.deployment import needs_split
     from exudyn_model.material import node_sigma
+    from exudyn_model.mesh import needs_split
 
     sc = deploying_one_boom(STEPPED, "distribution")
     b = sc.booms[0]
     le = 2.5
     grid = np.array([0.0, 2.5, 5.0, 8.0, 10.0, 12.5, 15.0, 17.5, 20.0])
-    mesh = initial_state(sc).meshes[0]
+    mesh = exudyn_initial_state(sc, options_of(sc).elements_per_boom).meshes[0]
     for L in np.arange(3.0, 20.0 + 1e-9, 0.05):
         t = (L - b.length_start_m) / 0.1
         while needs_split(mesh, t):

@@ -190,7 +190,7 @@ def _jz_system() -> float:
 def _simulators():
     sims = [("reference", ref_sim.simulate, 1e-7)]
     if importlib.util.find_spec("exudyn") is not None:
-        sims.append(("exudyn", importlib.import_module("exudyn_model.simulate").simulate, 2e-6))
+        sims.append(("exudyn", importlib.import_module("exudyn_model").simulate, 2e-6))
     if importlib.util.find_spec("Basilisk") is not None:
         sims.append(("basilisk", importlib.import_module("basilisk_model").simulate, 1e-12))
     return sims
@@ -240,7 +240,7 @@ def spinup_runs():
     sc = load("torque_spinup_deploying_booms")
     runs = {"reference": ref_sim.simulate(sc)}
     if importlib.util.find_spec("exudyn") is not None:
-        runs["exudyn"] = importlib.import_module("exudyn_model.simulate").simulate(sc)
+        runs["exudyn"] = importlib.import_module("exudyn_model").simulate(sc)
     return sc, runs
 
 
@@ -317,7 +317,7 @@ def test_models_agree_with_gravity_torque_slew(tmp_path):
     pytest.importorskip("exudyn")
     from comparisons.runner import compare_frames
 
-    exu_sim = importlib.import_module("exudyn_model.simulate")
+    exu_sim = importlib.import_module("exudyn_model")
     sc = load("torque_slew_gravity_gradient")
     assert {"commanded_hub_torque", "gravity_gradient_on_booms"} <= required_capabilities(sc)
     ref, exu = ref_sim.simulate(sc), exu_sim.simulate(sc)

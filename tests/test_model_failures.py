@@ -181,7 +181,13 @@ exudyn_only = pytest.mark.exudyn
 
 def _exudyn():
     pytest.importorskip("exudyn")
-    return importlib.import_module("exudyn_model.simulate")
+    return importlib.import_module("exudyn_model")
+
+
+def _exudyn_segment():
+    """The class whose public seams (``Segment.on_step``, the per-step work of Exudyn's pre-step function, and
+    ``Segment.set_loads``, the loads of one step) the tests wrap."""
+    return importlib.import_module("exudyn_model.segment").Segment
 
 
 @exudyn_only
@@ -190,8 +196,9 @@ def test_exudyn_interrupt_in_prestep_propagates(monkeypatch, exc_type):
     """An interrupt raised in the pre-step function (where Exudyn would turn it into 'Newton failure') comes out of
     simulate() as the same object, the solver stopped at once (no step after it)."""
     S = _exudyn()
+    Segment = _exudyn_segment()
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000"])
-    orig = S._Segment._set_loads
+    orig = Segment.set_loads
     exc = exc_type()
     calls = [0]
 
@@ -201,7 +208,7 @@ def test_exudyn_interrupt_in_prestep_propagates(monkeypatch, exc_type):
             raise exc
         return orig(self, *a, **k)
 
-    monkeypatch.setattr(S._Segment, "_set_loads", set_loads)
+    monkeypatch.setattr(Segment, "set_loads", set_loads)
     with pytest.raises(exc_type) as info:
         S.simulate(sc)
     assert info.value is exc
@@ -213,8 +220,9 @@ def test_exudyn_interrupt_reported_as_systemerror_is_unwrapped(monkeypatch):
     """A SIGINT handled inside a pybind11 call shows up as 'SystemError: ... returned a result with an exception
     set' with the KeyboardInterrupt as cause (seen with a real SIGINT): the model re-raises the interrupt."""
     S = _exudyn()
+    Segment = _exudyn_segment()
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000"])
-    orig = S._Segment._set_loads
+    orig = Segment.set_loads
     interrupt = KeyboardInterrupt()
     calls = [0]
 
@@ -224,7 +232,7 @@ def test_exudyn_interrupt_reported_as_systemerror_is_unwrapped(monkeypatch):
             raise SystemError("<built-in method> returned a result with an exception set") from interrupt
         return orig(self, *a, **k)
 
-    monkeypatch.setattr(S._Segment, "_set_loads", set_loads)
+    monkeypatch.setattr(Segment, "set_loads", set_loads)
     with pytest.raises(KeyboardInterrupt) as info:
         S.simulate(sc)
     assert info.value is interrupt
@@ -234,35 +242,47 @@ def test_exudyn_interrupt_reported_as_systemerror_is_unwrapped(monkeypatch):
 def test_exudyn_interrupt_text_in_model_error_is_an_interrupt():
     """The last resort: Exudyn's ModelError text for a user function that raised KeyboardInterrupt or SystemExit
     (the signal reached Python before the pre-step function's try) is read back as that interrupt."""
-    S = _exudyn()
+    failures = importlib.import_module("exudyn_model.failures")
     text = (
         "Error in Python USER FUNCTION 'CSolverBase::InitializeStep: MainSystem::PreStepUserFunction failed (check "
         "code; check return value)':\nKeyboardInterrupt: <EMPTY MESSAGE>\n\nAt:\n  simulate.py(1): prestep\n"
     )
-    assert isinstance(S._interrupt_in_message(RuntimeError(text)), KeyboardInterrupt)
+    assert isinstance(failures.interrupt_in_message(RuntimeError(text)), KeyboardInterrupt)
     exit_text = text.replace("KeyboardInterrupt", "SystemExit")
-    assert isinstance(S._interrupt_in_message(RuntimeError(exit_text)), SystemExit)
-    assert S._interrupt_in_message(RuntimeError(text.replace("KeyboardInterrupt", "ValueError"))) is None
-    assert S._interrupt_in_message(RuntimeError("SolveDynamic terminated")) is None
+    assert isinstance(failures.interrupt_in_message(RuntimeError(exit_text)), SystemExit)
+    assert failures.interrupt_in_message(RuntimeError(text.replace("KeyboardInterrupt", "ValueError"))) is None
+    assert failures.interrupt_in_message(RuntimeError("SolveDynamic terminated")) is None
 
 
 @exudyn_only
-def test_exudyn_sigint_during_solve_stops_quickly():
-    """A real SIGINT 0.5 s into a ~7 s Exudyn run (one orbit of the deploying case) raises KeyboardInterrupt within
-    1.5 s of the signal (measured: the next pre-step call, milliseconds), not ExudynModelError."""
+def test_exudyn_sigint_during_solve_stops_quickly(monkeypatch):
+    """A real SIGINT sent 0.05 s after the 20th step of a ~3 s Exudyn run (one orbit of the deploying case), while
+    Exudyn's solver runs, raises KeyboardInterrupt, not ExudynModelError, and the run stops there: the last step the
+    pre-step function saw ends long before the run's end time (measured: the next pre-step call, milliseconds after
+    the signal)."""
     S = _exudyn()
+    Segment = _exudyn_segment()
     S.simulate(scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=40"]))  # imports
     sc = scenarios.load("gg_pitch_impulse_deploying_flexible")
-    t0 = time.perf_counter()
-    with _sigint_after(0.5), pytest.raises(KeyboardInterrupt):
+    seen: list[float] = []
+    orig = Segment.on_step
+
+    def on_step(self, mbs, t):
+        seen.append(t)
+        if len(seen) == 20:  # the solver is running: the signal arrives in its C++ loop or the next pre-step call
+            threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+        return orig(self, mbs, t)
+
+    monkeypatch.setattr(Segment, "on_step", on_step)
+    with _sigint_after(600.0), pytest.raises(KeyboardInterrupt):  # its handler; the signal comes from the run
         S.simulate(sc)
-    assert time.perf_counter() - t0 < 2.0
+    assert len(seen) >= 20 and seen[-1] < 0.5 * sc.output.duration_s
 
 
 @exudyn_only
 def test_exudyn_divergence_names_boom_and_time_with_partial():
     """The diverging roll case (run to 51-87 m tip deflections on the 100 m booms before) stops at the first output
-    time whose tip deflection passes 50 % of the deployed length (exudyn_model.simulate.DEFLECTION_LIMIT_FRACTION),
+    time whose tip deflection passes 50 % of the deployed length (exudyn_model.failures.DEFLECTION_LIMIT_FRACTION),
     naming boom and time, with the rows before it as ``partial``. About 3 s."""
     S = _exudyn()
     sc = scenarios.load("gg_roll_impulse_fixed_flexible", overrides=[*DIVERGING, "output.duration_s=400"])
@@ -275,7 +295,7 @@ def test_exudyn_divergence_names_boom_and_time_with_partial():
     full = S.simulate(scenarios.load(sc.name, overrides=[*DIVERGING, "output.duration_s=20"]))
     _assert_partial(p, sc, err.t_s, full.attrs)
     defl = np.hypot(p[["boom1_tip_v_m", "boom2_tip_v_m"]].to_numpy(), p[["boom1_tip_w_m", "boom2_tip_w_m"]].to_numpy())
-    assert defl.max() <= S.DEFLECTION_LIMIT_FRACTION * 100.0
+    assert defl.max() <= importlib.import_module("exudyn_model.failures").DEFLECTION_LIMIT_FRACTION * 100.0
 
 
 @exudyn_only
@@ -283,8 +303,9 @@ def test_exudyn_nonfinite_state_is_a_failure(monkeypatch):
     """A non-finite coordinate (checked every step in the pre-step function) stops the run as ExudynModelError at
     that step's start time, with the rows before it."""
     S = _exudyn()
+    Segment = _exudyn_segment()
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=400"])
-    orig = S._Segment._prestep
+    orig = Segment.on_step
 
     def prestep(self, mbs, t):
         if t > 200.0:
@@ -293,7 +314,7 @@ def test_exudyn_nonfinite_state_is_a_failure(monkeypatch):
             mbs.systemData.SetODE2Coordinates(u)
         return orig(self, mbs, t)
 
-    monkeypatch.setattr(S._Segment, "_prestep", prestep)
+    monkeypatch.setattr(Segment, "on_step", prestep)
     with pytest.raises(S.ExudynModelError, match=r"non-finite state .* at t = 2\d\d(\.\d+)? s") as info:
         S.simulate(sc)
     err = info.value
@@ -353,7 +374,9 @@ def test_exudyn_heavy_fast_hub_runs():
 
 
 def test_both_models_have_one_signature():
-    """Both models are called the same way: simulate(scenario, *, progress: bool = False) (docs/trajectory.md)."""
+    """Both models are called the same way: simulate(scenario, *, progress: bool = False) (docs/trajectory.md); a
+    model may take its parsed options as a second, optional parameter (Exudyn: ``options=None``, its table parsed
+    when none is given)."""
     import inspect
 
     pytest.importorskip("exudyn")
@@ -361,9 +384,10 @@ def test_both_models_have_one_signature():
 
     sigs = [inspect.signature(m.simulate) for m in (reference_model, exudyn_model)]
     for sig in sigs:
-        scenario, progress = sig.parameters.values()
+        scenario, *optional, progress = sig.parameters.values()
         assert scenario.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD
         assert progress.name == "progress" and progress.kind is inspect.Parameter.KEYWORD_ONLY
         assert progress.default is False
+        assert all(p.name == "options" and p.default is None for p in optional)
     assert issubclass(exudyn_model.ExudynModelError, model_interface.ModelFailure)
     assert issubclass(ReferenceModelError, model_interface.ModelFailure)

@@ -46,7 +46,7 @@ def _reversed_material_overrides() -> list[str]:
 @pytest.fixture(scope="module")
 def runs():
     pytest.importorskip("exudyn")
-    from exudyn_model.simulate import simulate as simulate_exudyn
+    from exudyn_model import simulate as simulate_exudyn
 
     sc = load(NAME)
     flipped = load(NAME, tuple(_reversed_material_overrides()))

@@ -76,7 +76,8 @@ def test_both_models_start_from_the_same_tip_deflection_for_the_mode_key():
     the boom line: the reference model's first modal coordinate is the shape itself (projection exact to round-off), the
     Exudyn mesh places its nodes on the shape (arc length kept). Tolerance 1e-9 m, round-off."""
     pytest.importorskip("exudyn")
-    from exudyn_model.simulate import initial_state as exu_initial_state
+    from exudyn_model.initial import initial_state as exu_initial_state
+    from exudyn_model.options import options_of
 
     sc = scenarios.load(
         "gg_tip_planar_antisymmetric", ["booms.*.tip_v_initial_fraction=0.0", "booms.*.mode1_v_initial_fraction=0.05"]
@@ -84,11 +85,11 @@ def test_both_models_start_from_the_same_tip_deflection_for_the_mode_key():
     model = ReferenceModel(sc)
     y = ref_initial_state(model)
     ref_tips = [float(model.basis.tip @ y[7 + b.q_slice.start : 7 + b.q_slice.start + b.n]) for b in model.booms]
-    state = exu_initial_state(sc)
+    state = exu_initial_state(sc, options_of(sc).elements_per_boom)
     exu_tips = []
     for mesh in state.meshes:
         spec = sc.booms[mesh.index]
-        rel = (mesh.q[-1, :3] - state.hub.r) @ state.hub.A - np.array(spec.attach_m)
+        rel = (mesh.q[-1, :3] - state.hub.r_BN_N) @ state.hub.C_NB - np.array(spec.attach_m)
         exu_tips.append(float(rel @ spec.axes_B[1]))
     np.testing.assert_allclose(ref_tips, [10.0, 10.0], atol=1e-9)
     np.testing.assert_allclose(exu_tips, [10.0, 10.0], atol=1e-9)
@@ -102,7 +103,7 @@ def test_both_models_agree_at_a_non_default_convention_and_mode_key():
     linear bending of the reference model, a frequency shift ~ (tip/L)^2, plus Exudyn's step)."""
     pytest.importorskip("exudyn")
     import exudyn_model
-    from exudyn_model.simulate import initial_omega_B
+    from exudyn_model.initial import initial_omega_B
 
     roll = scenarios.load("gg_roll_impulse_fixed_rigid", [ALONG_TRACK, "output.duration_s=300.0"])
     model = ReferenceModel(roll)

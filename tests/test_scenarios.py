@@ -35,12 +35,12 @@ def with_models(sc: Scenario) -> Scenario:
     """``sc`` after the built-in models' own checks of their options tables ([reference], [exudyn]) and of the
     bounds the scenario implies for each (``check_scenario``): each raises ScenarioError naming the key, as the
     comparisons run them before any model (``comparisons.core.registry.check_scenario``)."""
-    from exudyn_model import options as exudyn_options
-    from reference_model import options as reference_options
+    import exudyn_model
+    import reference_model
 
-    for model in (reference_options, exudyn_options):
-        model.parse_options(sc.model_table(model.TABLE))
-        model.check_scenario(sc)
+    for spec in (reference_model.SPEC, exudyn_model.SPEC):
+        spec.parse_options(sc.model_table(spec.name))
+        spec.check_scenario(sc)
     return sc
 
 

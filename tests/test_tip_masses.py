@@ -123,17 +123,19 @@ def test_exudyn_tip_mass_frequencies(mu: float, j: float):
     pytest.importorskip("exudyn")
     import exudyn.itemInterface as ii
 
-    from exudyn_model.simulate import _stiffness
-    from exudyn_model.simulate import initial_state as exudyn_initial_state
+    from exudyn_model.initial import initial_state as exudyn_initial_state
+    from exudyn_model.options import options_of
+    from exudyn_model.plan import ExudynPlan
     from exudyn_model.system import ExudynSystem
 
     sc = _cantilever(mu, j, ("exudyn.elements_per_boom=8", "initial.roll_deg=20.0", "initial.yaw_deg=30.0"))
-    state = exudyn_initial_state(sc)
-    state.hub.omega_N[:] = 0.0
-    state.hub.v[:] = 0.0
+    plan = ExudynPlan.of(sc, options_of(sc))
+    state = exudyn_initial_state(sc, plan.options.elements_per_boom)
+    state.hub.omega_BN_N[:] = 0.0
+    state.hub.v_BN_N[:] = 0.0
     for m in state.meshes:
         m.qd[:] = 0.0
-    system = ExudynSystem(sc, state, *_stiffness(sc))
+    system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
     mbs = system.mbs
     mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
     for c in (0, 1, 2, 4, 5, 6):  # hub position and Euler parameters 1..3 held, as tests/test_exudyn_clamp.py
@@ -271,10 +273,10 @@ def test_mass_properties_with_tip_bodies():
         M = model.assemble(t, y0)[0]
         np.testing.assert_allclose(M[:3, :3], J_c, rtol=1e-12, atol=1e-12 * np.abs(J_c).max())
         try:
-            from exudyn_model.hub import hub_mass_properties
+            from exudyn_model.hub import deployment_at, hub_mass_properties
         except ImportError:  # pragma: no cover
             continue
-        mp = hub_mass_properties(sc, t)
+        mp = hub_mass_properties(sc, deployment_at(sc, t))
         assert mp.mass == pytest.approx(m, rel=1e-14)
         np.testing.assert_allclose(mp.first_moment_B, S, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(mp.inertia_ref_B, J_O, rtol=1e-12, atol=1e-12 * np.abs(J_O).max())
