@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-from basilisk_model.options import OPTION_RANGES, parse_options
+from basilisk_model.options import OPTION_RANGES, BasiliskOptions, parse_options
 from scenarios.model_interface import Refinement
 from scenarios.schema import Scenario
 
 
-def refinements(scenario: Scenario) -> list[Refinement]:
+def refinements(scenario: Scenario, options: BasiliskOptions | None = None) -> list[Refinement]:
     """Links per boom (half, the scenario's, double; at most 64) and the time step (the step limits x 2, 1, 1/2).
 
     The step study scales both step limits, ``step_s`` and ``max_step_fastest_mode`` (the latter capped at 2.5, RK4's
-    stable range), so the step actually taken changes whichever limit is active."""
-    opts = parse_options(scenario.model_table("basilisk"))
+    stable range), so the step actually taken changes whichever limit is active. ``options``: the scenario's parsed
+    options (None: parsed here)."""
+    opts = parse_options(scenario.model_table("basilisk")) if options is None else options
     n = opts.links_per_boom
     n_max = int(OPTION_RANGES["links_per_boom"][1])
     points = [

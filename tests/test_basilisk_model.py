@@ -4,6 +4,7 @@ reference model."""
 
 from __future__ import annotations
 
+import importlib
 import subprocess
 import sys
 from pathlib import Path
@@ -14,12 +15,13 @@ import pytest
 pytest.importorskip("Basilisk")
 
 import scenarios  # noqa: E402
-from basilisk_model import SPEC, BasiliskModelError, BasiliskOptions, NotApplicableError, parse_options  # noqa: E402
+from basilisk_model import SPEC, BasiliskModelError, BasiliskOptions, parse_options  # noqa: E402
 from basilisk_model import simulate as bsk_simulate  # noqa: E402
+from basilisk_model.attitude import mrp_to_dcm  # noqa: E402
+from basilisk_model.build import BasiliskSimulation  # noqa: E402
 from basilisk_model.chain import planar_chain_frequencies  # noqa: E402
+from basilisk_model.plan import make_plan  # noqa: E402
 from scenarios.shapes import BETA1  # noqa: E402
-
-bsk_sim_module = sys.modules["basilisk_model.simulate"]
 
 
 def _rigid_system_inertia(sc: scenarios.Scenario) -> np.ndarray:
@@ -57,12 +59,12 @@ def test_rigid_fig3_pitch_peak_matches_pendulum_and_reference():
     assert np.max(np.abs(df["H_z_Nms"].to_numpy() - ref["H_z_Nms"].to_numpy())) < 1e-6 * np.abs(ref["H_z_Nms"]).max()
 
 
-@pytest.mark.parametrize("integrator", ["rk4", "rkf78"])
+@pytest.mark.parametrize("integrator", ["rk4", "rkf45", "rkf78"])
 def test_eccentric_rigid_pitch_matches_classical_equation(integrator: str):
     """analytic_pitch_eccentric (rigid booms, e = 0.1, one orbit from perigee at rest relative to the orbital frame):
     the pitch equals the classical planar pitch equation in true anomaly, (1 + e cos v) phi'' - 2 e sin v (1 + phi')
     + 3 k sin phi cos phi = 0 (Modi & Brereton), integrated by scipy at rtol 1e-11, within 1e-6 rad with Basilisk's
-    RK4 (1 s steps) and adaptive RKF78 (both truncation errors far below that)."""
+    RK4 (1 s steps) and adaptive RKF45 and RKF78 (every truncation error far below that)."""
     from scipy.integrate import solve_ivp
 
     sc = scenarios.load("analytic_pitch_eccentric")
@@ -124,9 +126,9 @@ def test_angular_momentum_conserved_gravity_off_spinning_flexible():
     H2 = half[["H_x_Nms", "H_y_Nms", "H_z_Nms"]].to_numpy()
     assert np.max(np.linalg.norm(H2 - H2[0], axis=1)) / np.linalg.norm(H2[0]) < drift / 4.0
 
-    model = bsk_sim_module._Model(bsk_sim_module.make_plan(sc, opts))
+    model = BasiliskSimulation(make_plan(sc, opts))
     _, sigma, omega = model.hub_state()
-    C_BN = bsk_sim_module.mrp_to_dcm(sigma)
+    C_BN = mrp_to_dcm(sigma)
     frames, c_B = model.configuration()
     hub = model.plan.hub
     d = hub.r_BcB_B - c_B
@@ -244,11 +246,12 @@ def test_tidal_load_hold_order(hold: str, order: float):
 # ---------------------------------------------------------------------------------------------- contract
 def test_deployment_is_not_applicable():
     """A deploying scenario needs "deployment", which the model does not declare (no Basilisk effector moves material
-    from the hub onto a growing chain): SPEC.missing names it and simulate refuses instead of running wrong."""
+    from the hub onto a growing chain): SPEC.missing names it (the suite reports it not applicable and never runs it)
+    and simulate, called directly, refuses instead of running wrong, a ValueError naming the key."""
     sc = scenarios.load("gg_pitch_impulse_deploying_flexible")
     missing = SPEC.missing(sc)
     assert any(m.startswith("deployment:") for m in missing), missing
-    with pytest.raises(NotApplicableError, match="deployment"):
+    with pytest.raises(ValueError, match=r"booms\[1\]\.deploy_rate_mps: .*deployment"):
         bsk_simulate(sc)
     assert not SPEC.missing(scenarios.load("gg_pitch_impulse_fixed_flexible"))
     assert not SPEC.missing(scenarios.load("analytic_pitch_eccentric"))
@@ -296,7 +299,7 @@ def test_divergence_is_a_model_failure_with_partial(monkeypatch: pytest.MonkeyPa
     grows steadily to ~0.7 m on 100 m in the first quarter orbit, so it crosses the limit within the run."""
     from scenarios.model_interface import ModelFailure
 
-    monkeypatch.setattr(bsk_sim_module, "DEFLECTION_LIMIT_FRACTION", 1e-3)
+    monkeypatch.setattr(importlib.import_module("basilisk_model.outputs"), "DEFLECTION_LIMIT_FRACTION", 1e-3)
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=3000.0"])
     with pytest.raises(BasiliskModelError, match=r"at t = \d+\.\d+ s") as info:
         bsk_simulate(sc, options=BasiliskOptions(links_per_boom=2, tidal_loads="hub_only"))
@@ -311,7 +314,7 @@ def test_basilisk_error_is_a_model_failure(monkeypatch: pytest.MonkeyPatch):
     """An exception from Basilisk during the run (here injected at the third output step) becomes a
     BasiliskModelError naming the last good time, with the rows computed before it as ``partial``."""
     calls = {"n": 0}
-    original = bsk_sim_module._Model.run_to
+    original = BasiliskSimulation.run_to
 
     def failing(self, t_ns: int) -> None:
         calls["n"] += 1
@@ -319,7 +322,7 @@ def test_basilisk_error_is_a_model_failure(monkeypatch: pytest.MonkeyPatch):
             raise RuntimeError("SWIG director method error")
         original(self, t_ns)
 
-    monkeypatch.setattr(bsk_sim_module._Model, "run_to", failing)
+    monkeypatch.setattr(BasiliskSimulation, "run_to", failing)
     sc = scenarios.load("gg_pitch_impulse_fixed_rigid", overrides=["output.duration_s=200.0"])
     with pytest.raises(BasiliskModelError, match=r"after t = 40\.000 s") as info:
         bsk_simulate(sc)
@@ -331,7 +334,8 @@ def test_keyboard_interrupt_propagates(monkeypatch: pytest.MonkeyPatch):
     """An interrupt inside the Python tidal-load module (called from Basilisk's C++ loop, where SWIG would turn it
     into a RuntimeError) reaches the caller as KeyboardInterrupt, never as a model failure."""
     calls = {"n": 0}
-    original = bsk_sim_module.tidal_loads
+    modules = importlib.import_module("basilisk_model.modules")
+    original = modules.tidal_loads
 
     def interrupted(*args):
         calls["n"] += 1
@@ -339,7 +343,7 @@ def test_keyboard_interrupt_propagates(monkeypatch: pytest.MonkeyPatch):
             raise KeyboardInterrupt
         return original(*args)
 
-    monkeypatch.setattr(bsk_sim_module, "tidal_loads", interrupted)
+    monkeypatch.setattr(modules, "tidal_loads", interrupted)
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=400.0"])
     with pytest.raises(KeyboardInterrupt):
         bsk_simulate(sc, options=BasiliskOptions(links_per_boom=2))

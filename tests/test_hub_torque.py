@@ -207,7 +207,7 @@ def test_rigid_principal_axis_closed_form(table, model, simulate, rel):
     (``[exudyn] step_s``): generalized-alpha's error is second order in h, mostly its start-up offset at each segment
     (restarted at every entry) against a torque that ramps: measured 2.7e-5, 9.7e-6, 3.1e-7 (linear) and 2.0e-5,
     5.1e-6, 1.6e-7 (step) at h = 0.083, 0.05, 0.0089 s. Basilisk 1e-12: it holds each step's exact mean of the table
-    (basilisk_model.simulate.step_mean_torque_B), and about a principal axis RK4 integrates a rate that is linear in
+    (basilisk_model.modules.step_mean_torque_B), and about a principal axis RK4 integrates a rate that is linear in
     that impulse exactly (measured 3e-15)."""
     sc = Scenario.from_dict(_rigid(table, exudyn={"step_s": 0.01}))
     df = simulate(sc)
@@ -341,7 +341,7 @@ def test_basilisk_step_mean_is_the_exact_table_integral():
     """``step_mean_torque_B`` times the step is the exact integral of the table over the step, also for steps that
     hold an entry, a jump or the table's end (against the trapezoids / rectangles of ``_table_integral``, exact for
     both interpolations: round-off, 1e-13 of the impulse)."""
-    from basilisk_model.simulate import step_mean_torque_B
+    from basilisk_model.modules import step_mean_torque_B
 
     for table in (LINEAR, STEP):
         spec = Scenario.from_dict(_rigid(table)).hub_torque
