@@ -39,6 +39,35 @@ def test_element_convergence_cantilever():
     assert err[-1] < 1e-4 * 0.1  # 8 elements: better than 1e-4 of the 0.1 m tip amplitude
 
 
+@pytest.mark.parametrize("elements", [2, 4])
+def test_lobatto_axial_integration_avoids_membrane_locking(sinusoid_fit, elements: int):
+    """``exudyn.lobatto_axial_integration`` (default true: the cable's axial strain by 3-point Lobatto, Exudyn's
+    useReducedOrderIntegration = 2) against full Gauss integration (false, 0) on the 10 m cantilever bent to a 5 %
+    first-mode tip deflection, 30 s: a coarse cubic element bent to the mode shape carries a spurious axial strain
+    under full integration (membrane locking), which stiffens the first bending frequency. Measured against Euler-
+    Bernoulli's beta1: 4.5e-2 (full) / 4.6e-4 (Lobatto) with 2 elements, 2.6e-3 / 2.7e-5 with 4; asserted: full
+    Gauss off by more than 2e-3 and more than 30x Lobatto's error, Lobatto within 1e-3."""
+    from scenarios.shapes import BETA1
+
+    errors = {}
+    for lobatto in ("true", "false"):
+        sc = scenarios.load(
+            "analytic_cantilever_modes",
+            [
+                "output.duration_s=30.0",
+                "booms.*.tip_v_initial_fraction=0.05",
+                f"exudyn.elements_per_boom={elements}",
+                f"exudyn.lobatto_axial_integration={lobatto}",
+            ],
+        )
+        b = sc.booms[0]
+        w_eb = BETA1**2 / b.length_start_m**2 * np.sqrt(b.bending_stiffness_v_Nm2 / b.density_kgpm)
+        df = simulate(sc)
+        errors[lobatto] = abs(sinusoid_fit(df.t_s.to_numpy(), df.boom1_tip_v_m.to_numpy(), 1)[0] / w_eb - 1.0)
+    assert errors["true"] < 1e-3, errors
+    assert errors["false"] > 2e-3 and errors["false"] > 30.0 * errors["true"], errors
+
+
 def test_time_step_convergence_cantilever():
     """Same cantilever, 4 elements, fixed steps 0.4, 0.2, 0.1 s vs 0.05 s: generalized-alpha is second order.
 
