@@ -2,7 +2,7 @@
 the projection (``exudyn.momentum_projection = true``, the default) and without it.
 
 After each element split and deployment-rate jump the Exudyn model may give the whole model the rigid velocity
-change that restores its momentum P and angular momentum H (``exudyn_model/system.py: restore_momentum``). This
+change that restores its momentum P and angular momentum H (``exudyn_model/momentum.py: restore_momentum``). This
 script measures, per scenario: the events, the largest and the summed |dH| / |H| and |dP| of the events (recorded
 before any projection), how much the main angle peak and the boom-1 tip peak move when the projection is off, the
 normalized distance between the two Exudyn runs (the split events' jumps apart from the rate jumps', which the hub

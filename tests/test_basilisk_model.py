@@ -276,6 +276,26 @@ def test_options_validated_naming_the_key():
             parse_options(table)
 
 
+def test_a_run_parses_its_options_once(monkeypatch: pytest.MonkeyPatch):
+    """simulate(scenario, options=None): the scenario's [basilisk] table is parsed once when no options are given,
+    never when they are (the standard signature; the model's own options= keyword took raw tables too)."""
+    import basilisk_model
+
+    calls = [0]
+
+    def counting(table):
+        calls[0] += 1
+        return parse_options(table)
+
+    monkeypatch.setattr(basilisk_model, "parse_options", counting)
+    sc = scenarios.load("gg_tip_planar_symmetric", ["output.duration_s=40.0", "basilisk.links_per_boom=2"])
+    df = basilisk_model.simulate(sc)
+    assert calls[0] == 1 and df.attrs["model_settings"]["links_per_boom"] == 2
+    calls[0] = 0
+    again = basilisk_model.simulate(sc, parse_options({"links_per_boom": 2}))
+    assert calls[0] == 0 and again.equals(df)
+
+
 def test_refinements_are_valid_options():
     """SPEC.refinements (xval converge): a links study around the scenario's value and a step study, every point's
     overrides valid [basilisk] options, resolutions increasing with the links / decreasing step."""
