@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import pandas as pd
 
-from basilisk_model.options import CAPABILITIES, BasiliskOptions, parse_options
-from basilisk_model.outputs import COLUMN_PREFIX, MODEL_NAME
+from basilisk_model.options import CAPABILITIES, TABLE, BasiliskOptions, parse_options
+from basilisk_model.outputs import COLUMN_PREFIX
 from basilisk_model.plan import make_plan
 from basilisk_model.refinements import refinements
 from basilisk_model.run import BasiliskModelError, run
@@ -32,12 +32,12 @@ def simulate(scenario: Scenario, options: BasiliskOptions | None = None, *, prog
     (deployment, a hub drive, tip bodies, properties along the material: what ``SPEC.missing`` reports, so the suite
     never runs it) raises ``ValueError`` naming the key; KeyboardInterrupt and SystemExit propagate unchanged.
     """
-    opts = parse_options(scenario.model_table(MODEL_NAME)) if options is None else options
+    opts = parse_options(scenario.model_table(TABLE)) if options is None else options
     return run(make_plan(scenario, opts), progress=progress)
 
 
 SPEC = ModelSpec(
-    name=MODEL_NAME,
+    name=TABLE,
     version=package_version(),
     description=(
         "Basilisk 2.12 spacecraft hub with lumped booms: chains of rigid links with rotational springs "

@@ -12,6 +12,8 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
+#: the model's name: its options table [basilisk], its registration (SPEC.name), the model of its trajectories
+TABLE = "basilisk"
 #: key -> (lo, hi, unit, reason); integers are marked in INTEGER_OPTIONS
 OPTION_RANGES: dict[str, tuple[float, float, str, str]] = {
     "links_per_boom": (1, 64, "-", "the convergence parameter; 64 links (128 joint angles) per boom is ~4x converged"),

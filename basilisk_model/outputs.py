@@ -13,6 +13,7 @@ import pandas as pd
 
 from basilisk_model.attitude import mrp_to_dcm
 from basilisk_model.chain import tip_deflection
+from basilisk_model.options import TABLE
 from basilisk_model.plan import Plan
 from scenarios import trajectory
 from scenarios.frames import angles_from_dcm
@@ -21,7 +22,6 @@ from scenarios.schema import Scenario
 if TYPE_CHECKING:
     from basilisk_model.build import BasiliskSimulation
 
-MODEL_NAME = "basilisk"
 #: the prefix of this model's extra trajectory columns (its ``ModelSpec.column_prefix``)
 COLUMN_PREFIX = "bsk_"
 EXTRA_COLUMNS = (f"{COLUMN_PREFIX}cm_orbit_error_m", f"{COLUMN_PREFIX}step_s")
@@ -82,7 +82,7 @@ def frame(plan: Plan, rows: list[list[float]], extras: list[list[float]], wall_s
         np.array(extras, dtype=float).reshape(len(extras), len(EXTRA_COLUMNS)), columns=list(EXTRA_COLUMNS)
     )
     df = pd.concat([df, ex], axis=1)
-    df.attrs.update(trajectory.metadata(plan.scenario, MODEL_NAME, plan.settings, wall_s))
+    df.attrs.update(trajectory.metadata(plan.scenario, TABLE, plan.settings, wall_s))
     return df
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from basilisk_model.options import OPTION_RANGES, BasiliskOptions, parse_options
+from basilisk_model.options import OPTION_RANGES, TABLE, BasiliskOptions, parse_options
 from scenarios.model_interface import Refinement
 from scenarios.schema import Scenario
 
@@ -13,7 +13,7 @@ def refinements(scenario: Scenario, options: BasiliskOptions | None = None) -> l
     The step study scales both step limits, ``step_s`` and ``max_step_fastest_mode`` (the latter capped at 2.5, RK4's
     stable range), so the step actually taken changes whichever limit is active. ``options``: the scenario's parsed
     options (None: parsed here)."""
-    opts = parse_options(scenario.model_table("basilisk")) if options is None else options
+    opts = parse_options(scenario.model_table(TABLE)) if options is None else options
     n = opts.links_per_boom
     n_max = int(OPTION_RANGES["links_per_boom"][1])
     points = [

@@ -16,8 +16,8 @@ import pandas as pd
 
 from exudyn_model import beam3d, cable
 from exudyn_model.failures import ExudynModelError
-from exudyn_model.options import ExudynOptions, options_of, parse_options
-from exudyn_model.outputs import COLUMN_PREFIX, MODEL_NAME
+from exudyn_model.options import TABLE, ExudynOptions, options_of, parse_options
+from exudyn_model.outputs import COLUMN_PREFIX
 from exudyn_model.plan import ExudynPlan, estimate_cost_s
 from exudyn_model.refinements import refinements, switches
 from exudyn_model.step_rule import check_scenario
@@ -81,7 +81,7 @@ def simulate(scenario: Scenario, options: ExudynOptions | None = None, *, progre
 
 
 SPEC = ModelSpec(
-    name=MODEL_NAME,
+    name=TABLE,
     version=package_version(),
     description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha",
     simulate=simulate,

@@ -15,6 +15,7 @@ from typing import Any
 from scenarios.schema import Scenario
 from scenarios.tables import Range, ScenarioError, Table, range_rows_markdown
 
+#: the model's name: its options table [exudyn], its registration (SPEC.name), the model of its trajectories
 TABLE = "exudyn"
 
 #: every numeric option; the single source of the options table in docs/exudyn-model.md (tested)

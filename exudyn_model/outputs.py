@@ -23,6 +23,7 @@ import pandas as pd
 from exudyn_model.hub import MassProperties, deployment_at, hub_mass_properties
 from exudyn_model.kinematics import cross
 from exudyn_model.momentum import momentum
+from exudyn_model.options import TABLE
 from exudyn_model.system import ModelState
 from scenarios import trajectory
 from scenarios.frames import angles_from_dcm
@@ -30,7 +31,6 @@ from scenarios.schema import Scenario
 
 #: the prefix of this model's extra trajectory columns (its ``ModelSpec.column_prefix``)
 COLUMN_PREFIX = "exu_"
-MODEL_NAME = "exudyn"
 
 
 @lru_cache(maxsize=1024)
@@ -97,7 +97,7 @@ def trajectory_frame(
     of a failure."""
     df = pd.DataFrame(rows)
     df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
-    df.attrs.update(trajectory.metadata(scenario, MODEL_NAME, settings, wall_time_s))
+    df.attrs.update(trajectory.metadata(scenario, TABLE, settings, wall_time_s))
     return df
 
 
