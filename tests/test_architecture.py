@@ -77,3 +77,16 @@ def test_no_import_cycles():
             if imported != module and graph.find_shortest_chain(importer=imported, imported=module):
                 cycles.append((module, imported))
     assert not cycles, cycles
+
+
+@pytest.mark.parametrize("package", ["exudyn_model", "basilisk_model"])
+def test_no_module_shadowed_by_the_public_simulate(package):
+    """A model package's public ``simulate`` is a function, and no module of the package bears its name (the module
+    ``simulate`` used to be shadowed by the function it defined, so ``package.simulate`` meant two things)."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    pkg = importlib.import_module(package)
+    assert inspect.isfunction(pkg.simulate)
+    assert "simulate" not in {m.name for m in pkgutil.iter_modules(pkg.__path__)}
