@@ -9,8 +9,8 @@ root element's sliding material) and ``hub.py``:
 * what depends on the state (hub pose, node coordinates) is one call of the numba kernel ``kernel.step_loads`` for
   all booms, elements and Gauss points (:class:`StateLoads`); rigid booms' tidal loads are added in Python.
 
-docs/exudyn-model.md ("Performance") has the profile that motivated it; tests/test_exudyn_loads.py checks it against
-the scalar formulas.
+docs/performance.md has the profile that motivated it; tests/test_exudyn_loads.py checks it against the scalar
+formulas of ``gravity.py`` and the oracles of tests/oracles/exudyn_loads.py.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exudyn_model.gravity import rigid_line_loads
+from exudyn_model.hermite import DDN_GAUSS, DN_GAUSS, N_GAUSS
 from exudyn_model.material import (
-    ROOT_POINTS,
     RootUpdate,
     element_mass_per_length,
     element_quadrature,
@@ -32,14 +32,8 @@ from exudyn_model.material import (
     root_update,
     stowed_mass,
 )
-from exudyn_model.mesh import (
-    DDN_GAUSS,
-    DN_GAUSS,
-    N_GAUSS,
-    W_GAUSS,
-    XI_GAUSS,
-    BoomMesh,
-)
+from exudyn_model.mesh import BoomMesh
+from exudyn_model.quadrature import ROOT_POINTS, W_GAUSS, XI_GAUSS
 from scenarios.schema import DeploymentProfile, Scenario
 
 

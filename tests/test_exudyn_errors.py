@@ -43,7 +43,7 @@ def test_newton_failure_names_the_time():
 def test_unreachable_newton_tolerance_is_raised_to_the_residual_floor():
     """A Newton tolerance below round-off (1e-16 N, under the floor ~3e-15 EA of the cable's axial force) is not
     taken as asked, which would fail every step: the model uses 1e-14 EA (EA = 1e5 N here: 1e-9 N; exudyn_model.
-    simulate.newton_absolute_tolerance), reports it, and runs."""
+    plan.newton_absolute_tolerance), reports it, and runs."""
     sc = scenarios.load(
         "gg_pitch_impulse_fixed_flexible",
         ["output.duration_s=100.0", "exudyn.newton_absolute_tolerance=1e-16", "exudyn.newton_relative_tolerance=1e-16"],
@@ -60,17 +60,19 @@ def test_the_axial_floor_grows_with_the_elements_only_above_the_default():
     (2e-8, 4e-8] N at 128 elements for EA = 1e5 N, docs/exudyn-model.md) and EA itself up to 8, so that every run at
     the default 8 elements or fewer uses the tolerance it used before (compared exactly, for the library's EA = 1e5
     and 1e7 N cases)."""
-    from exudyn_model.simulate import _stiffness, newton_absolute_tolerance
+    from exudyn_model.options import options_of
+    from exudyn_model.plan import ExudynPlan
+
+    def tolerance(sc):
+        plan = ExudynPlan.of(sc, options_of(sc))
+        return plan.newton_absolute_tolerance_N, plan.newton_force_scale_N, plan.EA
 
     for name in ("gg_pitch_impulse_fixed_flexible", "literature_kane_spinup"):
         for n in (1, 4, 8):
-            sc = scenarios.load(name, [f"exudyn.elements_per_boom={n}"])
-            EA, _ = _stiffness(sc)
-            tol, F = newton_absolute_tolerance(sc, EA)
+            tol, F, EA = tolerance(scenarios.load(name, [f"exudyn.elements_per_boom={n}"]))
             assert F >= max(EA.values()) and tol == max(1e-8, 1e-14 * F)
-            assert F == newton_absolute_tolerance(scenarios.load(name), EA)[1]
-    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", ["exudyn.elements_per_boom=128"])
-    tol, F = newton_absolute_tolerance(sc, _stiffness(sc)[0])
+            assert F == tolerance(scenarios.load(name))[1]
+    tol, F, _ = tolerance(scenarios.load("gg_pitch_impulse_fixed_flexible", ["exudyn.elements_per_boom=128"]))
     assert F == pytest.approx(1e5 * 16**1.5) and tol == pytest.approx(6.4e-8) and tol > 4e-8
 
 
