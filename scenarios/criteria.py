@@ -1,8 +1,9 @@
 """Acceptance criteria of a scenario: how close the two models must be (the ``[criteria]`` table).
 
 Part of the problem statement, so it lives with the scenario; the comparisons
-(``comparisons/``) evaluate it. The ``[criteria]`` table is read by ``scenarios.schema.parse_criteria``
-(this module imports nothing of the schema: no import circle). Defaults and their reasons: ``docs/comparisons.md``.
+(``comparisons/``) evaluate it. :func:`parse_criteria` reads the ``[criteria]`` table against the ranges of the table
+it is given (the schema's ``RANGES``), so this module imports nothing of the schema: no import circle. Defaults and
+their reasons: ``docs/comparisons.md``.
 
 ```toml
 [criteria]
@@ -24,6 +25,8 @@ from __future__ import annotations
 
 import fnmatch
 from dataclasses import dataclass, field
+
+from scenarios.tables import ScenarioError, Table
 
 METRICS = ("max_abs", "rms", "normalized", "peak_rel", "frequency_rel", "phase_rad")
 
@@ -88,3 +91,42 @@ class CriteriaSpec:
                 if fnmatch.fnmatchcase(channel, pattern):
                     return lim
         return None
+
+
+def parse_criteria(t: Table) -> CriteriaSpec:
+    """The ``[criteria]`` table of a scenario; its numbers are checked against the ranges ``t`` carries (the schema's
+    ``RANGES``), each limit's table read with them too."""
+    threshold = t.float("instability_angle_deg", DEFAULT_INSTABILITY_DEG, positive=True)
+    raw_channels = t.get("instability_channels", list(DEFAULT_INSTABILITY_CHANNELS))
+    allowed = {"roll_rad", "yaw_rad", "pitch_rad"}
+    if (
+        not isinstance(raw_channels, list)
+        or not raw_channels
+        or not all(isinstance(c, str) for c in raw_channels)
+        or not set(raw_channels) <= allowed
+    ):
+        raise ScenarioError(f"{t.key('instability_channels')}: a non-empty list drawn from {sorted(allowed)}")
+    limits_table = t.table("limits")
+    limits: dict[str, Limit] = {}
+    for channel in list(limits_table.data):
+        sub = Table(limits_table.data[channel], limits_table.key(channel), limits_table.ranges)
+        limits_table.used.add(channel)
+        reason = sub.str("reason")
+        if not reason.strip():
+            raise ScenarioError(f"{sub.key('reason')}: every limit needs a reason")
+        values = {m: sub.opt_float(m, positive=True) for m in METRICS}
+        if all(v is None for v in values.values()):
+            raise ScenarioError(f"{sub.path}: give at least one of {list(METRICS)}")
+        optional = sub.bool("optional", False)
+        optional_reason = sub.str("optional_reason", "")
+        if optional and not optional_reason.strip():
+            raise ScenarioError(
+                f"{sub.key('optional_reason')}: an optional limit needs the reason it may go unevaluated"
+            )
+        if optional_reason and not optional:
+            raise ScenarioError(f"{sub.key('optional_reason')}: given without optional = true")
+        sub.finish()
+        limits[channel] = Limit(reason=reason, **values, optional=optional, optional_reason=optional_reason)
+    limits_table.finish()
+    t.finish()
+    return CriteriaSpec(threshold, tuple(raw_channels), limits)

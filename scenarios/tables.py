@@ -1,6 +1,6 @@
 """Reading validated TOML tables: typed keys with documented ranges, errors that name the key.
 
-The scenario schema (``scenarios/schema.py``) reads the problem statement with it, and a model may read its own
+The scenario schema (``scenarios/schema/``) reads the problem statement with it, and a model may read its own
 options table (``[NAME]`` of a scenario, ``docs/models.md``) with it, passing its own ranges: each key read is
 checked against its :class:`Range`, a key that is not read is refused, and every error is a
 :class:`ScenarioError` (a ``ValueError``) whose message starts with the dotted key (``reference.rtol: ...``).

@@ -734,3 +734,30 @@ def test_profile_length_at_a_float_is_numpy_interp_bit_for_bit():
             assert type(got) is float and got == expected, (prof, x, got, expected)
         assert math.isnan(prof.length_at(math.nan))
         np.testing.assert_array_equal(prof.length_at(times), np.interp(times, prof.t_s, prof.length_m))
+
+
+#: every public name the single-module scenarios/schema.py defined (and the ScenarioError it raised), before it
+#: became a package of one module per job
+SCHEMA_PUBLIC_NAMES = (
+    "SAFE_NAME_PATTERN", "is_safe_name", "check_safe_name", "INERTIA_PRINCIPAL_RANGE_KGM2", "RANGES",
+    "MAX_OUTPUT_SAMPLES", "MAX_DURATION_ORBITS", "MAX_RATE_RADPS", "MAX_REVOLUTIONS", "MIN_ORBIT_RADIUS_PER_BOOM_REACH",
+    "MAX_DEPLOY_RATE_MPS", "MAX_DRIVE_ACCEL_RADPS2", "MIN_BOOMS", "MAX_BOOMS", "IMPLIED_BOUNDS", "range_table_markdown",
+    "OrbitSpec", "HubSpec", "DeploymentProfile", "BoomSpec", "AttitudeSpec", "SCHEMA_KEYS", "NON_PHYSICAL_KEYS",
+    "InitialSpec", "OutputSpec", "Scenario", "parse_criteria", "ScenarioError", "CriteriaSpec", "Limit", "METRICS",
+)  # fmt: skip
+
+
+def test_schema_package_re_exports_every_public_name():
+    """``scenarios.schema`` is a package of one module per job; every public name of the former single module is
+    still importable from ``scenarios.schema`` (and is the object its own module defines, not a copy), and
+    ``__all__`` lists exactly those names."""
+    import importlib
+
+    import scenarios.schema as schema
+
+    assert sorted(schema.__all__) == sorted(SCHEMA_PUBLIC_NAMES)
+    for name in SCHEMA_PUBLIC_NAMES:
+        obj = getattr(schema, name)
+        home = getattr(obj, "__module__", None)
+        if home is not None and home.startswith("scenarios."):
+            assert getattr(importlib.import_module(home), name) is obj, name
