@@ -1,4 +1,5 @@
-"""Acceptance criteria of a scenario: how close the two models must be (the ``[criteria]`` table).
+"""Acceptance criteria of a scenario: how close a model must be to the one it is compared with (the ``[criteria]``
+table).
 
 Part of the problem statement, so it lives with the scenario; the comparisons
 (``comparisons/``) evaluate it. :func:`parse_criteria` reads the ``[criteria]`` table against the ranges of the table

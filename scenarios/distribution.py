@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from scenarios.tables import ScenarioError, Table
 
-#: at most this many stations in one distribution (each station is a quadrature breakpoint in both models)
+#: at most this many stations in one distribution (each station is a quadrature breakpoint of a model)
 MAX_STATIONS = 1000
 #: the properties a distribution carries, in the order of :attr:`MaterialDistribution.values`
 PROPERTIES = ("density_kgpm", "bending_stiffness_v_Nm2", "bending_stiffness_w_Nm2")

@@ -61,15 +61,6 @@ CONVENTIONS: dict[str, tuple[tuple[str, int], tuple[str, int], tuple[str, int]]]
     "roll_y0_yaw_x_pitch_z": (("roll", 1), ("yaw", 0), ("pitch", 2)),
     "yaw_x0_roll_y_pitch_z": (("yaw", 0), ("roll", 1), ("pitch", 2)),
 }
-#: what each convention is, in words (docs/conventions.md, the schema's error messages)
-CONVENTION_TEXT: dict[str, str] = {
-    "roll_x0_yaw_y_pitch_z": "roll about the local vertical x0, then yaw about the displaced y, then pitch about "
-    "body z (the library's reading of Lips & Modi's Fig. 1b)",
-    "roll_y0_yaw_x_pitch_z": "roll about the along-track axis y0, then yaw about the displaced x (the local "
-    "vertical), then pitch about body z (the aerospace names, roll first)",
-    "yaw_x0_roll_y_pitch_z": "yaw about the local vertical x0, then roll about the displaced y (along track), then "
-    "pitch about body z (the library's sequence with the aerospace names)",
-}
 
 _ROT = (rot1, rot2, rot3)
 

@@ -25,9 +25,6 @@ from numpy.typing import NDArray
 
 from scenarios.tables import ScenarioError, Table
 
-#: the profiles a ``[hub_drive]`` table can give
-PROFILES = ("spinup", "rate_table", "hermite_table")
-
 
 @dataclass(frozen=True)
 class HubDriveSpec:

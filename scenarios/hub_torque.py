@@ -46,11 +46,6 @@ class HubTorqueSpec:
     torque_Nm: tuple[tuple[float, float, float], ...]  # one (x, y, z) per entry, hub axes
     interpolation: str = "linear"
 
-    @property
-    def end_s(self) -> float:
-        """The last entry's time: the torque is zero from here on."""
-        return self.t_s[-1]
-
     def piece_at(self, t: float) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
         """``(t_ref, tau_ref, slope)`` of the piece that holds at t: ``tau(t') = tau_ref + slope (t' - t_ref)`` on
         the whole piece, its end included (pass a time inside the piece, e.g. the midpoint of a cut interval)."""

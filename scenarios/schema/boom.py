@@ -20,7 +20,10 @@ from scenarios.tables import ScenarioError, Table
 
 @dataclass(frozen=True)
 class BoomSpec:
-    """One cantilevered, deploying, uniform Euler-Bernoulli boom.
+    """One boom, clamped to the hub at its attachment point: bending with a stiffness per plane (v and w may
+    differ) or ``rigid``; uniform, or with properties varying along its material (``distribution``, a
+    ``[booms.distribution]`` or ``[booms.taper]`` table); of fixed length or deploying along ``profile``; with an
+    optional initial deflection (first-mode shape) and an optional tip body.
 
     Boom axes (hub components): ``e_x`` the undeformed boom axis, ``e_z`` the
     normal (out-of-plane deflection w), ``e_y = e_z x e_x`` (in-plane v).
@@ -51,10 +54,6 @@ class BoomSpec:
     #: None: uniform. With a distribution, ``density_kgpm`` and the two bending stiffnesses above hold the
     #: material's length-averages (for estimates); the physics reads :meth:`property_at` and :meth:`material_mass_kg`.
     distribution: MaterialDistribution | None = None
-
-    @property
-    def is_uniform(self) -> bool:
-        return self.distribution is None
 
     def property_at(self, sigma_m: Any, prop: str) -> NDArray[np.float64]:
         """Property ``prop`` (``density_kgpm``, ``bending_stiffness_v_Nm2`` or ``bending_stiffness_w_Nm2``) at the
@@ -95,15 +94,17 @@ class BoomSpec:
 
     @property
     def total_length_m(self) -> float:
-        """Length of the whole boom (deployed plus stowed)."""
+        """Alias of ``length_final_m`` (the whole boom, deployed plus stowed), kept while ``reference_model`` reads
+        it."""
         return self.length_final_m
 
     @property
     def total_mass_kg(self) -> float:
         """Boom material (deployed plus stowed) and the tip body."""
-        return self.material_mass_kg(0.0, self.total_length_m) + self.tip_mass_kg
+        return self.material_mass_kg(0.0, self.length_final_m) + self.tip_mass_kg
 
     def length_m_at(self, t_s: Any) -> Any:
+        """Alias of ``profile.length_at``, kept while ``exudyn_model`` and ``comparisons.core.motion`` call it."""
         return self.profile.length_at(t_s)
 
     @classmethod
@@ -178,7 +179,7 @@ class BoomSpec:
                     f"mode1_{d}_initial_fraction, not both"
                 )
             modes[d] = q
-        # the mode coordinate is held as the tip fraction it implies (scenarios.shapes): both models read that
+        # the mode coordinate is held as the tip fraction it implies (scenarios.shapes): every model reads that
         if modes["v"]:
             v0 = tip_fraction_from_mode1(modes["v"])
         if modes["w"]:

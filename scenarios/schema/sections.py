@@ -10,7 +10,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from scenarios.frames import CONVENTION_TEXT, CONVENTIONS, DEFAULT_CONVENTION
+from scenarios.frames import CONVENTIONS, DEFAULT_CONVENTION
 from scenarios.orbit import KeplerOrbit
 from scenarios.schema.ranges import (
     INERTIA_PRINCIPAL_RANGE_KGM2,
@@ -105,10 +105,6 @@ class AttitudeSpec:
 
     convention: str = DEFAULT_CONVENTION
 
-    @property
-    def description(self) -> str:
-        return CONVENTION_TEXT[self.convention]
-
     @classmethod
     def from_table(cls, t: Table) -> AttitudeSpec:
         spec = cls(t.str("convention", DEFAULT_CONVENTION, choices=tuple(CONVENTIONS)))
@@ -155,7 +151,7 @@ class InitialSpec:
 
 @dataclass(frozen=True)
 class OutputSpec:
-    """Common output grid ``t = 0, step, 2 step, ...`` up to the duration, which both models are asked for."""
+    """Common output grid ``t = 0, step, 2 step, ...`` up to the duration, which every model is asked for."""
 
     duration_s: float
     step_s: float
