@@ -179,7 +179,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     frames = {k: native[k] if maps[k] is None else read_external(Path(getattr(args, k)), maps[k], sc) for k in "ab"}
     a, b = frames["a"], frames["b"]
     try:  # the two comparable with each other, before anything is written
-        align(a, b, math.radians(sc.criteria.instability_angle_deg), sc.criteria.instability_channels)
+        align(a, b, math.radians(sc.criteria.large_excursion_angle_deg), sc.criteria.large_excursion_channels)
     except AlignmentError as exc:
         raise InputError(str(exc)) from exc
     identities = tuple(_file_identity(frames[k], Path(getattr(args, k)), trajectory_digest) for k in "ab")

@@ -8,8 +8,8 @@ their reasons: ``docs/comparisons.md``.
 
 ```toml
 [criteria]
-instability_angle_deg = 60.0     # large excursion: first time |roll| or |yaw| exceeds this (ends the window)
-instability_channels = ["roll_rad", "yaw_rad"]
+large_excursion_angle_deg = 60.0              # first time |roll| or |yaw| exceeds this (ends the window)
+large_excursion_channels = ["roll_rad", "yaw_rad"]
 [criteria.limits.pitch_rad]      # per channel (glob patterns allowed: "boom*_tip_v_m")
 normalized = 0.02                # max |error| / channel peak
 max_abs = 0.01                   # in the channel's unit
@@ -20,6 +20,10 @@ optional_reason = "..."          #   incomplete (e.g. a frequency of a channel t
 max_abs = 300.0
 reason = "..."
 ```
+
+``instability_angle_deg`` and ``instability_channels`` are the deprecated names of the two large-excursion keys (an
+angle crossing is a large excursion, not an instability: ``comparisons.core.motion`` tells libration from tumbling):
+still read, with the same checks, but a table may not give a key under both names.
 """
 
 from __future__ import annotations
@@ -73,14 +77,24 @@ DEFAULT_LIMITS: dict[str, Limit] = {
     ),
 }
 
-DEFAULT_INSTABILITY_DEG = 60.0
-DEFAULT_INSTABILITY_CHANNELS = ("roll_rad", "yaw_rad")
+#: the large-excursion angle and the angles it watches, when a scenario does not set them (also the defaults of the
+#: motion classifier and the sweeps, ``comparisons.core.motion``)
+DEFAULT_LARGE_EXCURSION_DEG = 60.0
+DEFAULT_LARGE_EXCURSION_CHANNELS = ("roll_rad", "yaw_rad")
+#: the documented ``[criteria]`` keys and the deprecated names still read for them
+DEPRECATED_KEYS = {
+    "large_excursion_angle_deg": "instability_angle_deg",
+    "large_excursion_channels": "instability_channels",
+}
 
 
 @dataclass(frozen=True)
 class CriteriaSpec:
-    instability_angle_deg: float = DEFAULT_INSTABILITY_DEG
-    instability_channels: tuple[str, ...] = DEFAULT_INSTABILITY_CHANNELS
+    """A scenario's ``[criteria]``: the large excursion (the first time one of ``large_excursion_channels`` exceeds
+    ``large_excursion_angle_deg`` in magnitude ends the comparison window) and the per-channel ``limits``."""
+
+    large_excursion_angle_deg: float = DEFAULT_LARGE_EXCURSION_DEG
+    large_excursion_channels: tuple[str, ...] = DEFAULT_LARGE_EXCURSION_CHANNELS
     limits: dict[str, Limit] = field(default_factory=dict)
 
     def limit_for(self, channel: str) -> Limit | None:
@@ -97,8 +111,10 @@ class CriteriaSpec:
 def parse_criteria(t: Table) -> CriteriaSpec:
     """The ``[criteria]`` table of a scenario; its numbers are checked against the ranges ``t`` carries (the schema's
     ``RANGES``), each limit's table read with them too."""
-    threshold = t.float("instability_angle_deg", DEFAULT_INSTABILITY_DEG, positive=True)
-    raw_channels = t.get("instability_channels", list(DEFAULT_INSTABILITY_CHANNELS))
+    angle_key = _given_name(t, "large_excursion_angle_deg")
+    threshold = t.float(angle_key, DEFAULT_LARGE_EXCURSION_DEG, positive=True)
+    channels_key = _given_name(t, "large_excursion_channels")
+    raw_channels = t.get(channels_key, list(DEFAULT_LARGE_EXCURSION_CHANNELS))
     allowed = {"roll_rad", "yaw_rad", "pitch_rad"}
     if (
         not isinstance(raw_channels, list)
@@ -106,7 +122,7 @@ def parse_criteria(t: Table) -> CriteriaSpec:
         or not all(isinstance(c, str) for c in raw_channels)
         or not set(raw_channels) <= allowed
     ):
-        raise ScenarioError(f"{t.key('instability_channels')}: a non-empty list drawn from {sorted(allowed)}")
+        raise ScenarioError(f"{t.key(channels_key)}: a non-empty list drawn from {sorted(allowed)}")
     limits_table = t.table("limits")
     limits: dict[str, Limit] = {}
     for channel in list(limits_table.data):
@@ -131,3 +147,12 @@ def parse_criteria(t: Table) -> CriteriaSpec:
     limits_table.finish()
     t.finish()
     return CriteriaSpec(threshold, tuple(raw_channels), limits)
+
+
+def _given_name(t: Table, key: str) -> str:
+    """The name under which the table gives ``key``: its deprecated name if that is the one given, else the key
+    (errors then name what the file says); refused when both are given."""
+    old = DEPRECATED_KEYS[key]
+    if t.has(old) and t.has(key):
+        raise ScenarioError(f"{t.key(old)}: the deprecated name of {key}; give {key} only, not both")
+    return old if t.has(old) else key

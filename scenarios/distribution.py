@@ -35,7 +35,8 @@ PROPERTIES = ("density_kgpm", "bending_stiffness_v_Nm2", "bending_stiffness_w_Nm
 
 @dataclass(frozen=True)
 class MaterialDistribution:
-    """Piecewise-linear properties of a boom's material against the material coordinate ``sigma_m`` (from the tip).
+    """Piecewise-linear properties of a boom's material against the material coordinate (sigma of
+    docs/conventions.md, from the tip): ``sigma_m`` holds the stations.
 
     ``values[p]`` lists property :data:`PROPERTIES` ``[p]`` at the stations; a repeated station is a step.
     """
@@ -75,20 +76,21 @@ class MaterialDistribution:
         return s[keep], s[keep + 1], f
 
     # ------------------------------------------------------------------ evaluation
-    def at(self, sigma_m: ArrayLike, prop: str) -> NDArray[np.float64]:
-        """Property ``prop`` (one of :data:`PROPERTIES`) at material coordinates ``sigma_m`` (clipped to the boom)."""
+    def at(self, material_coordinate_m: ArrayLike, prop: str) -> NDArray[np.float64]:
+        """Property ``prop`` (one of :data:`PROPERTIES`) at material coordinates (clipped to the boom)."""
         p = PROPERTIES.index(prop)
         a, b, f = self._pieces()
-        x = np.clip(np.asarray(sigma_m, dtype=float), 0.0, self.length_m)
+        x = np.clip(np.asarray(material_coordinate_m, dtype=float), 0.0, self.length_m)
         k = np.clip(np.searchsorted(a, x, side="right") - 1, 0, len(a) - 1)
         t = (x - a[k]) / (b[k] - a[k])
         return f[p, k, 0] + (f[p, k, 1] - f[p, k, 0]) * t
 
-    def integral(self, prop: str, sigma0_m: float, sigma1_m: float, power: int = 0) -> float:
-        """Exact ``int_{sigma0}^{sigma1} prop(sigma) sigma^power d sigma`` (``power`` >= 0; the bounds clipped)."""
+    def integral(self, prop: str, from_m: float, to_m: float, power: int = 0) -> float:
+        """Exact ``int prop(sigma) sigma^power d sigma`` from the material coordinate ``from_m`` to ``to_m``
+        (``power`` >= 0; the bounds clipped)."""
         p = PROPERTIES.index(prop)
-        lo, hi = max(0.0, min(sigma0_m, sigma1_m)), min(self.length_m, max(sigma0_m, sigma1_m))
-        sign = 1.0 if sigma1_m >= sigma0_m else -1.0
+        lo, hi = max(0.0, min(from_m, to_m)), min(self.length_m, max(from_m, to_m))
+        sign = 1.0 if to_m >= from_m else -1.0
         a, b, f = self._pieces()
         total = 0.0
         for k in range(len(a)):
@@ -101,9 +103,9 @@ class MaterialDistribution:
             total += c0 * (x1**q - x0**q) / q + c1 * (x1 ** (q + 1) - x0 ** (q + 1)) / (q + 1)
         return sign * total
 
-    def mass_kg(self, sigma0_m: float = 0.0, sigma1_m: float | None = None) -> float:
+    def mass_kg(self, from_m: float = 0.0, to_m: float | None = None) -> float:
         """Mass of the material between two material coordinates (default: the whole boom)."""
-        return self.integral("density_kgpm", sigma0_m, self.length_m if sigma1_m is None else sigma1_m)
+        return self.integral("density_kgpm", from_m, self.length_m if to_m is None else to_m)
 
     def mean(self, prop: str) -> float:
         """Length-average of a property over the whole material."""

@@ -34,7 +34,9 @@ CANTILEVER_BETAS = (
 )
 
 
-def _sigma(beta: float) -> float:
+def _mode_coefficient(beta: float) -> float:
+    """The coefficient c of the clamped-free mode of root ``beta``:
+    f(xi) = cosh(beta xi) - cos(beta xi) - c (sinh(beta xi) - sin(beta xi))."""
     return (np.cosh(beta) + np.cos(beta)) / (np.sinh(beta) + np.sin(beta))
 
 
@@ -44,10 +46,10 @@ def first_mode_shape(xi: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.flo
     ``xi = s / L`` is the arc-length coordinate from the root (0) to the tip (1).
     """
     x = BETA1 * np.asarray(xi, dtype=float)
-    s = _sigma(BETA1)
-    f = np.cosh(x) - np.cos(x) - s * (np.sinh(x) - np.sin(x))
-    df = BETA1 * (np.sinh(x) + np.sin(x) - s * (np.cosh(x) - np.cos(x)))
-    tip = np.cosh(BETA1) - np.cos(BETA1) - s * (np.sinh(BETA1) - np.sin(BETA1))
+    c = _mode_coefficient(BETA1)
+    f = np.cosh(x) - np.cos(x) - c * (np.sinh(x) - np.sin(x))
+    df = BETA1 * (np.sinh(x) + np.sin(x) - c * (np.cosh(x) - np.cos(x)))
+    tip = np.cosh(BETA1) - np.cos(BETA1) - c * (np.sinh(BETA1) - np.sin(BETA1))
     return f / tip, df / tip
 
 

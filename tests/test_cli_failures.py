@@ -119,10 +119,12 @@ def test_sweep_names_an_unreadable_spec(tmp_path, capsys, make):
 
 
 def test_criteria_channels_must_be_names(capsys):
-    """criteria.instability_channels holding a list (unhashable) or a number: a named error, not a TypeError."""
-    for value in ("[['roll_rad']]", "[1]"):
-        assert main(["show", NAME, "--set", f"criteria.instability_channels={value}"]) == 2
-        assert "instability_channels" in capsys.readouterr().err
+    """criteria.large_excursion_channels (or its deprecated name instability_channels) holding a list (unhashable) or
+    a number: a named error, not a TypeError."""
+    for key in ("large_excursion_channels", "instability_channels"):
+        for value in ("[['roll_rad']]", "[1]"):
+            assert main(["show", NAME, "--set", f"criteria.{key}={value}"]) == 2
+            assert f"criteria.{key}" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("setting, key", [("basilisk.links_per_boom=0", "basilisk.links_per_boom"),

@@ -279,7 +279,7 @@ def test_cache_key_tracks_what_a_model_depends_on():
 
     base = scenarios.load("gg_pitch_impulse_fixed_flexible")
     same = [
-        scenarios.load(base.name, ["criteria.instability_angle_deg=30"]),
+        scenarios.load(base.name, ["criteria.large_excursion_angle_deg=30"]),
         scenarios.load(base.name, ["title='another title'"]),
         scenarios.load(base.name, ["exudyn.step_s=0.5"]),
     ]

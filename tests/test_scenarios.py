@@ -379,7 +379,8 @@ def test_boolean_profile_entries_refused():
         (["booms.1.length_final_m=2e4"], "booms[1].length_final_m"),
         (["hub.inertia_kgm2=[1e-9, 1e-9, 1e-9]"], "hub.inertia_kgm2"),
         (["initial.yaw_deg=89.95"], "initial.yaw_deg"),
-        (["criteria.instability_angle_deg=1e3"], "criteria.instability_angle_deg"),
+        (["criteria.large_excursion_angle_deg=1e3"], "criteria.large_excursion_angle_deg"),
+        (["criteria.instability_angle_deg=1e3"], "criteria.instability_angle_deg"),  # its deprecated name
     ],
 )
 def test_values_that_break_the_models_are_refused(overrides, key):
@@ -435,8 +436,9 @@ def test_non_tables_and_non_lists_are_refused():
     with pytest.raises(ScenarioError, match="^scenario:"):
         Scenario.from_dict([1, 2])  # type: ignore[arg-type]
     data = apply_overrides(MINIMAL, [])
-    data["criteria"] = {"instability_channels": [["roll_rad"]]}
-    _refused("criteria.instability_channels", data=data)
+    for key in ("large_excursion_channels", "instability_channels"):  # the key and its deprecated name
+        data["criteria"] = {key: [["roll_rad"]]}
+        _refused(f"criteria.{key}", data=data)
 
 
 def test_override_errors_are_named():
@@ -534,6 +536,7 @@ def _every_numeric_key_read() -> set[str]:
         for key in ("roll", "yaw", "pitch"):
             build([f"initial.{key}_rate_thetadot=0.5", f"initial.{key}_deg=1.0"])
         build(["output.duration_orbits=0.001"])
+        build(["criteria.instability_angle_deg=30.0"])  # the deprecated name of criteria.large_excursion_angle_deg
         build(["booms.1.mode1_v_initial_fraction=0.01", "booms.1.mode1_w_initial_fraction=-0.01"])
         build(["hub_drive.axis=[0.0, 0.0, 1.0]", "hub_drive.t_s=[0.0, 1.0]", "hub_drive.angle_rad=[0.0, 0.5]",
                "hub_drive.rate_radps=[0.0, 1.0]"])  # fmt: skip
@@ -761,3 +764,33 @@ def test_schema_package_re_exports_every_public_name():
         home = getattr(obj, "__module__", None)
         if home is not None and home.startswith("scenarios."):
             assert getattr(importlib.import_module(home), name) is obj, name
+
+
+def test_large_excursion_keys_and_their_deprecated_names():
+    """``criteria.large_excursion_angle_deg`` / ``large_excursion_channels`` are the documented keys; the former names
+    ``instability_angle_deg`` / ``instability_channels`` are read as deprecated aliases giving the same CriteriaSpec,
+    with the same checks (range, positive, channel names), each error naming the key as the file gives it; a table
+    giving a key under both names is refused naming the deprecated one. No library scenario, suite or sweep uses the
+    deprecated names."""
+    from scenarios.criteria import DEFAULT_LARGE_EXCURSION_CHANNELS, DEFAULT_LARGE_EXCURSION_DEG
+
+    default = build().criteria
+    assert default.large_excursion_angle_deg == DEFAULT_LARGE_EXCURSION_DEG == 60.0
+    assert default.large_excursion_channels == DEFAULT_LARGE_EXCURSION_CHANNELS == ("roll_rad", "yaw_rad")
+    new = build(["criteria.large_excursion_angle_deg=30.0", "criteria.large_excursion_channels=['pitch_rad']"])
+    old = build(["criteria.instability_angle_deg=30.0", "criteria.instability_channels=['pitch_rad']"])
+    assert new.criteria == old.criteria
+    assert new.criteria.large_excursion_angle_deg == 30.0 and new.criteria.large_excursion_channels == ("pitch_rad",)
+    for name in ("large_excursion", "instability"):
+        for value, what in (("0.0", "documented range"), ("-5.0", "documented range"), ("200.0", "documented range")):
+            assert what in _refused(f"criteria.{name}_angle_deg", [f"criteria.{name}_angle_deg={value}"])
+        for value in ("[]", "['omega_x_radps']", "'roll_rad'"):
+            _refused(f"criteria.{name}_channels", [f"criteria.{name}_channels={value}"])
+    for key in ("angle_deg=30.0", "channels=['roll_rad']"):
+        message = _refused(
+            f"criteria.instability_{key.split('=')[0]}",
+            [f"criteria.large_excursion_{key}", f"criteria.instability_{key}"],
+        )
+        assert "not both" in message, message
+    for path in library_paths().values():
+        assert "instability_" not in path.read_text()

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from scenarios.criteria import DEFAULT_LARGE_EXCURSION_DEG as DEFAULT_EXCURSION_DEG
 from scenarios.frames import DEFAULT_CONVENTION, dcm_body_from_orbital
 
 if TYPE_CHECKING:
@@ -51,8 +52,6 @@ TEST_NO_ESCAPE = "angle: no escape within the run"
 TEST_NO_FINITE = "undetermined: no finite attitude samples"
 TEST_NON_FINITE = "undetermined: non-finite attitude samples before any escape"
 
-DEFAULT_EXCURSION_DEG = 60.0
-EXCURSION_CHANNELS = ("roll_rad", "yaw_rad")
 #: roll and yaw below this throughout: the motion is planar (pitch only), an invariant motion of a symmetric spacecraft
 PLANAR_RAD = 1e-9
 #: a hub whose initial pitch rate exceeds this many times the pitch separatrix rate is spinning by design

@@ -133,7 +133,7 @@ def evaluate(
         for metric, bound in lim.bounds().items():
             checks.append(Check(pattern, metric, None, bound, NOT_EVALUATED, lim.reason, msg, lim.optional))
     checks += _event_check(criteria, "large_excursion_time_s", aligned, aligned.excursion_a_s, aligned.excursion_b_s,
-                           f"a large excursion (|angle| > {criteria.instability_angle_deg:g} deg)")  # fmt: skip
+                           f"a large excursion (|angle| > {criteria.large_excursion_angle_deg:g} deg)")  # fmt: skip
     if motions is not None:
         ta, tb = (m.tumbling_time_s if m.tumbling else None for m in motions)
         checks += _event_check(criteria, "tumbling_time_s", aligned, ta, tb, "tumbling",

@@ -79,7 +79,7 @@ def channel_verdict(distance: float, own_changes: list[float], limit: float, fra
 
 def _distances(a, b, sc: Scenario) -> dict[str, float]:
     crit = sc.criteria
-    aligned = align(a, b, math.radians(crit.instability_angle_deg), crit.instability_channels)
+    aligned = align(a, b, math.radians(crit.large_excursion_angle_deg), crit.large_excursion_channels)
     return {c: m.normalized for c, m in all_metrics(aligned).items() if not c.endswith(SKIP)}
 
 

@@ -55,26 +55,26 @@ class BoomSpec:
     #: material's length-averages (for estimates); the physics reads :meth:`property_at` and :meth:`material_mass_kg`.
     distribution: MaterialDistribution | None = None
 
-    def property_at(self, sigma_m: Any, prop: str) -> NDArray[np.float64]:
+    def property_at(self, material_coordinate_m: Any, prop: str) -> NDArray[np.float64]:
         """Property ``prop`` (``density_kgpm``, ``bending_stiffness_v_Nm2`` or ``bending_stiffness_w_Nm2``) at the
-        material coordinate ``sigma_m`` (arc length from the material tip; a point at arc length s from O_i at time
-        t has sigma = L_i(t) - s)."""
+        material coordinate sigma (arc length from the material tip; a point at arc length s from O_i at time t has
+        sigma = L_i(t) - s: docs/conventions.md), a number or an array."""
         if self.distribution is not None:
-            return self.distribution.at(sigma_m, prop)
-        return np.full(np.shape(sigma_m), float(getattr(self, prop)))
+            return self.distribution.at(material_coordinate_m, prop)
+        return np.full(np.shape(material_coordinate_m), float(getattr(self, prop)))
 
-    def material_mass_kg(self, sigma0_m: float, sigma1_m: float) -> float:
+    def material_mass_kg(self, from_m: float, to_m: float) -> float:
         """Exact mass of the material between two material coordinates (the deployed part at length L: 0 to L)."""
         if self.distribution is not None:
-            return self.distribution.mass_kg(sigma0_m, sigma1_m)
-        lo, hi = max(0.0, sigma0_m), min(self.length_final_m, sigma1_m)
+            return self.distribution.mass_kg(from_m, to_m)
+        lo, hi = max(0.0, from_m), min(self.length_final_m, to_m)
         return self.density_kgpm * max(0.0, hi - lo)
 
-    def material_moment_kgm(self, sigma0_m: float, sigma1_m: float, power: int = 1) -> float:
+    def material_moment_kgm(self, from_m: float, to_m: float, power: int = 1) -> float:
         """Exact ``int rho(sigma) sigma^power d sigma`` between two material coordinates."""
         if self.distribution is not None:
-            return self.distribution.integral("density_kgpm", sigma0_m, sigma1_m, power)
-        lo, hi = max(0.0, sigma0_m), min(self.length_final_m, sigma1_m)
+            return self.distribution.integral("density_kgpm", from_m, to_m, power)
+        lo, hi = max(0.0, from_m), min(self.length_final_m, to_m)
         q = power + 1
         return self.density_kgpm * max(0.0, hi**q - lo**q) / q
 

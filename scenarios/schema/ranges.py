@@ -91,7 +91,10 @@ RANGES: dict[str, Range] = {
     "output.duration_orbits": Range(1e-6, 100.0, "orbits", "the paper's runs are 1-3 orbits; 100 is 16 days in LEO"),
     "output.duration_s": Range(1e-3, 1e9, "s", "about 30 years, and at most 100 orbits (below)"),
     "output.step_s": Range(1e-4, 1e6, "s", "and at most the duration, at most 2e6 samples (below)"),
-    "criteria.instability_angle_deg": Range(1e-3, 180.0, _DEG, "an attitude angle never exceeds 180 deg"),
+    "criteria.large_excursion_angle_deg": Range(1e-3, 180.0, _DEG, "an attitude angle never exceeds 180 deg"),
+    "criteria.instability_angle_deg": Range(
+        1e-3, 180.0, _DEG, "the deprecated name of large_excursion_angle_deg, the same range"
+    ),
     "criteria.limits.*.max_abs": Range(1e-15, 1e15, "channel unit", "positive and finite in any channel unit"),
     "criteria.limits.*.rms": Range(1e-15, 1e15, "channel unit", "positive and finite in any channel unit"),
     "criteria.limits.*.normalized": Range(1e-12, 1e3, "-", "a ratio to the channel peak; 1e3 already disables it"),

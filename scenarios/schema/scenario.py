@@ -196,7 +196,7 @@ class Scenario:
             top.used.add(key)
         try:
             criteria = parse_criteria(top.table("criteria"))
-        except TypeError as exc:  # e.g. an unhashable entry in instability_channels
+        except TypeError as exc:  # e.g. an unhashable entry in large_excursion_channels
             raise ScenarioError(f"criteria: malformed table ({exc})") from exc
         top.finish()
         _check_implied_bounds(output, initial, thetadot0, data.get("output"))
