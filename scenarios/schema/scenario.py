@@ -143,6 +143,19 @@ class Scenario:
     def times_s(self) -> NDArray[np.float64]:
         return self.output.times_s()
 
+    def initial_C_BN(self) -> NDArray[np.float64]:
+        """The hub attitude relative to the inertial frame at t = 0, ``C_BN(0) = C_BO(0) C_ON(0)``, from
+        ``[initial]`` in the ``[attitude]`` convention (``InitialSpec.C_BN``); a driven hub starts there too."""
+        return self.initial.C_BN(self.orbit, self.attitude)
+
+    def initial_omega_BN_B(self) -> NDArray[np.float64]:
+        """The hub's inertial angular velocity at t = 0, hub axes: a free hub's from ``[initial]``'s angle rates and
+        theta'(0) (``InitialSpec.omega_BN_B``), a driven hub's that of its drive, ``theta'(0) a``
+        (docs/conventions.md, "A driven hub")."""
+        if self.hub_drive is not None:
+            return self.hub_drive.angle_rate_accel(0.0)[1] * self.hub_drive.axis_B
+        return self.initial.omega_BN_B(self.orbit, self.attitude)
+
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
         top = schema_table(data, "")

@@ -10,7 +10,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from scenarios.frames import CONVENTIONS, DEFAULT_CONVENTION
+from scenarios.frames import CONVENTIONS, DEFAULT_CONVENTION, dcm_body_from_orbital, euler_rate_matrix
 from scenarios.orbit import KeplerOrbit
 from scenarios.schema.ranges import (
     INERTIA_PRINCIPAL_RANGE_KGM2,
@@ -126,6 +126,27 @@ class InitialSpec:
     roll_rate_radps: float = 0.0
     yaw_rate_radps: float = 0.0
     pitch_rate_radps: float = 0.0
+
+    def C_BO(self, attitude: AttitudeSpec) -> NDArray[np.float64]:
+        """``C_BO(0)``, the hub attitude relative to the orbital frame at t = 0, from the three angles in the
+        scenario's attitude convention (``scenarios.frames.dcm_body_from_orbital``)."""
+        return dcm_body_from_orbital(self.roll_rad, self.yaw_rad, self.pitch_rad, attitude.convention)
+
+    def C_BN(self, orbit: OrbitSpec, attitude: AttitudeSpec) -> NDArray[np.float64]:
+        """``C_BN(0) = C_BO(0) C_ON(0)``, the hub attitude relative to the inertial frame at t = 0."""
+        return self.C_BO(attitude) @ orbit.kepler.dcm_orbital_from_inertial(0.0)
+
+    def omega_BN_B(self, orbit: OrbitSpec, attitude: AttitudeSpec) -> NDArray[np.float64]:
+        """``omega_BN_B(0)`` of a free hub, hub axes: the rates of the attitude angles (relative to the orbital
+        frame) plus the orbital frame's rate theta'(0) about the orbit normal,
+        ``E [roll', yaw', pitch'] + C_BO(0) [0, 0, theta'(0)]`` (docs/conventions.md; ``E`` is
+        ``scenarios.frames.euler_rate_matrix``). A driven hub's rates are its drive's: ``Scenario.initial_omega_BN_B``.
+        """
+        C_BO = self.C_BO(attitude)
+        thetadot = float(orbit.kepler.true_anomaly_rate_radps(0.0))
+        rates = np.array([self.roll_rate_radps, self.yaw_rate_radps, self.pitch_rate_radps])
+        E = euler_rate_matrix(self.roll_rad, self.yaw_rad, self.pitch_rad, attitude.convention)
+        return E @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
 
     @classmethod
     def from_table(cls, t: Table, thetadot0_radps: float) -> InitialSpec:

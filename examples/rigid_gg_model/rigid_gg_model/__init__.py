@@ -19,13 +19,7 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 
 from scenarios import trajectory
-from scenarios.frames import (
-    angles_from_dcm,
-    dcm_body_from_orbital,
-    dcm_from_quaternion,
-    euler_rate_matrix,
-    quaternion_from_dcm,
-)
+from scenarios.frames import angles_from_dcm, dcm_from_quaternion, quaternion_from_dcm
 from scenarios.model_interface import ModelFailure, ModelSpec
 from scenarios.schema import Scenario
 
@@ -84,19 +78,14 @@ def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
     wall0 = time.perf_counter()
     if any(not b.rigid or not b.profile.is_fixed for b in scenario.booms):
         raise RigidModelFailure("rigid_gg represents rigid booms of fixed length only", None, None)
-    opts = parse_options(scenario.raw.get("rigid_gg", {}))
+    opts = parse_options(scenario.model_table("rigid_gg"))
     _, _, J = mass_properties(scenario)
     J_inv = np.linalg.inv(J)
     kep = scenario.orbit.kepler
     mu = scenario.orbit.mu_m3ps2 if scenario.orbit.gravity else 0.0
-    ini = scenario.initial
-    conv = scenario.attitude.convention  # the angles' rotation sequence: docs/conventions.md
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
-    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    thetadot0 = float(kep.true_anomaly_rate_radps(0.0))
-    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
-    w0 = E @ rates + C_BO @ np.array([0, 0, thetadot0])
-    y0 = np.concatenate((quaternion_from_dcm(C_BO @ kep.dcm_orbital_from_inertial(0.0)), w0))
+    # C_BN(0) and omega_BN_B(0) as the problem statement composes them from the scenario's angles and angle rates
+    # (its attitude convention, rates relative to the orbital frame, plus theta'(0)): docs/conventions.md
+    y0 = np.concatenate((quaternion_from_dcm(scenario.initial_C_BN()), scenario.initial_omega_BN_B()))
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         q, w = y[:4], y[4:]

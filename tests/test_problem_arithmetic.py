@@ -1,0 +1,187 @@
+"""The problem-statement arithmetic every model starts from, done once in ``scenarios/``: the initial attitude and
+body rates (``InitialSpec.C_BO`` / ``C_BN`` / ``omega_BN_B``, ``Scenario.initial_C_BN`` / ``initial_omega_BN_B``).
+
+Two kinds of test. Hand-composed cases check the functions against the frame rotations written out by hand
+(docs/conventions.md). The models' own computations of the same facts (each model still has its copy until it
+adopts these functions) must give the same numbers bit for bit, so that adopting them changes no trajectory; those
+tests name the model function they hold equal and go when the model calls the shared one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import scenarios
+from scenarios.frames import CONVENTIONS, quaternion_from_dcm
+
+#: a library case whose hub is free, and attitudes and rates away from every singularity (the middle angle of each
+#: convention stays within +-89.9 deg), in each convention
+BASE = "gg_roll_impulse_fixed_rigid"
+ATTITUDES = (
+    [],
+    ["initial.roll_deg=17.0", "initial.yaw_deg=-23.0", "initial.pitch_deg=41.0"],
+    ["initial.roll_deg=-75.0", "initial.yaw_deg=60.0", "initial.pitch_deg=300.0", "initial.roll_rate_radps=0.01",
+     "initial.yaw_rate_radps=-0.02", "initial.pitch_rate_radps=0.005"],
+    ["initial.roll_deg=5.0", "initial.roll_rate_thetadot=1.5", "initial.yaw_rate_thetadot=-0.25",
+     "initial.pitch_rate_thetadot=2.0"],
+)  # fmt: skip
+
+
+def _cases() -> list[scenarios.Scenario]:
+    """Every library scenario, and the attitudes above in each convention."""
+    out = list(scenarios.list_library())
+    for convention in CONVENTIONS:
+        for attitude in ATTITUDES:
+            out.append(scenarios.load(BASE, [f"attitude.convention='{convention}'", *attitude]))
+    return out
+
+
+CASES = _cases()
+
+
+def _thetadot0(sc: scenarios.Scenario) -> float:
+    return float(sc.orbit.kepler.true_anomaly_rate_radps(0.0))
+
+
+def _r1(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
+
+
+def _r2(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+# --------------------------------------------------------------------------- hand-composed cases
+@pytest.mark.parametrize("convention", sorted(CONVENTIONS))
+def test_zero_attitude_turns_with_the_orbital_frame(convention):
+    """At zero angles and zero angle rates, in every convention, the hub is aligned with the orbital frame and turns
+    with it: C_BO(0) = I, C_BN(0) = C_ON(0) and omega_BN_B(0) = theta'(0) z, exactly (each entry is one product
+    with 1 or 0, so the comparison is bit for bit)."""
+    sc = scenarios.load(BASE, [f"attitude.convention='{convention}'", "initial.roll_rate_thetadot=0.0"])
+    assert (sc.initial.roll_rad, sc.initial.yaw_rad, sc.initial.pitch_rad) == (0.0, 0.0, 0.0)
+    assert sc.initial.roll_rate_radps == sc.initial.yaw_rate_radps == sc.initial.pitch_rate_radps == 0.0
+    np.testing.assert_array_equal(sc.initial.C_BO(sc.attitude), np.eye(3))
+    np.testing.assert_array_equal(sc.initial_C_BN(), sc.orbit.kepler.dcm_orbital_from_inertial(0.0))
+    np.testing.assert_array_equal(sc.initial_omega_BN_B(), [0.0, 0.0, _thetadot0(sc)])
+
+
+@pytest.mark.parametrize("convention", sorted(CONVENTIONS))
+@pytest.mark.parametrize("pitch_deg", [0.0, 37.0, -200.0])
+def test_a_pure_pitch_rate_adds_to_the_orbital_rate(convention, pitch_deg):
+    """Roll = yaw = 0, any pitch phi and a pitch rate phi': a motion in the orbit plane, the same in every
+    convention. C_BO(0) = R3(phi) and omega_BN_B(0) = (theta'(0) + phi') z: the orbit normal is the body z axis,
+    so the two rates add. Exact (every other term is a product with an exact 0 or 1)."""
+    rate = 3.0e-3
+    sc = scenarios.load(
+        BASE,
+        [f"attitude.convention='{convention}'", f"initial.pitch_deg={pitch_deg}", "initial.roll_rate_thetadot=0.0",
+         f"initial.pitch_rate_radps={rate}"],
+    )  # fmt: skip
+    phi = sc.initial.pitch_rad
+    c, s = math.cos(phi), math.sin(phi)
+    np.testing.assert_array_equal(sc.initial.C_BO(sc.attitude), [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+    np.testing.assert_array_equal(sc.initial_omega_BN_B(), [0.0, 0.0, rate + _thetadot0(sc)])
+
+
+def _by_hand(convention: str, first: float, middle: float, rates: dict[str, float], thetadot: float):
+    """C_BO and omega_BN_B at pitch = 0, written out from docs/conventions.md: the first rotation ``first`` about
+    x0 (R1) or y0 (R2), the second ``middle`` about the displaced y (R2) or x (R1); omega_BO_B = R_b e_a a' + e_b b' +
+    e_z pitch', plus C_BO e_z theta'(0)."""
+    ca, sa, cb, sb = math.cos(first), math.sin(first), math.cos(middle), math.sin(middle)
+    (a_name, _), (b_name, _), _ = CONVENTIONS[convention]
+    da, db, dp = rates[a_name], rates[b_name], rates["pitch"]
+    if convention == "roll_y0_yaw_x_pitch_z":  # R1(middle) R2(first)
+        C = np.array([[ca, 0.0, -sa], [sb * sa, cb, sb * ca], [cb * sa, -sb, cb * ca]])
+        omega_BO = np.array([db, cb * da, -sb * da + dp])
+    else:  # R2(middle) R1(first): roll_x0_yaw_y_pitch_z (roll, yaw) and yaw_x0_roll_y_pitch_z (yaw, roll)
+        C = np.array([[cb, sb * sa, -sb * ca], [0.0, ca, sa], [sb, -cb * sa, cb * ca]])
+        omega_BO = np.array([cb * da, db, sb * da + dp])
+    return C, omega_BO + thetadot * C[:, 2]
+
+
+@pytest.mark.parametrize("convention", sorted(CONVENTIONS))
+def test_roll_and_yaw_in_each_convention_by_hand(convention):
+    """A roll and a yaw (pitch 0, 90 deg from every singularity: the middle angle 35 deg) with rates of all three
+    angles, in each convention, against the rotations written out by hand (``_by_hand``). C_BO(0): exact (each entry
+    of R_b R_a is one product of a cosine and a sine, the other terms exact zeros); omega_BN_B(0): to 4 ulp of its
+    largest term, because the hand formula adds the same products in another order (and a fused multiply-add may
+    skip one rounding). At zero attitude a roll rate turns the hub about x0 in the default and about y0 in the other
+    two (docs/conventions.md)."""
+    first, middle = CONVENTIONS[convention][0][0], CONVENTIONS[convention][1][0]
+    angles = {first: -28.0, middle: 35.0}
+    rates = {"roll": 4.0e-3, "yaw": -1.5e-3, "pitch": 2.5e-3}
+    sc = scenarios.load(
+        BASE,
+        [f"attitude.convention='{convention}'", *(f"initial.{k}_deg={v}" for k, v in angles.items()),
+         "initial.roll_rate_thetadot=0.0", *(f"initial.{k}_rate_radps={v}" for k, v in rates.items())],
+    )  # fmt: skip
+    ini = sc.initial
+    C, omega = _by_hand(convention, getattr(ini, f"{first}_rad"), getattr(ini, f"{middle}_rad"), rates, _thetadot0(sc))
+    np.testing.assert_array_equal(ini.C_BO(sc.attitude), C)
+    np.testing.assert_array_equal(sc.initial_C_BN(), C @ sc.orbit.kepler.dcm_orbital_from_inertial(0.0))
+    scale = max(abs(x) for x in [*rates.values(), _thetadot0(sc)])
+    np.testing.assert_allclose(sc.initial_omega_BN_B(), omega, rtol=0.0, atol=4 * np.finfo(float).eps * scale)
+    at_rest = scenarios.load(
+        BASE, [f"attitude.convention='{convention}'", "initial.roll_rate_thetadot=0.0", "initial.roll_rate_radps=1e-3"]
+    )
+    axis = 0 if convention == "roll_x0_yaw_y_pitch_z" else 1
+    expected = np.array([0.0, 0.0, _thetadot0(at_rest)])
+    expected[axis] = 1e-3
+    np.testing.assert_array_equal(at_rest.initial_omega_BN_B(), expected)
+
+
+def test_a_driven_hub_starts_at_its_drive_rate():
+    """A driven hub takes no [initial] rates; its inertial rate at t = 0 is its drive's, theta'(0) a, in hub axes
+    (docs/conventions.md, "A driven hub"): zero for the smooth spin-up of Kane et al. (theta'(0) = 0), theta'(0) a for
+    a rate table starting at 0.2 rad/s about a skew axis. Its attitude is the [initial] one. Exact (one product per
+    component)."""
+    kane = scenarios.load("literature_kane_spinup")
+    assert kane.hub_drive is not None and kane.hub_drive.angle_rate_accel(0.0)[1] == 0.0
+    np.testing.assert_array_equal(kane.initial_omega_BN_B(), [0.0, 0.0, 0.0])
+    data = scenarios.read_toml(scenarios.library_paths()["literature_kane_spinup"])
+    data["hub_drive"] = {"axis": [0.0, 0.6, 0.8], "t_s": [0.0, 10.0], "rate_radps": [0.2, 0.4]}
+    table = scenarios.Scenario.from_dict(data)
+    np.testing.assert_array_equal(table.initial_omega_BN_B(), 0.2 * np.array([0.0, 0.6, 0.8]))
+    np.testing.assert_array_equal(table.initial_C_BN(), table.initial.C_BN(table.orbit, table.attitude))
+
+
+# --------------------------------------------------------------------------- the models' own copies
+@pytest.mark.parametrize("sc", CASES, ids=lambda sc: sc.name + "-" + sc.attitude.convention)
+def test_the_models_initial_attitude_and_rates_are_these_bit_for_bit(sc):
+    """Each model's own computation of C_BN(0) and omega_BN_B(0) equals the shared one exactly (``array_equal``: the
+    same IEEE operations in the same order), on every library scenario and on attitudes and rates in each
+    convention, so a model that adopts ``Scenario.initial_C_BN`` / ``initial_omega_BN_B`` (or
+    ``InitialSpec.omega_BN_B``) gets the same trajectory:
+
+    * reference_model: ``simulate.initial_omega_B`` (the free-hub formula, also for a driven hub, whose run ignores
+      it but whose ``auto`` method rule reads it) is ``InitialSpec.omega_BN_B``; ``simulate.initial_state``'s
+      quaternion is that of ``initial_C_BN``;
+    * exudyn_model: ``simulate.initial_omega_B`` (the drive's rate for a driven hub) is ``initial_omega_BN_B``, and
+      ``simulate.initial_state``'s hub attitude ``A = C_NB`` is ``initial_C_BN().T``;
+    * basilisk_model: ``simulate.initial_hub_rates`` is ``(initial_C_BN, InitialSpec.omega_BN_B)`` (it runs no
+      driven hub);
+    * the example adapter (examples/rigid_gg_model) calls the shared functions; its former lines were the reference
+      model's, character for character, and its trajectories are bit-identical before and after the switch."""
+    from basilisk_model.simulate import initial_hub_rates
+    from exudyn_model.simulate import initial_omega_B as exudyn_omega
+    from exudyn_model.simulate import initial_state as exudyn_initial_state
+    from reference_model.model import ReferenceModel
+    from reference_model.simulate import initial_omega_B as reference_omega
+    from reference_model.simulate import initial_state as reference_initial_state
+
+    free_hub = sc.initial.omega_BN_B(sc.orbit, sc.attitude)
+    C_BN = sc.initial_C_BN()
+    np.testing.assert_array_equal(reference_omega(sc), free_hub)
+    np.testing.assert_array_equal(reference_initial_state(ReferenceModel(sc))[0:4], quaternion_from_dcm(C_BN))
+    np.testing.assert_array_equal(exudyn_omega(sc), sc.initial_omega_BN_B())
+    np.testing.assert_array_equal(exudyn_initial_state(sc).hub.A, C_BN.T)
+    C_basilisk, omega_basilisk = initial_hub_rates(sc)
+    np.testing.assert_array_equal(C_basilisk, C_BN)
+    np.testing.assert_array_equal(omega_basilisk, free_hub)
+    if sc.hub_drive is None:
+        np.testing.assert_array_equal(sc.initial_omega_BN_B(), free_hub)
