@@ -4,8 +4,8 @@ The scenario schema (``scenarios.schema``: frozen, validated dataclasses) and th
 (``scenarios.library``, ``scenarios/library/``, the suites of ``scenarios.suites``), the acceptance criteria
 (``scenarios.criteria``), the Kepler orbit (``scenarios.orbit``), the frames and attitude conventions
 (``scenarios.frames``), the initial attitude and rates every model starts from (``Scenario.initial_C_BN``,
-``Scenario.initial_omega_BN_B``), the trajectory schema (``scenarios.trajectory``) and the model
-interface (``scenarios.model_interface``). Each model's ``[NAME]`` options table is the
+``Scenario.initial_omega_BN_B``), the trajectory schema (``scenarios.trajectory``, with ``row_columns``) and the model
+interface (``scenarios.model_interface``, with ``package_version``). Each model's ``[NAME]`` options table is the
 model's own and is not read here. Nothing in here computes dynamics; see ``docs/conventions.md``.
 """
 

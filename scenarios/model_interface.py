@@ -191,7 +191,9 @@ class ModelSpec:
 
 
 def package_version() -> str:
-    """The suite's version (a model of the suite reports it unless it has a version of its own)."""
+    """The suite's installed version (``deploying-boom-xval``), ``0+unknown`` when it runs from a source tree that
+    is not installed: a model of the suite reports it unless it has a version of its own, and every trajectory's
+    metadata records it (``scenarios.trajectory.metadata``)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from scenarios.atomic import atomic_write_bytes
+from scenarios.model_interface import package_version
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -68,10 +69,27 @@ def boom_columns(i: int) -> list[str]:
 
 
 def required_columns(n_booms: int) -> list[str]:
+    """Every schema column of a trajectory of ``n_booms`` booms: :data:`BASE_COLUMNS` (H among them), then each
+    boom's. Its order is that of the frames built from it (the example adapter's, an external file read through a
+    column map); :func:`row_columns` is the same columns in the order of a model's output row."""
     cols = list(BASE_COLUMNS)
     for i in range(1, n_booms + 1):
         cols += boom_columns(i)
     return cols
+
+
+_H_COLUMNS = ("H_x_Nms", "H_y_Nms", "H_z_Nms")
+
+
+def row_columns(n_booms: int) -> list[str]:
+    """The schema columns in the order of a model's output row: time, angles and body rates, each boom's length and
+    tip deflections, then the angular momentum H last (the order the comparisons measure channels in,
+    ``comparisons.core.align.compared_channels``). The same columns as :func:`required_columns`, which puts H before
+    the booms."""
+    cols = [c for c in BASE_COLUMNS if c not in _H_COLUMNS]
+    for i in range(1, n_booms + 1):
+        cols += boom_columns(i)
+    return cols + list(_H_COLUMNS)
 
 
 def _boom_template(column: str) -> str | None:
@@ -136,19 +154,14 @@ def count_booms(df: pd.DataFrame) -> int:
 
 
 def metadata(scenario: Scenario, model: str, settings: Mapping[str, Any], wall_time_s: float) -> dict[str, Any]:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        pkg_version = version("deploying-boom-xval")
-    except PackageNotFoundError:  # running from a source tree
-        pkg_version = "0+unknown"
+    """The ``df.attrs`` of a model's trajectory of ``scenario`` (docs/trajectory.md)."""
     return {
         "scenario": scenario.name,
         "scenario_hash": scenario.content_hash,
         "problem_hash": scenario.problem_hash,
         "model": model,
         "model_settings": dict(settings),
-        "package_version": pkg_version,
+        "package_version": package_version(),
         "wall_time_s": float(wall_time_s),
         "n_booms": len(scenario.booms),
         "origin": dict(scenario.origin),  # library name or file, and the overrides: which scenario this is a run of

@@ -1,5 +1,6 @@
 """The problem-statement arithmetic every model starts from, done once in ``scenarios/``: the initial attitude and
-body rates (``InitialSpec.C_BO`` / ``C_BN`` / ``omega_BN_B``, ``Scenario.initial_C_BN`` / ``initial_omega_BN_B``).
+body rates (``InitialSpec.C_BO`` / ``C_BN`` / ``omega_BN_B``, ``Scenario.initial_C_BN`` / ``initial_omega_BN_B``), the
+order of a trajectory row (``scenarios.trajectory.row_columns``) and the suite's version (``package_version``).
 
 Two kinds of test. Hand-composed cases check the functions against the frame rotations written out by hand
 (docs/conventions.md). The models' own computations of the same facts (each model still has its copy until it
@@ -16,6 +17,8 @@ import pytest
 
 import scenarios
 from scenarios.frames import CONVENTIONS, quaternion_from_dcm
+from scenarios.model_interface import package_version
+from scenarios.trajectory import BASE_COLUMNS, boom_columns, metadata, required_columns, row_columns
 
 #: a library case whose hub is free, and attitudes and rates away from every singularity (the middle angle of each
 #: convention stays within +-89.9 deg), in each convention
@@ -185,3 +188,56 @@ def test_the_models_initial_attitude_and_rates_are_these_bit_for_bit(sc):
     np.testing.assert_array_equal(omega_basilisk, free_hub)
     if sc.hub_drive is None:
         np.testing.assert_array_equal(sc.initial_omega_BN_B(), free_hub)
+
+
+# --------------------------------------------------------------------------- row columns
+@pytest.mark.parametrize("n_booms", [1, 2, 4, 6, 16])
+def test_row_columns_are_the_schema_columns_in_row_order(n_booms):
+    """``row_columns`` holds the schema's columns (the same set as ``required_columns``, each once) in the order of a
+    model's output row: time, angles, body rates, each boom's (length, tip v, tip w), H last; the order in which the
+    comparisons measure channels (``compared_channels``, after the two time columns). ``required_columns`` keeps
+    BASE_COLUMNS' order, H before the booms: the example adapter's frame and an external file read through a column
+    map are built in that order, so changing it would change those frames' column order and their digests."""
+    from comparisons.core.align import compared_channels
+
+    rows, required = row_columns(n_booms), required_columns(n_booms)
+    assert sorted(rows) == sorted(required) and len(set(rows)) == len(rows) == len(BASE_COLUMNS) + 3 * n_booms
+    H = ["H_x_Nms", "H_y_Nms", "H_z_Nms"]
+    booms = [c for i in range(1, n_booms + 1) for c in boom_columns(i)]
+    assert rows == [c for c in BASE_COLUMNS if c not in H] + booms + H
+    assert required == list(BASE_COLUMNS) + booms
+    assert rows[2:] == compared_channels(n_booms)
+
+
+@pytest.mark.parametrize("name", ["spin_deploy_flexible", "six_boom_skewed_deploying", "analytic_pitch_libration"])
+def test_the_models_rows_are_in_these_orders(name):
+    """The reference model's frame (``simulate.to_frame``) puts its schema columns in ``row_columns`` order, as
+    basilisk's ``_frame`` does (the same hand-written list); Exudyn's output row (``outputs.state_row``, a dict, H
+    before the booms) is in ``required_columns`` order. Built from the models' own code with no step run."""
+    from exudyn_model.outputs import state_row
+    from exudyn_model.simulate import initial_state as exudyn_initial_state
+    from reference_model.model import ReferenceModel
+    from reference_model.simulate import to_frame
+
+    sc = scenarios.load(name)
+    n = len(sc.booms)
+    schema = set(required_columns(n))
+    reference = [c for c in to_frame(ReferenceModel(sc), sc, [], [], 0.0).columns if c in schema]
+    assert reference == row_columns(n)
+    exudyn = [c for c in state_row(sc, exudyn_initial_state(sc)) if c in schema]
+    assert exudyn == required_columns(n)
+
+
+# --------------------------------------------------------------------------- version
+def test_one_package_version():
+    """The suite's version has one source: ``package_version()`` is the installed distribution's version, or
+    ``0+unknown`` from a source tree that is not installed, and every trajectory's metadata records that value."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        expected = version("deploying-boom-xval")
+    except PackageNotFoundError:
+        expected = "0+unknown"
+    assert package_version() == expected
+    sc = scenarios.load(BASE)
+    assert metadata(sc, "m", {}, 0.0)["package_version"] == expected
