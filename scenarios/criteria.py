@@ -1,13 +1,15 @@
-"""Acceptance criteria of a scenario: how close the two models must be (the ``[criteria]`` table).
+"""Acceptance criteria of a scenario: how close a model must be to the one it is compared with (the ``[criteria]``
+table).
 
 Part of the problem statement, so it lives with the scenario; the comparisons
-(``comparisons/``) evaluate it. The ``[criteria]`` table is read by ``scenarios.schema.parse_criteria``
-(this module imports nothing of the schema: no import circle). Defaults and their reasons: ``docs/comparisons.md``.
+(``comparisons/``) evaluate it. :func:`parse_criteria` reads the ``[criteria]`` table against the ranges of the table
+it is given (the schema's ``RANGES``), so this module imports nothing of the schema: no import circle. Defaults and
+their reasons: ``docs/comparisons.md``.
 
 ```toml
 [criteria]
-instability_angle_deg = 60.0     # large excursion: first time |roll| or |yaw| exceeds this (ends the window)
-instability_channels = ["roll_rad", "yaw_rad"]
+large_excursion_angle_deg = 60.0              # first time |roll| or |yaw| exceeds this (ends the window)
+large_excursion_channels = ["roll_rad", "yaw_rad"]
 [criteria.limits.pitch_rad]      # per channel (glob patterns allowed: "boom*_tip_v_m")
 normalized = 0.02                # max |error| / channel peak
 max_abs = 0.01                   # in the channel's unit
@@ -18,12 +20,18 @@ optional_reason = "..."          #   incomplete (e.g. a frequency of a channel t
 max_abs = 300.0
 reason = "..."
 ```
+
+``instability_angle_deg`` and ``instability_channels`` are the deprecated names of the two large-excursion keys (an
+angle crossing is a large excursion, not an instability: ``comparisons.core.motion`` tells libration from tumbling):
+still read, with the same checks, but a table may not give a key under both names.
 """
 
 from __future__ import annotations
 
 import fnmatch
 from dataclasses import dataclass, field
+
+from scenarios.tables import ScenarioError, Table
 
 METRICS = ("max_abs", "rms", "normalized", "peak_rel", "frequency_rel", "phase_rad")
 
@@ -69,14 +77,24 @@ DEFAULT_LIMITS: dict[str, Limit] = {
     ),
 }
 
-DEFAULT_INSTABILITY_DEG = 60.0
-DEFAULT_INSTABILITY_CHANNELS = ("roll_rad", "yaw_rad")
+#: the large-excursion angle and the angles it watches, when a scenario does not set them (also the defaults of the
+#: motion classifier and the sweeps, ``comparisons.core.motion``)
+DEFAULT_LARGE_EXCURSION_DEG = 60.0
+DEFAULT_LARGE_EXCURSION_CHANNELS = ("roll_rad", "yaw_rad")
+#: the documented ``[criteria]`` keys and the deprecated names still read for them
+DEPRECATED_KEYS = {
+    "large_excursion_angle_deg": "instability_angle_deg",
+    "large_excursion_channels": "instability_channels",
+}
 
 
 @dataclass(frozen=True)
 class CriteriaSpec:
-    instability_angle_deg: float = DEFAULT_INSTABILITY_DEG
-    instability_channels: tuple[str, ...] = DEFAULT_INSTABILITY_CHANNELS
+    """A scenario's ``[criteria]``: the large excursion (the first time one of ``large_excursion_channels`` exceeds
+    ``large_excursion_angle_deg`` in magnitude ends the comparison window) and the per-channel ``limits``."""
+
+    large_excursion_angle_deg: float = DEFAULT_LARGE_EXCURSION_DEG
+    large_excursion_channels: tuple[str, ...] = DEFAULT_LARGE_EXCURSION_CHANNELS
     limits: dict[str, Limit] = field(default_factory=dict)
 
     def limit_for(self, channel: str) -> Limit | None:
@@ -88,3 +106,53 @@ class CriteriaSpec:
                 if fnmatch.fnmatchcase(channel, pattern):
                     return lim
         return None
+
+
+def parse_criteria(t: Table) -> CriteriaSpec:
+    """The ``[criteria]`` table of a scenario; its numbers are checked against the ranges ``t`` carries (the schema's
+    ``RANGES``), each limit's table read with them too."""
+    angle_key = _given_name(t, "large_excursion_angle_deg")
+    threshold = t.float(angle_key, DEFAULT_LARGE_EXCURSION_DEG, positive=True)
+    channels_key = _given_name(t, "large_excursion_channels")
+    raw_channels = t.get(channels_key, list(DEFAULT_LARGE_EXCURSION_CHANNELS))
+    allowed = {"roll_rad", "yaw_rad", "pitch_rad"}
+    if (
+        not isinstance(raw_channels, list)
+        or not raw_channels
+        or not all(isinstance(c, str) for c in raw_channels)
+        or not set(raw_channels) <= allowed
+    ):
+        raise ScenarioError(f"{t.key(channels_key)}: a non-empty list drawn from {sorted(allowed)}")
+    limits_table = t.table("limits")
+    limits: dict[str, Limit] = {}
+    for channel in list(limits_table.data):
+        sub = Table(limits_table.data[channel], limits_table.key(channel), limits_table.ranges)
+        limits_table.used.add(channel)
+        reason = sub.str("reason")
+        if not reason.strip():
+            raise ScenarioError(f"{sub.key('reason')}: every limit needs a reason")
+        values = {m: sub.opt_float(m, positive=True) for m in METRICS}
+        if all(v is None for v in values.values()):
+            raise ScenarioError(f"{sub.path}: give at least one of {list(METRICS)}")
+        optional = sub.bool("optional", False)
+        optional_reason = sub.str("optional_reason", "")
+        if optional and not optional_reason.strip():
+            raise ScenarioError(
+                f"{sub.key('optional_reason')}: an optional limit needs the reason it may go unevaluated"
+            )
+        if optional_reason and not optional:
+            raise ScenarioError(f"{sub.key('optional_reason')}: given without optional = true")
+        sub.finish()
+        limits[channel] = Limit(reason=reason, **values, optional=optional, optional_reason=optional_reason)
+    limits_table.finish()
+    t.finish()
+    return CriteriaSpec(threshold, tuple(raw_channels), limits)
+
+
+def _given_name(t: Table, key: str) -> str:
+    """The name under which the table gives ``key``: its deprecated name if that is the one given, else the key
+    (errors then name what the file says); refused when both are given."""
+    old = DEPRECATED_KEYS[key]
+    if t.has(old) and t.has(key):
+        raise ScenarioError(f"{t.key(old)}: the deprecated name of {key}; give {key} only, not both")
+    return old if t.has(old) else key
