@@ -124,15 +124,6 @@ def render(results: dict) -> str:
     return "\n".join(lines)
 
 
-def update_readme(table: str, readme: Path = README) -> None:
-    text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"{readme}: performance markers not found")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(f"{head}{BEGIN}\n{table}\n{END}{tail}")
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--render", action="store_true", help="rewrite the README's table from the stored results")
@@ -143,7 +134,12 @@ def main() -> None:
         RESULTS.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
     results = json.loads(RESULTS.read_text())
     table = render(results)
-    update_readme(table)
+    from comparisons.outputs.doc_tables import update_doc_section
+
+    try:
+        update_doc_section(README, BEGIN, END, table)
+    except ValueError as exc:  # the README lost its markers: say so, no traceback
+        raise SystemExit(str(exc)) from None
     print(table)
 
 

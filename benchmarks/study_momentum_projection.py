@@ -134,7 +134,7 @@ def main() -> None:
     print(table)
     print(f"\n{len(rows)} scenarios in {time.perf_counter() - t0:.0f} s on {describe()}")
     if args.doc:
-        from comparisons.studies.paper import update_doc_section
+        from comparisons.outputs.doc_tables import update_doc_section
 
         update_doc_section(Path(args.doc), BEGIN, END, table)
 

@@ -272,8 +272,8 @@ def _cmd_converge(args: argparse.Namespace) -> int:
 def _cmd_converged(args: argparse.Namespace) -> int:
     from comparisons.core.executor import check_workers
     from comparisons.core.registry import check_scenario
+    from comparisons.outputs.doc_tables import update_doc_section
     from comparisons.studies.converged import BEGIN, END, converged_study
-    from comparisons.studies.paper import update_doc_section
     from scenarios.suites import suite
 
     check_workers(args.workers)

@@ -21,6 +21,7 @@ import pandas as pd
 
 from comparisons.core import registry
 from comparisons.core.motion import DEFAULT_EXCURSION_DEG, MotionClass, classify, excursion_time
+from comparisons.outputs.doc_tables import update_doc_section
 from scenarios import ScenarioError, trajectory
 from scenarios.frames import DEFAULT_CONVENTION
 from scenarios.schema import Scenario
@@ -658,15 +659,6 @@ def switches_markdown(rows: list[dict]) -> str:
         lines.append(f"| {r['scenario']} | {r['model']} | {r['switch']} | {r['angle']} | "
                      f"{_fmt(r['angle_change_pct'])} | {_fmt(r['tip_change_pct'])} | {r['note']} |")  # fmt: skip
     return "\n".join(lines)
-
-
-def update_doc_section(doc: Path, begin: str, end: str, table: str) -> None:
-    text = doc.read_text()
-    if begin not in text or end not in text:
-        raise ValueError(f"{doc}: markers {begin!r} ... {end!r} not found")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    atomic_write_bytes(doc, f"{head}{begin}\n{table}\n{end}{tail}".encode())
 
 
 # --------------------------------------------------------------------------- choices the paper leaves open
