@@ -52,7 +52,7 @@ def _main_angle(df) -> str:
 
 def study(names: list[str], cache: Path | None, log=print) -> list[dict]:
     import scenarios
-    from comparisons.runner import run_model
+    from comparisons.cache import run_model
 
     rows = []
     for name in names:

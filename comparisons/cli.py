@@ -62,8 +62,8 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from comparisons.cache import run_model
     from comparisons.core.registry import check_scenario
-    from comparisons.runner import run_model
     from scenarios import trajectory
 
     sc = load(args.scenario, args.set)
@@ -160,8 +160,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from comparisons.core.external import load_column_map, read_external, read_schema_trajectory
     from comparisons.core.identity import trajectory_digest
     from comparisons.core.verdict import PASS
+    from comparisons.judge import compare_frames
     from comparisons.outputs.report import write_reports
-    from comparisons.runner import compare_frames, save_result
+    from comparisons.rundir import save_result
 
     maps = {k: load_column_map(Path(m)) if m else None for k, m in (("a", args.map_a), ("b", args.map_b))}
     files = {k: Path(getattr(args, k)) for k in ("a", "b")}

@@ -68,12 +68,12 @@ def test_a_second_validate_into_a_busy_folder_is_refused(tmp_path, capsys):
 
 def test_out_that_is_a_file_is_refused_before_any_model_runs(tmp_path, capsys, monkeypatch):
     """--out naming a file (or a folder below a file) exits 2 naming --out, and no model is started."""
-    import comparisons.runner as runner
+    import comparisons.cache as cache
 
     def no_model(model):
         raise AssertionError("a model ran although --out is unusable")
 
-    monkeypatch.setattr(runner, "simulator", no_model)
+    monkeypatch.setattr(cache, "simulator", no_model)
     f = tmp_path / "file"
     f.write_text("x")
     for out in (f, f / "sub"):
@@ -130,12 +130,12 @@ def test_criteria_channels_must_be_names(capsys):
 def test_a_models_own_options_are_checked_before_anything_runs(tmp_path, capsys, monkeypatch, setting, key):
     """A model that validates its own options table ([basilisk]) refuses a bad one by key (exit 2) before any
     model runs, and the scenario keeps its own name (a regression: the table loop once overwrote it)."""
-    import comparisons.runner as runner
+    import comparisons.cache as cache
 
     def no_model(model):
         raise AssertionError("a model ran although its options are invalid")
 
-    monkeypatch.setattr(runner, "simulator", no_model)
+    monkeypatch.setattr(cache, "simulator", no_model)
     args = ["validate", NAME, "--models", "reference,basilisk", "--set", setting, "--out", str(tmp_path), "--quiet"]
     assert main(args) == 2
     err = capsys.readouterr().err

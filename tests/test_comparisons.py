@@ -275,7 +275,7 @@ def test_validate_bad_input_exits_2_before_running(tmp_path, capsys):
 def test_cache_key_tracks_what_a_model_depends_on():
     """A trajectory cache entry is reused across criteria or text changes and the other model's options, and
     missed when the physics or the model's own options change."""
-    from comparisons.runner import cache_key
+    from comparisons.cache import cache_key
 
     base = scenarios.load("gg_pitch_impulse_fixed_flexible")
     same = [
@@ -335,12 +335,12 @@ def test_validate_on_dask_gives_the_serial_results(tmp_path):
 
 
 def test_parallel_runs_start_longest_first(monkeypatch):
-    """Scheduling (comparisons.runner.longest_first): the tasks are ordered by the models' own cost estimates,
+    """Scheduling (comparisons.schedule.longest_first): the tasks are ordered by the models' own cost estimates,
     longest first, ties in their given order; a model without an estimate, an estimate that raises, NaN, inf or a
     non-positive value count as 1 s (the estimate orders runs, it never stops one)."""
     import dataclasses
 
-    from comparisons import runner
+    from comparisons import schedule
     from comparisons.core import registry
 
     real = registry.get("reference")
@@ -357,7 +357,7 @@ def test_parallel_runs_start_longest_first(monkeypatch):
     monkeypatch.setattr(registry, "get", lambda name: specs[name])
     base = scenarios.load("gg_pitch_impulse_fixed_rigid")
     tasks = [("est", dataclasses.replace(base, name=n)) for n in estimates] + [("none", base)]
-    order = [(m, sc.name) for m, sc in runner.longest_first(tasks)]
+    order = [(m, sc.name) for m, sc in schedule.longest_first(tasks)]
     assert order == [("est", "d"), ("est", "a"), ("est", "g"), ("est", "c"), ("est", "e"), ("est", "f"),
                      ("est", "h"), ("none", base.name), ("est", "b")]  # fmt: skip
 
@@ -407,7 +407,7 @@ def test_a_body_rate_bias_of_a_tenth_of_the_orbital_rate_fails():
     40 times the peak and fails, while a bias of 1e-8 rad/s (1 % of the floor, round-off level) still passes."""
     sc = scenarios.load("gg_pitch_impulse_fixed_rigid", ["output.duration_orbits=0.25", "output.step_s=20.0"])
     import reference_model
-    from comparisons.runner import compare_frames
+    from comparisons.judge import compare_frames
 
     a = reference_model.simulate(sc)
     for bias, expected in ((4e-5, "fail"), (1e-8, "pass")):

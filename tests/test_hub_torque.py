@@ -297,8 +297,8 @@ def test_angular_momentum_balance_flexible_deploying(spinup_runs, model):
 def test_models_agree_spinup_deploying(spinup_runs, tmp_path):
     """Gravity off: both models meet the scenario's own criteria (tip deflections within 5 % normalized, measured
     0.67 %; omega_z within 5e-4 rad/s, measured 5.3e-5; H_z within 0.01 N m s, measured 3.1e-4) through the
-    comparison machinery (``comparisons.runner.compare_frames``, the code of `xval validate`)."""
-    from comparisons.runner import compare_frames
+    comparison machinery (``comparisons.judge.compare_frames``, the code of `xval validate`)."""
+    from comparisons.judge import compare_frames
 
     sc, runs = spinup_runs
     if "exudyn" not in runs:
@@ -315,7 +315,7 @@ def test_models_agree_with_gravity_torque_slew(tmp_path):
     roughly the impulse over the pitch inertia (the pulse did act: 6 / 1.69e4 = 3.5e-4 rad/s, the libration
     moves it by tens of percent)."""
     pytest.importorskip("exudyn")
-    from comparisons.runner import compare_frames
+    from comparisons.judge import compare_frames
 
     exu_sim = importlib.import_module("exudyn_model.simulate")
     sc = load("torque_slew_gravity_gradient")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import pytest
 
-from comparisons.runner import compare_frames
+from comparisons.judge import compare_frames
 from reference_model.simulate import simulate as simulate_reference
 from scenarios import load
 

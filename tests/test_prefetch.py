@@ -1,11 +1,12 @@
-"""The studies' model runs on Dask (``comparisons.runner.prefetch``, ``xval paper --workers``)."""
+"""The studies' model runs on Dask (``comparisons.schedule.prefetch``, ``xval paper --workers``)."""
 
 from __future__ import annotations
 
 import pandas as pd
 
 import scenarios
-from comparisons.runner import prefetch, run_model
+from comparisons.cache import run_model
+from comparisons.schedule import prefetch
 
 
 def test_prefetch_fills_the_cache_with_the_serial_trajectories(tmp_path):

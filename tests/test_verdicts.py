@@ -20,8 +20,8 @@ import scenarios
 from comparisons.cli import main
 from comparisons.core import verdict as V
 from comparisons.core.identity import seal
+from comparisons.judge import compare_frames
 from comparisons.outputs.report import CHECK_COLUMNS, junit_xml, md_text, report_html, report_markdown, xml_text
-from comparisons.runner import compare_frames
 from scenarios import trajectory
 
 NAME = "gg_pitch_impulse_fixed_rigid"
@@ -282,9 +282,9 @@ def test_model_failure_keeps_partial_trajectories_in_validate(tmp_path, monkeypa
     """A model that fails mid-run: validate records error (not pass), keeps the failed model's partial
     trajectory and the other model's full one in the scenario folder, plots them with the failure time, and
     the report shows the failure table; junit has one error per failed model."""
-    import comparisons.runner as runner
+    import comparisons.cache as cache
 
-    real = runner.simulator("reference")
+    real = cache.simulator("reference")
 
     class Boom(RuntimeError):
         def __init__(self, partial):
@@ -295,7 +295,7 @@ def test_model_failure_keeps_partial_trajectories_in_validate(tmp_path, monkeypa
         df = real(sc)
         raise Boom(df[df.t_s <= 100.0].copy())
 
-    monkeypatch.setattr(runner, "simulator", lambda model: failing if model == "exudyn" else real)
+    monkeypatch.setattr(cache, "simulator", lambda model: failing if model == "exudyn" else real)
     rc = main(["validate", NAME, "--out", str(tmp_path), "--no-recording", "--quiet",
                *sum((["--set", s] for s in SHORT), [])])  # fmt: skip
     assert rc == 1

@@ -13,9 +13,10 @@ import io
 import math
 from pathlib import Path
 
+from comparisons.cache import run_model
 from comparisons.core import registry
 from comparisons.core.errors import InputError
-from comparisons.runner import compare_frames, run_model
+from comparisons.judge import compare_frames
 from scenarios import Scenario, load
 from scenarios.model_interface import finest
 from scenarios.trajectory import atomic_write_bytes

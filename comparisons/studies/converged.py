@@ -24,10 +24,11 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
+from comparisons.cache import run_model
 from comparisons.core import registry
 from comparisons.core.align import align
 from comparisons.core.metrics import all_metrics
-from comparisons.runner import prefetch, run_model
+from comparisons.schedule import prefetch
 from scenarios.model_interface import Refinement, finest
 from scenarios.schema import Scenario
 from scenarios.trajectory import atomic_write_bytes

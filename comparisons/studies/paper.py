@@ -501,9 +501,9 @@ def write_paper_pages(
 ) -> dict[str, Path]:
     """Figure pages and the claims table from a validate run; optionally the switch, choice and readings studies
     (the readings study runs the reference model itself, so it needs no stored trajectories). The model runs of
-    the studies go first onto ``workers`` Dask processes or ``scheduler`` (``comparisons.runner.prefetch``); each
+    the studies go first onto ``workers`` Dask processes or ``scheduler`` (``comparisons.schedule.prefetch``); each
     study then reads them from the run's cache, so the tables are the serial ones."""
-    from comparisons.runner import prefetch
+    from comparisons.schedule import prefetch
 
     run_dir = Path(run_dir)
     runs = load_runs(run_dir)
@@ -617,7 +617,7 @@ def _switch_scenarios(name: str, shorten: list[str], model: str) -> tuple[Scenar
 
 
 def switch_jobs(models: tuple[str, ...] = registry.DEFAULT_MODELS) -> list[tuple[str, Scenario]]:
-    """Every model run the switch study needs (``comparisons.runner.prefetch`` runs them in parallel first)."""
+    """Every model run the switch study needs (``comparisons.schedule.prefetch`` runs them in parallel first)."""
     jobs = []
     for name, shorten, _angle in SWITCH_CASES:
         for model in models:
@@ -628,7 +628,7 @@ def switch_jobs(models: tuple[str, ...] = registry.DEFAULT_MODELS) -> list[tuple
 
 def switch_study(cache_dir: Path, models: tuple[str, ...] = registry.DEFAULT_MODELS, log=print) -> list[dict]:
     """Peak-amplitude change of the main angle and of the tip deflection when each refinement is switched."""
-    from comparisons.runner import run_model
+    from comparisons.cache import run_model
 
     rows = []
     for name, shorten, angle in SWITCH_CASES:
@@ -706,7 +706,7 @@ def choice_study(
 ) -> list[dict]:
     """Rerun one model with each alternative choice on the scenarios the claims use and report the claims whose
     number or verdict moves: where a choice changes a verdict, both answers are shown."""
-    from comparisons.runner import run_model
+    from comparisons.cache import run_model
 
     base_runs = runs[model]
     base_rows = {r["id"]: r for r in evaluate_claims({model: base_runs})}
@@ -847,7 +847,7 @@ def readings_study(cache_dir: Path, model: str = registry.DEFAULT_MODELS[0], log
     """Every claim under every combination of the readings (attitude convention x hub axes x tip measure; the
     meaning of "unstable" selects claims, it needs no run), with one model. Returns the combinations with each
     claim's value and verdict, and the count confirmed per combination and meaning."""
-    from comparisons.runner import run_model
+    from comparisons.cache import run_model
 
     combos = []
     for (conv, hub, tip), cases in _reading_scenarios(_paper_scenarios()):

@@ -299,7 +299,7 @@ class Case:
 
 
 def make_case(spec: SweepSpec, model: str, values: tuple[Any, ...]) -> Case:
-    from comparisons.runner import cache_key
+    from comparisons.cache import cache_key
 
     overrides = spec.base_overrides + case_overrides(spec.parameters, values)
     sc = load(spec.base, overrides)
@@ -347,7 +347,7 @@ def outcomes(df: pd.DataFrame, scenario: Any, threshold_deg: float = DEFAULT_EXC
 def run_case(case: Case, shipped: dict[str, Any] | None = None) -> dict[str, Any]:
     """One task: never raises for a model failure; the row says what happened. ``shipped``: the client's
     runtime-registered models (``registry.runtime_specs()``), registered in a worker process that lacks them."""
-    from comparisons.runner import simulator
+    from comparisons.cache import simulator
 
     if shipped:
         registry.adopt(shipped)

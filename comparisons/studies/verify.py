@@ -29,11 +29,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from comparisons.cache import model_identity
 from comparisons.core import identity, registry
 from comparisons.core.errors import InputError
 from comparisons.core.jsonio import dumps, read_json
 from comparisons.core.result import ScenarioResult
-from comparisons.runner import artifact_problems, model_identity, validate_scenarios
+from comparisons.rundir import artifact_problems
+from comparisons.runner import validate_scenarios
 from scenarios import Scenario, ScenarioError, load_library
 from scenarios.atomic import atomic_write_bytes
 
@@ -148,7 +150,7 @@ def _read_run(folder: Path, suite: str, doc_part: Part) -> tuple[dict, list[Case
 
 
 def _result_file(folder: Path, result: ScenarioResult) -> dict | None:
-    from comparisons.runner import file_label
+    from comparisons.rundir import file_label
 
     path = folder / "scenarios" / result.name / f"vs-{file_label(result.compared)}" / "result.json"
     try:
