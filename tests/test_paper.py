@@ -7,16 +7,10 @@ import math
 import pytest
 
 import scenarios
-from comparisons.studies.paper import (
-    CLAIMS,
-    TABLE_BEGIN,
-    TABLE_END,
-    claims_markdown,
-    evaluate_claims,
-    load_runs,
-    update_doc,
-    write_paper_pages,
-)
+from comparisons.studies.paper import write_paper_pages
+from comparisons.studies.paper.claims import CLAIMS
+from comparisons.studies.paper.runs import load_runs
+from comparisons.studies.paper.table import TABLE_BEGIN, TABLE_END, claims_markdown, evaluate_claims, update_doc
 from reference_model import simulate
 
 
@@ -63,7 +57,7 @@ def test_literal_readings_reproduce_the_former_library_numbers():
 
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible_literal", ["output.duration_orbits=0.3"])
     assert math.degrees(simulate(sc).pitch_rad.abs().max()) == pytest.approx(39.7, abs=0.2)
-    from comparisons.studies.paper import SCENARIO_ATTR
+    from comparisons.studies.paper.runs import SCENARIO_ATTR
 
     sc = scenarios.load("gg_roll_impulse_fixed_flexible_literal", ["output.duration_orbits=0.3"])
     df = simulate(sc)
@@ -102,20 +96,20 @@ def test_choice_study_reports_moving_claims(stored_run, monkeypatch, tmp_path):
     """An alternative choice reruns the model on the scenarios it applies to and lists the claims whose number
     moves: a hub four times heavier leaves the rigid pitch amplitude (inertias unchanged) where it is, while a
     changed pitch impulse obviously moves claim 3a."""
-    import comparisons.studies.paper as paper
+    import comparisons.studies.paper.choices as paper_choices
 
     choices = [
         ("heavier hub", ["hub.mass_kg=400.0"], "gg_pitch_impulse_fixed_rigid"),
         ("weaker impulse", ["initial.pitch_rate_thetadot=0.5"], "gg_pitch"),
     ]
-    monkeypatch.setattr(paper, "CHOICES", choices)
-    rows = paper.choice_study(load_runs(stored_run), tmp_path / "cache", log=lambda m: None)
+    monkeypatch.setattr(paper_choices, "CHOICES", choices)
+    rows = paper_choices.choice_study(load_runs(stored_run), tmp_path / "cache", log=lambda m: None)
     assert not [r for r in rows if r["choice"] == "heavier hub" and r["claim"] in ("3a", "3c")]
     moved = {r["claim"] for r in rows if r["choice"] == "weaker impulse"}
     assert "3a" in moved
     weak = [r for r in rows if r["choice"] == "weaker impulse" and r["claim"] == "3a"][0]
     assert weak["alternative"] < weak["library"] and weak["verdict_changes"]
-    assert "(changes)" in paper.choices_markdown(rows)
+    assert "(changes)" in paper_choices.choices_markdown(rows)
 
 
 @pytest.mark.exudyn
@@ -163,3 +157,56 @@ def test_paper_pages_refuse_a_trajectory_edited_after_judging(stored_run, tmp_pa
     df.to_parquet(path)
     assert main(["paper", str(run), "--quiet"]) == 2
     assert "not the trajectory its result was judged on" in capsys.readouterr().err
+
+
+def test_figures_draw_every_model_of_a_run_in_its_order(tmp_path):
+    """A run of three models (the reference and two copies of it registered for this test, named so that the run's
+    order is not the alphabetical one): the figures draw every model, in the run's order, the reference first and
+    solid, one line style per model, each in the legend and the title; the page names them all. The claims table keeps
+    its columns by name."""
+    import dataclasses
+
+    from comparisons.cli import main
+    from comparisons.core import registry
+    from comparisons.studies.paper.figures import FIGURES, figure, line_style
+
+    real = registry.get("reference")
+
+    def copy_of_reference(name: str):
+        def simulate(scenario, *, progress=False):
+            df = real.simulate(scenario, progress=progress)
+            df.attrs["model"] = name
+            return df
+
+        return dataclasses.replace(real, name=name, simulate=simulate)
+
+    order = ["reference", "zeta", "alpha"]
+    name = "gg_pitch_impulse_fixed_rigid"
+    for m in order[1:]:
+        registry.register(copy_of_reference(m))
+    try:
+        out = tmp_path / "three"
+        args = ["--out", str(out), "--set", "output.duration_orbits=0.1", "--no-plots", "--no-recording", "--quiet"]
+        assert main(["validate", name, "--models", ",".join(order), *args]) == 0
+        runs = load_runs(out)
+        assert list(runs) == order
+        title, _names, channels = FIGURES["fig3"]
+        fig = figure(runs, title, [name], channels)
+        for ax in fig.axes:
+            lines = ax.get_lines()
+            assert [line.get_label() for line in lines] == [f"{name} ({m})" for m in order]
+            assert [line.get_linestyle() for line in lines] == ["-", "--", ":"]
+        assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == [f"{name} ({m})" for m in order]
+        assert fig.axes[0].get_title().endswith("(reference solid, zeta dashed, alpha dotted)")
+        assert len({line_style(k) for k in range(10)}) == 10  # a style of its own for every model
+        assert main(["paper", str(out), "--quiet"]) == 0
+        assert "reproduced by reference, zeta, alpha</h1>" in (out / "paper" / "index.html").read_text()
+        assert (
+            (out / "paper" / "claims.md")
+            .read_text()
+            .startswith("| # | figure | paper | measured | alpha | reference | zeta |")
+        )
+    finally:
+        for m in order[1:]:
+            registry._RUNTIME.pop(m, None)
+        registry.get.cache_clear()

@@ -10,9 +10,9 @@ import pytest
 
 import scenarios
 from comparisons.core.motion import classify
-from comparisons.studies.paper import (
+from comparisons.studies.paper.claims import CLAIMS
+from comparisons.studies.paper.readings import (
     ATTITUDE_READINGS,
-    CLAIMS,
     HUB_READINGS,
     MEANING_PAIRS,
     MEANINGS,
@@ -220,17 +220,17 @@ def test_readings_markdown_layout():
 def test_readings_flag_writes_the_table_without_a_stored_run(tmp_path, monkeypatch):
     """`xval paper RUN_DIR --readings --doc FILE` runs the study (stubbed here: the real one is ~80 reference runs)
     and replaces the table between its markers; no validate run is needed in RUN_DIR."""
-    import comparisons.studies.paper as paper
+    import comparisons.studies.paper.readings as readings
     from comparisons.cli import main
 
     claims = {c.id: {"value": 2.0, "verdict": "contradicted"} for c in CLAIMS}
     combo = {"convention": "roll_y0_yaw_x_pitch_z", "hub": "x", "tip": "q", "library": True, "claims": claims}
     study = {"model": "reference", "combinations": [combo]}
     seen = {}
-    monkeypatch.setattr(paper, "readings_study", lambda cache: seen.setdefault("cache", cache) and study)
-    monkeypatch.setattr(paper, "readings_jobs", lambda: [])  # nothing to run ahead on Dask (tests/test_prefetch.py)
+    monkeypatch.setattr(readings, "readings_study", lambda cache: seen.setdefault("cache", cache) and study)
+    monkeypatch.setattr(readings, "readings_jobs", lambda: [])  # nothing to run ahead on Dask (tests/test_prefetch.py)
     doc = tmp_path / "doc.md"
-    doc.write_text(f"before\n{paper.READINGS_BEGIN}\nold\n{paper.READINGS_END}\nafter\n")
+    doc.write_text(f"before\n{readings.READINGS_BEGIN}\nold\n{readings.READINGS_END}\nafter\n")
     run = tmp_path / "run"
     run.mkdir()
     assert main(["paper", str(run), "--readings", "--doc", str(doc)]) == 0
