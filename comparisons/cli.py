@@ -1,18 +1,19 @@
 """The ``xval`` command line.
 
     xval list [--tag TAG]                       the built-in scenario library
-    xval models                                 the registered models and their capabilities
+    xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
+    xval run SCENARIO --model reference --out DIR [--set k=v ...]   one model's trajectory
     xval certify MODEL --out DIR [--suites analytic,paper,capabilities] [--suite PATH]   conformance vs the reference
     xval verify DIR [--rerun --out DIR2]        does a certificate or validation folder still hold here?
+    xval models                                 the registered models and their capabilities
     xval suites                                 the named suites
-    xval show SCENARIO [--set k=v ...]          the validated scenario, as the models see it
-    xval run SCENARIO --model reference --out DIR [--set k=v ...]
-    xval validate [SCENARIO ...] [--suite NAME] --out DIR     both models, compared and judged
+    xval validate [SCENARIO ...] [--suite NAME] --out DIR [--models A,B,...]   each model compared with the first
     xval compare A.parquet B.parquet --out DIR  the same for two stored trajectories
-    xval gate --baseline baselines/quick DIR [--update]       fail on a regression against baselines
-    xval converge SCENARIO --out DIR            model distance as each model is refined
+    xval gate DIR --baseline baselines/quick [--update]       fail on a regression against baselines
     xval paper RUN_DIR [--doc FILE]             paper figure pages and the claims table from a run
     xval sweep SPEC.toml --out DIR [--workers N | --scheduler tcp://HOST:PORT]   stability maps on Dask
+    xval converge SCENARIO --out DIR            the distance of two models as each is refined
+    xval converged --out DIR [--suite NAME] [--doc FILE]      whole histories of two models at their finest settings
 
 Exit codes: 0 success (every scenario passes), 1 a model failed, a scenario failed or is incomplete,
 or the gate failed, 2 bad input (unknown scenario or suite, bad key or value, mismatched or corrupt files,
@@ -31,7 +32,7 @@ from pathlib import Path
 from comparisons.core.errors import InputError, interrupt_exit_code, raise_terminated
 from comparisons.core.executor import WORKERS_ENV, default_workers
 from comparisons.core.outdir import check_writable, output_folder
-from comparisons.core.registry import DEFAULT_MODELS
+from comparisons.core.registry import DEFAULT_PAIR
 from comparisons.core.registry import get as get_model
 from scenarios import ScenarioError, list_library, load
 
@@ -261,11 +262,11 @@ def _pair(text: str) -> tuple[str, str]:
 
 def _cmd_converge(args: argparse.Namespace) -> int:
     from comparisons.core.registry import check_scenario
-    from comparisons.studies.converge import converge
+    from comparisons.studies.refinement_distance import refinement_distance
 
     check_scenario(load(args.scenario, args.set), _pair(args.models))
     with output_folder(Path(args.out), log=_stderr) as out:
-        converge(args.scenario, out, tuple(args.set), models=_pair(args.models))
+        refinement_distance(args.scenario, out, tuple(args.set), models=_pair(args.models))
     print(f"convergence table: {Path(args.out) / 'convergence.md'}")
     return 0
 
@@ -462,7 +463,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run one model on one scenario and write its trajectory")
     p.add_argument("scenario", help="library name or path to a .toml file")
-    p.add_argument("--model", default=DEFAULT_MODELS[0], help="a registered model (xval models)")
+    p.add_argument("--model", default=DEFAULT_PAIR[0], help="a registered model (xval models)")
     p.add_argument("--out", required=True, help="output folder (trajectory.parquet, meta.json)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_set(p)
@@ -478,7 +479,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="one more suite (repeatable), e.g. your own folder of scenario files")  # fmt: skip
     p.add_argument("--no-resume", action="store_true", help="judge every scenario again (no stored result reused)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots (the verdicts are the same)")
-    p.add_argument("--reference", default=DEFAULT_MODELS[0], help="the model to compare with (default reference)")
+    p.add_argument("--reference", default=DEFAULT_PAIR[0], help="the model to compare with (default reference)")
     p.add_argument("--trajectories", help="a folder of external trajectories NAME.csv/.parquet (with --map)")
     p.add_argument("--map", help="the column map (TOML) of the external trajectories: docs/models.md")
     p.add_argument("--quiet", action="store_true")
@@ -500,12 +501,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("suites", help="list the named suites")
     p.set_defaults(func=_cmd_suites)
 
-    p = sub.add_parser("validate", help="run both models, compare, judge, report")
+    p = sub.add_parser("validate", help="run the models, compare each with the first, judge, report")
     p.add_argument("scenarios", nargs="*", help="library names or .toml paths")
     p.add_argument("--suite", help="a named suite (xval suites)")
     p.add_argument("--out", required=True)
-    p.add_argument("--models", default=",".join(DEFAULT_MODELS),
-                   help="registered models, the first the reference: A,B[,C...] (errors are B - A)")  # fmt: skip
+    p.add_argument("--models", default=",".join(DEFAULT_PAIR),
+                   help="registered models, the first the reference: A,B[,C...] (errors are B - A; default "
+                   f"{','.join(DEFAULT_PAIR)})")  # fmt: skip
     p.add_argument("--title")
     p.add_argument("--no-cache", action="store_true", help="rerun models even if a cached trajectory matches")
     p.add_argument("--no-resume", action="store_true", help="redo scenarios finished in an earlier run")
@@ -558,18 +560,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("converge", help="distance between two models as each is refined")
     p.add_argument("scenario")
     p.add_argument(
-        "--models", default=",".join(DEFAULT_MODELS[:2]), help="the two models (default: the first two built in)"
+        "--models", default=",".join(DEFAULT_PAIR), help=f"the two models (default {','.join(DEFAULT_PAIR)})"
     )
     p.add_argument("--out", required=True)
     add_set(p)
     p.set_defaults(func=_cmd_converge)
 
     p = sub.add_parser(
-        "converged", help="whole histories with both models at their finest settings (the paper-converged table)"
+        "converged", help="whole histories of two models, each at its finest settings (the paper-converged table)"
     )
     p.add_argument("--suite", default="paper-converged", help="the scenarios (default paper-converged)")
     p.add_argument(
-        "--models", default=",".join(DEFAULT_MODELS[:2]), help="the two models (default: the first two built in)"
+        "--models", default=",".join(DEFAULT_PAIR), help=f"the two models (default {','.join(DEFAULT_PAIR)})"
     )
     p.add_argument("--out", required=True)
     p.add_argument("--limit", type=float, default=0.02, help="normalized distance limit per channel (0.02)")

@@ -27,7 +27,7 @@ def validate_scenarios(
     scenarios: Iterable[Scenario],
     out_dir: Path,
     *,
-    models: tuple[str, ...] = registry.DEFAULT_MODELS,
+    models: tuple[str, ...] = registry.DEFAULT_PAIR,
     use_cache: bool = True,
     resume: bool = True,
     recording: bool = True,

@@ -176,3 +176,15 @@ def test_model_tables_are_checked_by_their_models_before_anything_runs(capsys, t
     refused(capsys, "exudyn.colour", "validate", BASE, "--out", str(out), "--no-recording", "--set", "exudyn.colour=1")
     refused(capsys, "booms[1].bending_stiffness_Nm2", "run", "spin_deploy_flexible", "--out", str(tmp_path / "r"),
             "--set", "booms.*.bending_stiffness_Nm2=1e9")  # fmt: skip
+
+
+def test_help_lists_every_command():
+    """The CLI's docstring, shown by ``xval --help``, lists every command the parser takes, in the parser's order."""
+    import argparse
+
+    import comparisons.cli as cli
+
+    parser = cli.build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+    listed = [line.split()[1] for line in cli.__doc__.splitlines() if line.strip().startswith("xval ")]
+    assert listed == list(commands)

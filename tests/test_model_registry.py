@@ -134,12 +134,12 @@ def test_convergence_studies_come_from_the_models():
     modes 1-4 with Exudyn at its finest (double elements, half step), then Exudyn's elements and steps with the
     reference model at 4 modes."""
     import scenarios
-    from comparisons.studies.converge import studies
+    from comparisons.studies.refinement_distance import refinement_points
     from exudyn_model.options import options_of
     from scenarios.model_interface import Refinement, finest
 
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible")
-    rows = studies(sc, ("reference", "exudyn"))
+    rows = refinement_points(sc, ("reference", "exudyn"))
     ref_rows = [r for r in rows if r[0] == "reference modes"]
     assert [r[1] for r in ref_rows] == [1.0, 2.0, 3.0, 4.0]
     assert set(ref_rows[0][3]) == {"exudyn.elements_per_boom=16", f"exudyn.step_s={options_of(sc).step_s / 2}"}

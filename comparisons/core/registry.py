@@ -1,9 +1,9 @@
 """The model registry: every model the suite can run, found through the ``xval.models`` entry-point group.
 
-The built-in models register exactly as a third-party package does (``pyproject.toml``,
-``[project.entry-points."xval.models"]``); :data:`BUILTIN_MODELS` is the one place comparison code names
-them, for defaults (the reference of a comparison, the pair of ``xval validate``). Model contract:
-``scenarios/model_interface.py`` and ``docs/models.md``.
+The suite's own models register exactly as a third-party package does (``pyproject.toml``,
+``[project.entry-points."xval.models"]``); :data:`DEFAULT_PAIR` is the one place comparison code names
+models, for defaults (its first is the reference of a comparison; the pair is what ``xval validate`` compares).
+Model contract: ``scenarios/model_interface.py`` and ``docs/models.md``.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ if TYPE_CHECKING:
     from scenarios.schema import Scenario
 
 ENTRY_POINT_GROUP = "xval.models"
-#: the suite's own models: the first is the reference every other model is compared against by default
-BUILTIN_MODELS = ("reference", "exudyn")
-DEFAULT_MODELS = BUILTIN_MODELS
+#: the models a comparison uses when none are named: the reference (every other model is compared with it) and the
+#: model compared with it by default
+DEFAULT_PAIR: tuple[str, str] = ("reference", "exudyn")
 
 
 class UnknownModelError(InputError):
@@ -38,9 +38,9 @@ def _entry_points() -> dict[str, EntryPoint]:
 
 
 def model_names() -> list[str]:
-    """Registered model names, built-in ones first."""
+    """Registered model names, the default pair first, then the others by name."""
     names = set(_entry_points()) | set(_RUNTIME)
-    return [n for n in BUILTIN_MODELS if n in names] + sorted(names - set(BUILTIN_MODELS))
+    return [n for n in DEFAULT_PAIR if n in names] + sorted(names - set(DEFAULT_PAIR))
 
 
 #: models registered for this process only (external trajectories given on the command line)

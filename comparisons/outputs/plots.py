@@ -1,4 +1,5 @@
-"""Matplotlib figures of a comparison: both models overlaid, and their differences over time."""
+"""Matplotlib figures of a comparison: a pair's two trajectories overlaid and their differences over time, what
+each model computed before a failure, and the distance of two models under refinement."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Rerun recordings (``.rrd``) of a scenario: both models' time series, their errors and the 3D spacecraft.
+"""Rerun recordings (``.rrd``) of a scenario: every model's time series, a pair's errors and the 3D spacecraft.
 
 One recording per scenario, written atomically by :func:`write_recording`; its contents are described in
 ``docs/recording.md``. Open one with ``rerun FILE.rrd``. ``rerun-sdk`` is an optional, heavy dependency

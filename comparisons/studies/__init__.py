@@ -1,2 +1,3 @@
-"""Studies built on validation runs: the paper's claims, convergence, parametric sweeps and stability maps,
-and model certification."""
+"""Studies built on validation runs: certification of a model and verification of a stored folder, the paper's
+figures and claims, the distance of two models under refinement and their whole histories at converged settings,
+parametric sweeps and stability maps."""

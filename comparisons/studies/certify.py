@@ -6,7 +6,7 @@ capabilities cover is compared and judged by its criteria; every other one is *n
 capability it lacks. Writes, beside the ordinary validation reports, ``conformance.md`` and ``conformance.json``:
 the document a model developer attaches to their own validation report (what passed, what failed by how much,
 what was not applicable and why, which declared capability each scenario exercised, and how it was made: the
-command, the overrides, both models' versions, code fingerprints and options, the judging code, the environment).
+command, the overrides, each model's version, code fingerprint and options, the judging code, the environment).
 
 The outcome (:data:`OUTCOMES`): *conforms* when every applicable scenario passes and every declared capability was
 exercised by one of them; *conforms on what was tested* when they pass but a declared capability was exercised by
@@ -148,7 +148,7 @@ def certify(
     out_dir: Path,
     *,
     suites: tuple[str, ...] = DEFAULT_SUITES,
-    reference: str = registry.BUILTIN_MODELS[0],
+    reference: str = registry.DEFAULT_PAIR[0],
     overrides: tuple[str, ...] = (),
     resume: bool = True,
     plots: bool = True,

@@ -1,4 +1,4 @@
-"""Whole histories at converged settings (``xval converged``, issue 14 item 5; the paper-converged table).
+"""Whole histories of two models at converged settings (``xval converged``; the table of ``docs/paper-converged.md``).
 
 The suites' criteria judge many channels by peaks and frequencies, because at the default modes, elements and
 steps the phase of a free vibration drifts over tens of periods. Here each model runs at its finest declared
@@ -8,8 +8,8 @@ and once more per study with that study one point coarser. Per scenario and chan
 * the model's **own change**: the largest normalized distance (the suite's metric, ``comparisons.core.metrics``)
   between its finest run and a one-step-coarser one, over its studies; its settings are *converged* for that
   channel when the own change is at most ``fraction`` x ``limit``;
-* the **cross-model distance** at both models' finest settings, judged against ``limit`` (0.02: the whole history
-  within 2 % of its peak).
+* the **cross-model distance** with each model at its finest settings, judged against ``limit`` (0.02: the whole
+  history within 2 % of its peak).
 
 A channel passes when the distance is within the limit; it is **not converged** when it exceeds the limit and a
 model's own change is above ``fraction`` x ``limit`` (a finer setting is needed before the distance says anything);
@@ -87,7 +87,7 @@ def _distances(a, b, sc: Scenario) -> dict[str, float]:
 def converged_study(
     entries: list[tuple[str, tuple[str, ...]]],
     out_dir: Path,
-    models: tuple[str, str] = registry.DEFAULT_MODELS[:2],  # type: ignore[assignment]
+    models: tuple[str, str] = registry.DEFAULT_PAIR,
     limit: float = DEFAULT_LIMIT,
     fraction: float = DEFAULT_FRACTION,
     workers: int | None = 0,

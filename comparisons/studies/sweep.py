@@ -126,7 +126,7 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
     if not isinstance(base, str) or not base:
         raise _err("base", "required: a library scenario name or a .toml path")
     known_models = registry.model_names()
-    models = _model_list(data.get("models", [registry.DEFAULT_MODELS[0]]), "models", known_models, required=True)
+    models = _model_list(data.get("models", [registry.DEFAULT_PAIR[0]]), "models", known_models, required=True)
     base_set = data.get("set", [])
     if not isinstance(base_set, list) or not all(isinstance(x, str) for x in base_set):
         raise _err("set", f"expected a list of KEY=VALUE overrides, got {show_value(base_set)}")

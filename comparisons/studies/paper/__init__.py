@@ -83,7 +83,7 @@ def write_paper_pages(
         if doc is not None:
             update_doc_section(Path(doc), switches.SWITCH_BEGIN, switches.SWITCH_END, sw)
     if with_choices:
-        ahead(choices.choice_jobs(list(runs[registry.DEFAULT_MODELS[0]])))
+        ahead(choices.choice_jobs(list(runs[registry.DEFAULT_PAIR[0]])))
         ch = choices.choices_markdown(choices.choice_study(runs, cache))
         atomic_write_bytes(out / "choices.md", (ch + "\n").encode())
         paths["choices"] = out / "choices.md"

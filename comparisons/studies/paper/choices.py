@@ -47,13 +47,13 @@ def choice_scenarios(names: list[str]) -> list[tuple[str, list[tuple[str, Scenar
     return out
 
 
-def choice_jobs(names: list[str], model: str = registry.DEFAULT_MODELS[0]) -> list[tuple[str, Scenario]]:
+def choice_jobs(names: list[str], model: str = registry.DEFAULT_PAIR[0]) -> list[tuple[str, Scenario]]:
     """Every model run the choice study needs on the stored scenarios ``names``."""
     return [(model, sc) for _, changed in choice_scenarios(names) for _, sc in changed]
 
 
 def choice_study(
-    runs: dict[str, Runs], cache_dir: Path, model: str = registry.DEFAULT_MODELS[0], log: Callable[[str], None] = print
+    runs: dict[str, Runs], cache_dir: Path, model: str = registry.DEFAULT_PAIR[0], log: Callable[[str], None] = print
 ) -> list[dict]:
     """Rerun one model with each alternative choice on the scenarios the claims use and report the claims whose
     number or verdict moves: where a choice changes a verdict, both answers are shown."""

@@ -96,14 +96,12 @@ def reading_scenarios(names: list[str]) -> list[tuple[tuple[str, str, str], list
     return out
 
 
-def readings_jobs(model: str = registry.DEFAULT_MODELS[0]) -> list[tuple[str, Scenario]]:
+def readings_jobs(model: str = registry.DEFAULT_PAIR[0]) -> list[tuple[str, Scenario]]:
     """Every model run the readings study needs."""
     return [(model, sc) for _, cases in reading_scenarios(paper_scenarios()) for _, sc, _ in cases]
 
 
-def readings_study(
-    cache_dir: Path, model: str = registry.DEFAULT_MODELS[0], log: Callable[[str], None] = print
-) -> dict:
+def readings_study(cache_dir: Path, model: str = registry.DEFAULT_PAIR[0], log: Callable[[str], None] = print) -> dict:
     """Every claim under every combination of the readings (attitude convention x hub axes x tip measure; the
     meaning of "unstable" selects claims, it needs no run), with one model. Returns the combinations with each
     claim's value and verdict, and the count confirmed per combination and meaning."""

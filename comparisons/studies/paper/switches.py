@@ -65,7 +65,7 @@ def switch_scenarios(name: str, shorten: list[str], model: str) -> tuple[Scenari
     return base_sc, switched
 
 
-def switch_jobs(models: tuple[str, ...] = registry.DEFAULT_MODELS) -> list[tuple[str, Scenario]]:
+def switch_jobs(models: tuple[str, ...] = registry.DEFAULT_PAIR) -> list[tuple[str, Scenario]]:
     """Every model run the switch study needs (``comparisons.schedule.prefetch`` runs them in parallel first)."""
     jobs = []
     for name, shorten, _angle in SWITCH_CASES:
@@ -76,7 +76,7 @@ def switch_jobs(models: tuple[str, ...] = registry.DEFAULT_MODELS) -> list[tuple
 
 
 def switch_study(
-    cache_dir: Path, models: tuple[str, ...] = registry.DEFAULT_MODELS, log: Callable[[str], None] = print
+    cache_dir: Path, models: tuple[str, ...] = registry.DEFAULT_PAIR, log: Callable[[str], None] = print
 ) -> list[dict]:
     """Peak-amplitude change of the main angle and of the tip deflection when each refinement is switched."""
     rows = []

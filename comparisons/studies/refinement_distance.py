@@ -1,9 +1,10 @@
-"""Convergence evidence: how the distance between the models shrinks as each is refined.
+"""The distance between two models as each is refined (``xval converge``): does it shrink with the discretisation?
 
 Each model declares its own convergence parameters (``ModelSpec.refinements``: the reference model its modes
 per direction, the Exudyn model its elements per boom and time step); each is refined while the other model
-stays at its finest setting. The distance is the
-worst normalized error over the attitude angles and tip deflections (``docs/comparisons.md``).
+stays at its finest setting. The distance is the worst normalized error over the attitude angles and tip
+deflections (``docs/comparisons.md``); the table (``convergence.md``, ``.csv``) and ``convergence.png`` show it.
+Whole histories at converged settings are ``comparisons.studies.converged``'s.
 """
 
 from __future__ import annotations
@@ -11,11 +12,13 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 from comparisons.cache import run_model
 from comparisons.core import registry
 from comparisons.core.errors import InputError
+from comparisons.core.result import ScenarioResult
 from comparisons.judge import compare_frames
 from scenarios import Scenario, load
 from scenarios.model_interface import finest
@@ -24,7 +27,8 @@ from scenarios.trajectory import atomic_write_bytes
 DISTANCE_CHANNELS = ("roll_rad", "yaw_rad", "pitch_rad", "_tip_")
 
 
-def distance(result) -> float | None:
+def distance(result: ScenarioResult) -> float | None:
+    """The worst normalized error of a pair's result over the attitude angles and tip deflections."""
     values = [
         m["normalized"]
         for c, m in result.metrics.items()
@@ -33,7 +37,9 @@ def distance(result) -> float | None:
     return max(values) if values else None
 
 
-def studies(sc: Scenario, models: tuple[str, str]) -> list[tuple[str, float, tuple[str, ...], tuple[str, ...]]]:
+def refinement_points(
+    sc: Scenario, models: tuple[str, str]
+) -> list[tuple[str, float, tuple[str, ...], tuple[str, ...]]]:
     """(study, resolution, overrides of A, overrides of B) for every point: each model's own refinements
     (``ModelSpec.refinements``), the other model at its finest."""
     specs = [registry.get(m) for m in models]
@@ -44,14 +50,19 @@ def studies(sc: Scenario, models: tuple[str, str]) -> list[tuple[str, float, tup
     return rows
 
 
-def converge(
-    name: str, out_dir: Path, overrides: tuple[str, ...] = (), log=print, models: tuple[str, str] | None = None
+def refinement_distance(
+    name: str,
+    out_dir: Path,
+    overrides: tuple[str, ...] = (),
+    log: Callable[[str], None] = print,
+    models: tuple[str, str] = registry.DEFAULT_PAIR,
 ) -> list[dict]:
-    models = models or registry.DEFAULT_MODELS[:2]  # type: ignore[assignment]
+    """Run every refinement point of the two models on the scenario ``name`` (each model from ``out_dir/cache``),
+    compare them and write the distance table and plot into ``out_dir``; returns one row per point."""
     out_dir = Path(out_dir)
     base = load(name, overrides)
     rows = []
-    plan = studies(base, models)
+    plan = refinement_points(base, models)
     if not plan:
         raise InputError(f"converge: neither {models[0]} nor {models[1]} declares refinements (ModelSpec.refinements)")
     for study, resolution, set_a, set_b in plan:
