@@ -68,7 +68,6 @@ UNITS: dict[str, tuple[str, float]] = {
 SCENARIO_CONVENTION = "lips_modi"
 #: the names a map's ``angle_convention`` may take: the conventions of docs/conventions.md, and the legacy alias
 ANGLE_CONVENTIONS = (*CONVENTIONS, SCENARIO_CONVENTION)
-MAX_FILE_BYTES = MAX_TRAJECTORY_BYTES
 #: schema columns a map may leave out: computed from the time
 COMPUTED_COLUMNS = ("orbit_fraction",)
 

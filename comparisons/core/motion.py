@@ -40,7 +40,6 @@ TUMBLING = "tumbling"
 #: a history that cannot show either: no finite attitude sample, or non-finite ones before any escape (a model that
 #: blew up); never "bounded"
 UNDETERMINED = "undetermined"
-KINDS = (BOUNDED, TUMBLING, UNDETERMINED)
 
 #: names of the deciding test
 TEST_ROLL = "angle: roll through +-90 deg (hub z leaves the orbit-normal hemisphere)"
@@ -52,7 +51,6 @@ TEST_NO_FINITE = "undetermined: no finite attitude samples"
 TEST_NON_FINITE = "undetermined: non-finite attitude samples before any escape"
 
 DEFAULT_EXCURSION_DEG = 60.0
-EXCURSION_CHANNELS = ("roll_rad", "yaw_rad")
 #: roll and yaw below this throughout: the motion is planar (pitch only), an invariant motion of a symmetric spacecraft
 PLANAR_RAD = 1e-9
 #: a hub whose initial pitch rate exceeds this many times the pitch separatrix rate is spinning by design

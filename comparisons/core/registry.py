@@ -84,8 +84,6 @@ def get(name: str) -> ModelSpec:
         spec = eps[name].load()
     except Exception as exc:  # noqa: BLE001 - a broken third-party package must not crash the suite
         raise BadModelError(f"model {name!r}: its entry point {eps[name].value!r} does not load: {exc}") from exc
-    if callable(spec) and not isinstance(spec, ModelSpec):
-        spec = spec()  # a factory function is allowed
     if not isinstance(spec, ModelSpec):
         raise BadModelError(f"model {name!r}: {eps[name].value!r} is a {type(spec).__name__}, not a ModelSpec")
     if spec.name != name:

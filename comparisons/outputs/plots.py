@@ -13,8 +13,6 @@ from comparisons.core.align import Aligned
 if TYPE_CHECKING:
     import pandas as pd
 
-COLORS = {"a": "#1f77b4", "b": "#d62728"}
-
 
 def _figure(nrows: int, height: float = 2.3):
     import matplotlib

@@ -113,10 +113,6 @@ class Column:
     text: bool = False  # free text from scenario files or models: escaped for Markdown
 
 
-def table_rows(columns: Sequence[Column], items: Sequence[Any]) -> list[list[str]]:
-    return [[col.cell(item) for col in columns] for item in items]
-
-
 def md_table(columns: Sequence[Column], items: Sequence[Any]) -> str:
     head = "| " + " | ".join(md_text(c.header) for c in columns) + " |"
     lines = [head, "|" + "---|" * len(columns)]
