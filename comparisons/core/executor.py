@@ -3,7 +3,8 @@ default one per core), or on an existing Dask scheduler (``scheduler = "tcp://HO
 
 One task is one call ``fn(item)``; results come back as they finish (``as_completed``), so a caller writes each
 finished piece to disk at once and an interrupted run keeps everything that finished. Used by sweeps (a task is
-one case) and by validation (a task is one model run of one scenario).
+one case), by validation and by the studies' runs ahead of them (a task is one model run of one scenario:
+``comparisons.schedule``).
 """
 
 from __future__ import annotations

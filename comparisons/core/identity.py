@@ -5,8 +5,9 @@ run's ``metrics.json``, a baseline, a certificate) carries an *identity*: the sc
 (its hash, its grid, how it was loaded, the validated table itself), each model's name, version, code fingerprint and
 parsed options, the fingerprint of the judging code (``comparisons/`` and ``scenarios/``), and the versions of the
 packages that decide results. It is reused only when that identity equals the installed one, part by part; the
-mismatch is named (:func:`changes`). A stored document also carries the *digest* of its own content (:func:`seal`):
-one that does not verify was edited after it was written and is never believed.
+mismatch is named (:func:`scenario_changes`, :func:`model_changes`, :func:`environment_changes`). A stored
+document also carries the *digest* of its own content (:func:`seal`): one that does not verify was edited after it
+was written and is never believed.
 
 A model's code fingerprint is the source of the package that holds its ``simulate`` (plus its declared
 ``source_packages`` and ``scenarios/``), or what its ``fingerprint`` hook returns (an external model: the files it
