@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
@@ -33,6 +33,9 @@ from comparisons.core import identity, registry
 from comparisons.core.result import ScenarioResult
 from scenarios import Scenario
 from scenarios.model_interface import ModelFailure
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
 
 
 @dataclass
@@ -157,7 +160,7 @@ def run_on_dask(
     return [r for k in range(len(plans)) for r in judged[k]]
 
 
-def progress_bar(progress: bool, total: int, unit: str):
+def progress_bar(progress: bool, total: int, unit: str) -> tqdm | None:
     """A tqdm bar over ``total`` units, or None when no progress is shown."""
     if not progress:
         return None
