@@ -41,7 +41,6 @@ TUMBLING = "tumbling"
 #: a history that cannot show either: no finite attitude sample, or non-finite ones before any escape (a model that
 #: blew up); never "bounded"
 UNDETERMINED = "undetermined"
-KINDS = (BOUNDED, TUMBLING, UNDETERMINED)
 
 #: names of the deciding test
 TEST_ROLL = "angle: roll through +-90 deg (hub z leaves the orbit-normal hemisphere)"

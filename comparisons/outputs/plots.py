@@ -1,4 +1,5 @@
-"""Matplotlib figures of a comparison: both models overlaid, and their differences over time."""
+"""Matplotlib figures of a comparison: a pair's two trajectories overlaid and their differences over time, what
+each model computed before a failure, and the distance of two models under refinement."""
 
 from __future__ import annotations
 
@@ -11,8 +12,6 @@ from comparisons.core.align import Aligned
 
 if TYPE_CHECKING:
     import pandas as pd
-
-COLORS = {"a": "#1f77b4", "b": "#d62728"}
 
 
 def _figure(nrows: int, height: float = 2.3):

@@ -126,7 +126,7 @@ def parse_spec(data: dict, source: str = "") -> SweepSpec:
     if not isinstance(base, str) or not base:
         raise _err("base", "required: a library scenario name or a .toml path")
     known_models = registry.model_names()
-    models = _model_list(data.get("models", [registry.DEFAULT_MODELS[0]]), "models", known_models, required=True)
+    models = _model_list(data.get("models", [registry.DEFAULT_PAIR[0]]), "models", known_models, required=True)
     base_set = data.get("set", [])
     if not isinstance(base_set, list) or not all(isinstance(x, str) for x in base_set):
         raise _err("set", f"expected a list of KEY=VALUE overrides, got {show_value(base_set)}")
@@ -299,7 +299,7 @@ class Case:
 
 
 def make_case(spec: SweepSpec, model: str, values: tuple[Any, ...]) -> Case:
-    from comparisons.runner import cache_key
+    from comparisons.cache import cache_key
 
     overrides = spec.base_overrides + case_overrides(spec.parameters, values)
     sc = load(spec.base, overrides)
@@ -347,7 +347,7 @@ def outcomes(df: pd.DataFrame, scenario: Any, threshold_deg: float = DEFAULT_EXC
 def run_case(case: Case, shipped: dict[str, Any] | None = None) -> dict[str, Any]:
     """One task: never raises for a model failure; the row says what happened. ``shipped``: the client's
     runtime-registered models (``registry.runtime_specs()``), registered in a worker process that lacks them."""
-    from comparisons.runner import simulator
+    from comparisons.cache import simulator
 
     if shipped:
         registry.adopt(shipped)
