@@ -66,7 +66,10 @@ def compare_frames(
     crit = scenario.criteria
     aligned = align(a, b, math.radians(crit.large_excursion_angle_deg), crit.large_excursion_channels)
     metrics = all_metrics(aligned)
-    motions = (classify(a, scenario, crit.large_excursion_angle_deg), classify(b, scenario, crit.large_excursion_angle_deg))
+    motions = (
+        classify(a, scenario, crit.large_excursion_angle_deg),
+        classify(b, scenario, crit.large_excursion_angle_deg),
+    )
     checks = evaluate(crit, aligned, metrics, motions)
     w_channel, w_value = worst(metrics)
     name = scenario.name
