@@ -18,7 +18,7 @@ from basilisk_model.outputs import COLUMN_PREFIX
 from basilisk_model.plan import make_plan
 from basilisk_model.refinements import refinements
 from basilisk_model.run import BasiliskModelError, run
-from scenarios.model_interface import ModelSpec, package_version
+from scenarios.model_interface import ModelSpec, RunHints, StudyHooks, package_version
 from scenarios.schema import Scenario
 
 __all__ = ["SPEC", "BasiliskModelError", "BasiliskOptions", "parse_options", "simulate"]
@@ -43,10 +43,10 @@ SPEC = ModelSpec(
         "Basilisk 2.12 spacecraft hub with lumped booms: chains of rigid links with rotational springs "
         "(SpinningBodyNDOFStateEffector), point-mass gravity, GravityGradientEffector plus per-link tidal loads"
     ),
+    parse_options=parse_options,
     simulate=simulate,
     capabilities=CAPABILITIES,
-    parse_options=parse_options,
     column_prefix=COLUMN_PREFIX,
-    source_packages=("basilisk_model",),
-    refinements=refinements,
+    hints=RunHints(source_packages=("basilisk_model",)),
+    studies=StudyHooks(refinements=refinements),
 )

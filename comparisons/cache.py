@@ -25,13 +25,14 @@ from scenarios.atomic import atomic_write_bytes
 
 
 def simulator(model: str) -> Callable[..., pd.DataFrame]:
-    """The registered model's ``simulate(scenario, *, progress=False)`` (its heavy imports stay inside it)."""
+    """The registered model's ``simulate(scenario, options, *, progress=False)`` (its heavy imports stay inside it)."""
     return registry.get(model).simulate
 
 
-def model_identity(model: str, scenario: Scenario) -> dict[str, Any]:
-    """The installed model's identity for ``scenario``: name, version, code fingerprint, parsed options."""
-    return identity.model_identity(registry.get(model), scenario)
+def model_identity(model: str, scenario: Scenario, options: Any = None) -> dict[str, Any]:
+    """The installed model's identity for ``scenario``: name, version, code fingerprint, parsed options (``options``:
+    the run's; None: parsed here)."""
+    return identity.model_identity(registry.get(model), scenario, options)
 
 
 def cache_key(model: str, scenario: Scenario, ident: dict[str, Any] | None = None) -> str | None:
@@ -101,7 +102,7 @@ def cached_trajectory(
 ) -> pd.DataFrame | None:
     """The cached trajectory of this model, scenario, options, code and environment, if there is one that verifies
     (a corrupt or edited entry is logged and run again)."""
-    if cache_dir is None or not registry.get(model).cacheable:
+    if cache_dir is None or not registry.get(model).hints.cacheable:
         return None
     key = cache_key(model, scenario, ident)
     if key is None:
@@ -119,7 +120,7 @@ def store(model: str, scenario: Scenario, cache_dir: Path | None, df: pd.DataFra
     """Cache a trajectory of ``model`` with identity ``ident`` (its data as computed, stamped), unless there is no
     cache, the model is not cacheable or its code cannot be fingerprinted."""
     key = cache_key(model, scenario, ident)
-    if cache_dir is not None and key is not None and registry.get(model).cacheable:
+    if cache_dir is not None and key is not None and registry.get(model).hints.cacheable:
         store_entry(model, scenario, cache_dir, df, key)
 
 
@@ -130,12 +131,15 @@ def run_model(
     progress: bool = False,
     ident: dict[str, Any] | None = None,
     log: Callable[[str], None] | None = None,
+    options: Any = None,
 ) -> tuple[pd.DataFrame, bool]:
-    """Trajectory of one model, from the cache when its identity and inputs are unchanged; stamped with its identity."""
-    ident = ident if ident is not None else model_identity(model, scenario)
+    """Trajectory of one model, from the cache when its identity and inputs are unchanged; stamped with its identity.
+    ``options``: the model's parsed options of this scenario (None: parsed here, once)."""
+    options = registry.get(model).options(scenario) if options is None else options
+    ident = ident if ident is not None else model_identity(model, scenario, options)
     hit = cached_trajectory(model, scenario, cache_dir, ident, log)
     if hit is not None:
         return hit, True
-    df = stamp(simulator(model)(scenario, progress=progress), scenario, ident)
+    df = stamp(simulator(model)(scenario, options, progress=progress), scenario, ident)
     store(model, scenario, cache_dir, df, ident)
     return df, False

@@ -68,15 +68,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from scenarios import trajectory
 
     sc = load(args.scenario, args.set)
-    check_scenario(sc, [args.model])
+    options = check_scenario(sc, [args.model])[args.model]
     with output_folder(Path(args.out), log=_stderr) as out:
         spec = get_model(args.model)
-        missing = spec.missing(sc)
+        missing = spec.missing(sc, options)
         if missing:
             print(f"error: {args.model} cannot represent {sc.name}: it lacks {'; '.join(missing)}", file=sys.stderr)
             return 1
         try:
-            df, _ = run_model(args.model, sc, None, progress=not args.quiet)  # stamped with what produced it
+            df, _ = run_model(args.model, sc, None, progress=not args.quiet, options=options)  # stamped
         except Exception as exc:  # noqa: BLE001 - a model failure: report it, keep what was computed
             partial = getattr(exc, "partial", None)
             print(f"error: {args.model} failed: {exc}", file=sys.stderr)
@@ -419,8 +419,7 @@ def _cmd_models(args: argparse.Namespace) -> int:
     for name in model_names():
         spec = get(name)
         print(f"{name:12s} {spec.version:10s} {spec.description}")
-        print(f"{'':12s} capabilities: {', '.join(sorted(spec.capabilities))}"
-              + (f"; at most {spec.max_booms} booms" if spec.max_booms else ""))  # fmt: skip
+        (print(f"{'':12s} capabilities (default options): {', '.join(sorted(spec.default_capabilities()))}"),)
     return 0
 
 

@@ -78,8 +78,8 @@ def _plan(sc: Scenario, out_dir: Path, models: tuple[str, ...], resume: bool, lo
     why one is not reused), and note what each model still to run lacks."""
     reference, compared = models[0], list(models[1:])
     everyone = list(dict.fromkeys(models))
-    registry.check_scenario(sc, everyone)
-    identities = {m: model_identity(m, sc) for m in everyone}
+    options = registry.check_scenario(sc, everyone)  # each model's table parsed once, for everything below
+    identities = {m: model_identity(m, sc, options[m]) for m in everyone}
     done = {}
     for m in compared:
         if not resume:
@@ -90,6 +90,6 @@ def _plan(sc: Scenario, out_dir: Path, models: tuple[str, ...], resume: bool, lo
             done[m] = r
         elif why:
             log(f"{sc.name} vs {m}: the stored result is not reused: {why}")
-    plan = Plan(sc, reference, compared, done, identities=identities)
-    plan.missing = {m: registry.get(m).missing(sc) for m in dict.fromkeys([reference, *plan.todo])}
+    plan = Plan(sc, reference, compared, done, identities=identities, options=options)
+    plan.missing = {m: registry.get(m).missing(sc, options[m]) for m in dict.fromkeys([reference, *plan.todo])}
     return plan

@@ -52,6 +52,7 @@ class Plan:
     cached: dict[str, bool] = field(default_factory=dict)
     failures: dict[str, Exception] = field(default_factory=dict)
     identities: dict[str, dict[str, Any]] = field(default_factory=dict)  # model -> its installed identity
+    options: dict[str, Any] = field(default_factory=dict)  # model -> its parsed options (the run's one parse)
 
     @property
     def todo(self) -> list[str]:
@@ -81,7 +82,13 @@ def run_serially(
             t0 = time.perf_counter()
             try:
                 plan.frames[model], plan.cached[model] = run_model(
-                    model, plan.scenario, cache, progress=progress, ident=plan.identities[model], log=log
+                    model,
+                    plan.scenario,
+                    cache,
+                    progress=progress,
+                    ident=plan.identities[model],
+                    log=log,
+                    options=plan.options[model],
                 )
             except Exception as exc:  # noqa: BLE001 - any failure of a model is its result; interrupts are not
                 plan.failures[model] = exc
@@ -110,7 +117,7 @@ def run_on_dask(
     soon as its last run finishes. Returns the results in scenario order."""
     from comparisons.core.executor import Executor
 
-    tasks: list[tuple[str, Scenario]] = []
+    tasks: list[Task] = []
     waiting: dict[int, set[str]] = {}
     judged: dict[int, list[ScenarioResult]] = {}
     for k, plan in enumerate(plans):  # cache hits are resolved here; only real runs become tasks
@@ -122,7 +129,7 @@ def run_on_dask(
                 log(f"{plan.scenario.name}: {model} from cache")
             else:
                 waiting[k].add(model)
-                tasks.append((model, plan.scenario))
+                tasks.append((model, plan.scenario, plan.options[model]))
         if not waiting[k]:
             judged[k] = judge(plan)
     index = {id(p.scenario): k for k, p in enumerate(plans)}
@@ -130,8 +137,8 @@ def run_on_dask(
     try:
         with Executor(workers, scheduler) as ex:
             task = functools.partial(run_model_task, shipped=registry.runtime_specs())
-            for (model, sc), out in ex.imap(task, longest_first(tasks),
-                                            key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):  # fmt: skip
+            for (model, sc, _), out in ex.imap(task, longest_first(tasks),
+                                               key=lambda t: f"{t[0]}-{t[1].name}-{id(t[1])}"):  # fmt: skip
                 k = index[id(sc)]
                 plan = plans[k]
                 ident = plan.identities[model]
@@ -177,17 +184,21 @@ class RemoteModelFailure(ModelFailure):
         self.kind = kind
 
 
-def run_model_task(task: tuple[str, Scenario], shipped: dict[str, Any] | None = None) -> dict[str, Any]:
+#: one model run: the model's name, the scenario and the model's parsed options of it
+Task = tuple[str, Scenario, Any]
+
+
+def run_model_task(task: Task, shipped: dict[str, Any] | None = None) -> dict[str, Any]:
     """One model run as a Dask task: the trajectory, or the failure as plain data (model errors need not pickle).
     ``shipped``: the client's runtime-registered models (``registry.runtime_specs()``, sent along by cloudpickle), so
     that a worker process can run them. Interrupts are not caught."""
-    model, scenario = task
+    model, scenario, options = task
     if shipped:
         registry.adopt(shipped)
     t0 = time.perf_counter()
     try:
-        df = simulator(model)(scenario, progress=False)
-        return {"df": df, "wall_s": time.perf_counter() - t0, "identity": model_identity(model, scenario),
+        df = simulator(model)(scenario, options, progress=False)
+        return {"df": df, "wall_s": time.perf_counter() - t0, "identity": model_identity(model, scenario, options),
                 "environment": identity.environment()}  # fmt: skip
     except Exception as exc:  # noqa: BLE001 - the failure is the result, judged in the client
         partial = getattr(exc, "partial", None)
@@ -203,24 +214,24 @@ def worker_mismatch(out: dict[str, Any], ident: dict[str, Any]) -> str:
     return "; ".join(changes)
 
 
-def estimated_cost_s(model: str, scenario: Scenario) -> float:
-    """The model's own estimate of a run's wall time (``ModelSpec.cost_estimate_s``); 1 s when it has none or the
+def estimated_cost_s(model: str, scenario: Scenario, options: Any) -> float:
+    """The model's own estimate of a run's wall time (``RunHints.cost_estimate_s``); 1 s when it has none or the
     estimate fails or is not a finite positive number (the run itself then reports what is wrong)."""
-    estimate = registry.get(model).cost_estimate_s
+    estimate = registry.get(model).hints.cost_estimate_s
     if estimate is None:
         return 1.0
     try:
-        value = float(estimate(scenario))
+        value = float(estimate(scenario, options))
     except Exception:  # noqa: BLE001 - an estimate orders runs only; the run meets the same problem and reports it
         return 1.0
     return value if math.isfinite(value) and value > 0.0 else 1.0
 
 
-def longest_first(tasks: list[tuple[str, Scenario]]) -> list[tuple[str, Scenario]]:
+def longest_first(tasks: list[Task]) -> list[Task]:
     """The tasks ordered by estimated cost, longest first (stable): with the longest runs started first the last
     task to start is a short one, so the workers finish together (longest-processing-time scheduling). Only the
     order of the runs changes; each result is the same (tests/test_comparisons.py)."""
-    costs = [estimated_cost_s(model, sc) for model, sc in tasks]
+    costs = [estimated_cost_s(model, sc, options) for model, sc, options in tasks]
     order = sorted(range(len(tasks)), key=lambda k: -costs[k])
     return [tasks[k] for k in order]
 
@@ -244,19 +255,20 @@ def prefetch(
     counts = {"cached": 0, "run": 0, "failed": 0}
     if workers == 0 and scheduler is None:
         return counts
-    todo: dict[str, tuple[str, Scenario]] = {}
+    todo: dict[str, Task] = {}
     keys: dict[str, tuple[str, dict[str, Any]]] = {}
     for model, sc in jobs:
-        if not registry.get(model).cacheable:
+        if not registry.get(model).hints.cacheable:
             continue
-        ident = model_identity(model, sc)
+        options = registry.get(model).options(sc)
+        ident = model_identity(model, sc, options)
         key = cache_key(model, sc, ident)
         if key is None or key in todo:
             continue
         if cached_trajectory(model, sc, cache_dir, ident, log) is not None:
             counts["cached"] += 1
             continue
-        todo[key] = (model, sc)
+        todo[key] = (model, sc, options)
         keys[key] = (key, ident)
     if not todo:
         return counts
@@ -267,7 +279,7 @@ def prefetch(
             run = functools.partial(run_model_task, shipped=registry.runtime_specs())
             for task, out in ex.imap(run, longest_first(list(todo.values())),
                                      key=lambda t: by_task[id(t)]):  # fmt: skip
-                model, sc = task
+                model, sc, _ = task
                 key, ident = keys[by_task[id(task)]]
                 mismatch = worker_mismatch(out, ident) if "df" in out else ""
                 if "df" in out and not mismatch:

@@ -21,7 +21,7 @@ from exudyn_model.outputs import COLUMN_PREFIX
 from exudyn_model.plan import ExudynPlan, estimate_cost_s
 from exudyn_model.refinements import refinements, switches
 from exudyn_model.step_rule import check_scenario
-from scenarios.model_interface import CAPABILITIES, ModelSpec, package_version
+from scenarios.model_interface import CAPABILITIES, ModelSpec, RunHints, StudyHooks, package_version
 from scenarios.schema import Scenario
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "ExudynModelError",
     "ExudynOptions",
     "capabilities",
+    "check_element",
     "check_scenario",
     "estimate_cost_s",
     "parse_options",
@@ -59,9 +60,24 @@ BEAM3D_CAPABILITIES = (
 
 def capabilities(options: ExudynOptions) -> frozenset[str]:
     """The capabilities the model represents with ``options``: the cable's, or with ``element = "beam3d"`` the
-    geometrically exact beam's, which adds ``anisotropic_bending`` (``SPEC`` declares the cable's: its capabilities
-    cannot depend on options yet)."""
+    geometrically exact beam's, which adds ``anisotropic_bending``."""
     return BEAM3D_CAPABILITIES if options.element == "beam3d" else CABLE_CAPABILITIES
+
+
+def check_element(scenario: Scenario, options: ExudynOptions | None = None) -> None:
+    """The model's own bounds on a whole scenario (``ModelSpec.check_scenario``): the cable's step count
+    (``step_rule.check_scenario``); for the beam3d element, what it cannot run although no capability says so (gravity
+    on rigid booms: the element has no gravity loads), refused with ``ValueError`` naming the key. A scenario that
+    needs a capability the element lacks is left to be reported not applicable."""
+    opts = options_of(scenario) if options is None else options
+    if opts.element != "beam3d":
+        check_scenario(scenario, opts)
+        return
+    from scenarios.model_interface import required_capabilities
+
+    why = beam3d.unsupported(scenario) if required_capabilities(scenario) <= BEAM3D_CAPABILITIES else None
+    if why is not None:
+        raise ValueError(why)
 
 
 def simulate(scenario: Scenario, options: ExudynOptions | None = None, *, progress: bool = False) -> pd.DataFrame:
@@ -83,14 +99,13 @@ def simulate(scenario: Scenario, options: ExudynOptions | None = None, *, progre
 SPEC = ModelSpec(
     name=TABLE,
     version=package_version(),
-    description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha",
-    simulate=simulate,
-    capabilities=CABLE_CAPABILITIES,
-    column_prefix=COLUMN_PREFIX,
-    source_packages=("exudyn_model", "scenarios"),
-    refinements=refinements,
+    description="Exudyn ANCF cable booms (Euler-Bernoulli, no torsion) on a rigid hub, generalized-alpha; "
+    "geometrically exact 3D beams with exudyn.element = 'beam3d'",
     parse_options=parse_options,
-    check_scenario=check_scenario,
-    switches=switches,
-    cost_estimate_s=estimate_cost_s,
+    simulate=simulate,
+    capabilities=capabilities,
+    column_prefix=COLUMN_PREFIX,
+    check_scenario=check_element,
+    hints=RunHints(cost_estimate_s=estimate_cost_s, source_packages=("exudyn_model", "scenarios")),
+    studies=StudyHooks(refinements=refinements, switches=switches),
 )

@@ -5,20 +5,25 @@ A model is any package that registers a :class:`ModelSpec` under the entry-point
 models register the same way a third-party one does. The comparisons find models only through that
 registry (``comparisons/core/registry.py``); nothing in ``scenarios/`` names a model.
 
-The contract:
+The contract (options owned by the model, parsed once per run and handed to everything that needs them):
 
-* ``simulate(scenario, *, progress=False) -> pandas.DataFrame`` in the trajectory schema
+* ``parse_options(table) -> options`` validates the model's own options table of a scenario (``[NAME]``), raising
+  ``ValueError`` whose message names the key; the suite calls it once per scenario and model
+  (:meth:`ModelSpec.options`) and passes the result on (``scenarios.tables.Table`` reads a table against a model's
+  own documented ranges);
+* ``simulate(scenario, options, *, progress=False) -> pandas.DataFrame`` in the trajectory schema
   (``docs/trajectory.md``), on the scenario's output grid;
 * a failure raises :class:`ModelFailure` (or a subclass) carrying the failure time ``t_s`` and the
   ``partial`` trajectory computed before it; interrupts (KeyboardInterrupt and the like) pass through;
-* ``parse_options(table)`` validates the model's own options table of a scenario (``[NAME]``), raising
-  ``ValueError`` whose message names the key, and returns the options object the model uses
-  (``scenarios.tables.Table`` reads a table against a model's own documented ranges);
-* ``check_scenario(scenario)`` (optional) refuses a scenario the model cannot run within its own bounds (e.g. the
-  steps its step rule implies), raising ``ValueError`` naming the key to change;
-* ``capabilities``: the features of :data:`CAPABILITIES` the model represents, and ``max_booms``. A
-  scenario that needs more (:func:`required_capabilities`) is reported *not applicable* for that model,
-  naming what is missing: never run silently wrong, never skipped silently.
+* ``capabilities``: the features of :data:`CAPABILITIES` the model represents, a set, or a function of the options
+  (a model whose options select another element may represent more). A scenario that needs more
+  (:func:`required_capabilities`) is reported *not applicable* for that model, naming what is missing: never run
+  silently wrong, never skipped silently;
+* ``check_scenario(scenario, options)`` (optional) refuses a scenario the model cannot run within its own bounds
+  (e.g. the steps its step rule implies), raising ``ValueError`` naming the key to change.
+
+Apart from the contract, :class:`RunHints` tell the suite's runner how it may schedule and store the runs (none of
+them changes a result), and :class:`StudyHooks` what the suite's studies may ask of the model.
 """
 
 from __future__ import annotations
@@ -144,50 +149,83 @@ class ModelFailure(RuntimeError):
 
 
 @dataclass(frozen=True)
-class ModelSpec:
-    """One model, as its package registers it under the ``xval.models`` entry-point group."""
+class RunHints:
+    """How the suite's runner may schedule and store a model's runs; none of them changes a result."""
 
-    name: str  # the name users type (--models NAME) and the options table of a scenario ([NAME])
-    version: str
-    description: str
-    simulate: Callable[..., pd.DataFrame]  # simulate(scenario, *, progress=False) -> DataFrame
-    capabilities: frozenset[str]
-    max_booms: int | None = None  # None: any number
-    parse_options: Callable[[Mapping[str, Any]], Any] | None = None  # the model's [NAME] table -> options
-    column_prefix: str = ""  # prefix of the model's extra trajectory columns ("ref_", "exu_")
+    #: a rough estimate of ``simulate(scenario, options)``'s wall time in seconds, without running it: parallel
+    #: validation starts the longest runs first so that the workers finish together. It orders the runs and nothing
+    #: else, so a poor estimate costs wall time, never a result; None: unknown (counted as 1 s)
+    cost_estimate_s: Callable[[Scenario, Any], float] | None = None
+    cacheable: bool = True  # False: never cache its trajectories (e.g. files that may change under the same name)
     #: packages whose source the model's results depend on beyond the one holding ``simulate`` and ``scenarios/``
     #: (both always count): part of its code fingerprint, so a stored result of other code is never reused
-    source_packages: tuple[str, ...] = field(default=())
-    cacheable: bool = True  # False: never cache its trajectories (e.g. files that may change under the same name)
-    refinements: Callable[[Scenario], list[Refinement]] | None = None  # its convergence parameters (xval converge)
-    check_scenario: Callable[[Scenario], None] | None = None  # the model's own bounds on a whole scenario
-    #: named physics switches the model offers (``xval paper --switches``): switch name -> its --set overrides for
-    #: this scenario, e.g. {"foreshortening off": ("reference.foreshortening=false",)}; "refined" doubles the
-    #: model's discretisation
-    switches: Callable[[Scenario], dict[str, tuple[str, ...]]] | None = None
-    #: a rough estimate of ``simulate(scenario)``'s wall time in seconds (the 2-core machine), without running it:
-    #: parallel validation starts the longest runs first so that the workers finish together. It orders the runs
-    #: and nothing else, so a poor estimate costs wall time, never a result; None: unknown (counted as 1 s)
-    cost_estimate_s: Callable[[Scenario], float] | None = None
+    source_packages: tuple[str, ...] = ()
     #: what the model's results depend on besides the scenario and its options, as a string, when it is not the source
     #: of the package holding ``simulate`` (plus ``source_packages``): e.g. the digest of the files an external model
     #: reads for this scenario. None (the default): the suite fingerprints that source itself. A hook that returns
     #: None means the results cannot be fingerprinted: they are never cached or reused
     fingerprint: Callable[[Scenario], str | None] | None = None
 
+
+@dataclass(frozen=True)
+class StudyHooks:
+    """What the suite's studies may ask of a model beyond a run (each optional)."""
+
+    #: its convergence parameters around the scenario's options (``xval converge``, ``xval converged``)
+    refinements: Callable[[Scenario, Any], list[Refinement]] | None = None
+    #: named physics switches (``xval paper --switches``): switch name -> its --set overrides for this scenario, e.g.
+    #: {"foreshortening off": ("reference.foreshortening=false",)}; "refined" doubles the model's discretisation
+    switches: Callable[[Scenario, Any], dict[str, tuple[str, ...]]] | None = None
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """One model, as its package registers it under the ``xval.models`` entry-point group."""
+
+    name: str  # the name users type (--models NAME) and the options table of a scenario ([NAME])
+    version: str
+    description: str
+    parse_options: Callable[[Mapping[str, Any]], Any]  # the model's [NAME] table -> its options (once per run)
+    simulate: Callable[..., pd.DataFrame]  # simulate(scenario, options, *, progress=False) -> DataFrame
+    #: the capabilities it represents: a set, or a function of its parsed options
+    capabilities: frozenset[str] | Callable[[Any], frozenset[str]]
+    column_prefix: str = ""  # prefix of the model's extra trajectory columns ("ref_", "exu_")
+    check_scenario: Callable[[Scenario, Any], None] | None = None  # its own bounds on a whole scenario
+    hints: RunHints = field(default_factory=RunHints)
+    studies: StudyHooks = field(default_factory=StudyHooks)
+
     def __post_init__(self) -> None:
-        unknown = set(self.capabilities) - set(CAPABILITIES)
+        if not callable(self.parse_options) or not callable(self.simulate):
+            raise ValueError(f"model {self.name!r}: parse_options and simulate must be callables")
+        if not callable(self.capabilities):
+            self._known(frozenset(self.capabilities))
+
+    def _known(self, caps: frozenset[str]) -> frozenset[str]:
+        unknown = set(caps) - set(CAPABILITIES)
         if unknown:
             raise ValueError(
                 f"model {self.name!r}: unknown capabilities {sorted(unknown)} (known: {sorted(CAPABILITIES)})"
             )
+        return caps
 
-    def missing(self, scenario: Scenario) -> list[str]:
-        """What this model lacks for ``scenario`` (empty: applicable), each as a readable reason."""
-        out = [f"{c}: {CAPABILITIES[c]}" for c in sorted(required_capabilities(scenario) - self.capabilities)]
-        if self.max_booms is not None and len(scenario.booms) > self.max_booms:
-            out.append(f"booms: {len(scenario.booms)} booms, the model takes at most {self.max_booms}")
-        return out
+    def options(self, scenario: Scenario) -> Any:
+        """The scenario's ``[NAME]`` table parsed (``ValueError`` naming the key): the one parse of a run."""
+        return self.parse_options(scenario.model_table(self.name))
+
+    def capabilities_with(self, options: Any) -> frozenset[str]:
+        """What the model represents with these options."""
+        caps = self.capabilities(options) if callable(self.capabilities) else self.capabilities
+        return self._known(frozenset(caps))
+
+    def default_capabilities(self) -> frozenset[str]:
+        """What it represents with its default options (an empty table): what ``xval models`` lists."""
+        return self.capabilities_with(self.parse_options({}))
+
+    def missing(self, scenario: Scenario, options: Any = None) -> list[str]:
+        """What this model, with ``options`` (None: the scenario's table parsed here), lacks for ``scenario`` (empty:
+        applicable), each as a readable reason."""
+        have = self.capabilities_with(self.options(scenario) if options is None else options)
+        return [f"{c}: {CAPABILITIES[c]}" for c in sorted(required_capabilities(scenario) - have)]
 
 
 def package_version() -> str:

@@ -300,7 +300,7 @@ def test_refinements_are_valid_options():
     """SPEC.refinements (xval converge): a links study around the scenario's value and a step study, every point's
     overrides valid [basilisk] options, resolutions increasing with the links / decreasing step."""
     sc = scenarios.load("gg_pitch_impulse_fixed_flexible")
-    points = SPEC.refinements(sc)
+    points = SPEC.studies.refinements(sc, SPEC.options(sc))
     links = [p for p in points if p.study == "basilisk links"]
     assert [p.resolution for p in links] == [4.0, 8.0, 16.0]
     for p in points:

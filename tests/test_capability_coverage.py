@@ -88,7 +88,7 @@ def test_the_example_rigid_model_is_exercised_on_each_capability_it_declares(sui
     module = importlib.util.module_from_spec(spec)
     monkeypatch.setitem(sys.modules, spec.name, module)  # dataclasses look their module up while it executes
     spec.loader.exec_module(module)
-    declared = module.SPEC.capabilities
+    declared = module.SPEC.default_capabilities()
     assert declared <= RIGID_BOOM_CAPABILITIES
     for cap in sorted(declared):
         assert any(cap in need and need <= declared for _, _, need in suite_scenarios), cap
@@ -100,7 +100,7 @@ def test_the_reference_model_runs_every_scenario_of_the_suites(suite_scenarios):
     (which is why they are unexercised)."""
     for suite_name, sc, _ in suite_scenarios:
         assert not REFERENCE.missing(sc), (suite_name, sc.name, REFERENCE.missing(sc))
-    assert set(CAPABILITIES) - REFERENCE.capabilities == set(UNEXERCISED)
+    assert set(CAPABILITIES) - REFERENCE.default_capabilities() == set(UNEXERCISED)
 
 
 def test_flexible_variants_are_exercised(suite_scenarios):

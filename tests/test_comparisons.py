@@ -21,6 +21,7 @@ from comparisons.core.metrics import all_metrics, channel_metrics, dominant_freq
 from comparisons.core.verdict import evaluate, verdict
 from scenarios import trajectory
 from scenarios.criteria import CriteriaSpec, Limit
+from scenarios.model_interface import RunHints
 
 
 def synthetic(t: np.ndarray, model: str, **channels) -> pd.DataFrame:
@@ -346,24 +347,24 @@ def test_parallel_runs_start_longest_first(monkeypatch):
     real = registry.get("reference")
     estimates = {"a": 5.0, "b": 0.5, "c": float("nan"), "d": 20.0, "e": -3.0, "f": "boom", "g": 5.0, "h": float("inf")}
 
-    def estimate(sc):
+    def estimate(sc, options):
         value = estimates[sc.name]
         if value == "boom":
             raise RuntimeError("no estimate")
         return value
 
-    specs = {"est": dataclasses.replace(real, name="est", cost_estimate_s=estimate),
-             "none": dataclasses.replace(real, name="none", cost_estimate_s=None)}  # fmt: skip
+    specs = {"est": dataclasses.replace(real, name="est", hints=RunHints(cost_estimate_s=estimate)),
+             "none": dataclasses.replace(real, name="none", hints=RunHints())}  # fmt: skip
     monkeypatch.setattr(registry, "get", lambda name: specs[name])
     base = scenarios.load("gg_pitch_impulse_fixed_rigid")
-    tasks = [("est", dataclasses.replace(base, name=n)) for n in estimates] + [("none", base)]
-    order = [(m, sc.name) for m, sc in schedule.longest_first(tasks)]
+    tasks = [("est", dataclasses.replace(base, name=n), None) for n in estimates] + [("none", base, None)]
+    order = [(m, sc.name) for m, sc, _ in schedule.longest_first(tasks)]
     assert order == [("est", "d"), ("est", "a"), ("est", "g"), ("est", "c"), ("est", "e"), ("est", "f"),
                      ("est", "h"), ("none", base.name), ("est", "b")]  # fmt: skip
 
 
 def test_model_cost_estimates_rank_the_library():
-    """Both models' cost estimates (ModelSpec.cost_estimate_s) are finite and positive on every library scenario
+    """Both models' cost estimates (RunHints.cost_estimate_s) are finite and positive on every library scenario
     and rank the four-boom spinning deployments above every rigid gravity-gradient case, the ordering that parallel
     validation needs (the estimates are rough: fitted to the paper suite's runs, docs/comparisons.md)."""
     import exudyn_model
@@ -376,7 +377,7 @@ def test_model_cost_estimates_rank_the_library():
             if spec.missing(sc):
                 continue
             try:
-                costs[name] = spec.cost_estimate_s(sc)
+                costs[name] = spec.hints.cost_estimate_s(sc, spec.options(sc))
             except scenarios.ScenarioError:  # a scenario the model refuses (its run reports it)
                 continue
             assert math.isfinite(costs[name]) and costs[name] > 0.0, (spec.name, name)

@@ -119,7 +119,7 @@ def test_driven_hub_capability():
 
     sc = _library("literature_kane_spinup")
     assert "driven_hub" in required_capabilities(sc)
-    assert "driven_hub" in REF.capabilities and "driven_hub" in EXU.capabilities
+    assert "driven_hub" in REF.default_capabilities() and "driven_hub" in EXU.default_capabilities()
     assert "driven_hub" not in BSK
 
 

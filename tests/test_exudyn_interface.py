@@ -29,7 +29,7 @@ def test_capabilities_depend_on_the_element():
     anisotropic fixed-length gravity-off scenario is applicable to it and the deploying one is not."""
     cable = exudyn_model.capabilities(exudyn_model.parse_options({}))
     beam3d = exudyn_model.capabilities(exudyn_model.parse_options({"element": "beam3d"}))
-    assert cable == exudyn_model.SPEC.capabilities
+    assert cable == exudyn_model.SPEC.default_capabilities()
     assert "anisotropic_bending" in beam3d and "anisotropic_bending" not in cable
     assert not beam3d & {"deployment", "gravity_gradient_on_booms", "driven_hub", "tip_masses", "varying_properties"}
     fixed = scenarios.load("spin_deploy_flexible", FIXED_ANISOTROPIC)
@@ -47,8 +47,8 @@ def test_hooks_take_the_parsed_options(name):
     opts = exudyn_model.parse_options(sc.model_table("exudyn"))
     assert exudyn_model.estimate_cost_s(sc, opts) == exudyn_model.estimate_cost_s(sc)
     assert exudyn_model.check_scenario(sc, opts) is None and exudyn_model.check_scenario(sc) is None
-    assert exudyn_model.SPEC.refinements(sc) == exudyn_model.refinements(sc, opts)
-    assert exudyn_model.SPEC.switches(sc) == exudyn_model.switches(sc, opts)
+    assert exudyn_model.SPEC.studies.refinements(sc, opts) == exudyn_model.refinements(sc, opts)
+    assert exudyn_model.SPEC.studies.switches(sc, opts) == exudyn_model.switches(sc, opts)
     if name == "gg_pitch_impulse_deploying_flexible":  # 50 orbits at 1e-6 s steps: more than the bound allows
         small = scenarios.load(name, ["exudyn.min_step_s=1e-6", "output.duration_orbits=50"])
         with pytest.raises(ValueError, match=r"exudyn\.min_step_s"):

@@ -407,10 +407,10 @@ def failing_model_console(tmp_path: Path, capsys: Any) -> tuple[int, str]:
     from comparisons.core import registry
     from scenarios.model_interface import ModelFailure, ModelSpec
 
-    def simulate(scenario: Any, *, progress: bool = False) -> Any:
+    def simulate(scenario: Any, options: Any = None, *, progress: bool = False) -> Any:
         raise ModelFailure("diverged at t = 3 s", 3.0)
 
-    registry.register(ModelSpec("broken", "0", "always fails", simulate, frozenset({"rigid_booms"})))
+    registry.register(ModelSpec("broken", "0", "always fails", dict, simulate, frozenset({"rigid_booms"})))
     try:
         capsys.readouterr()
         rc = main(["validate", NAME, "--models", "reference,broken", "--out", str(tmp_path / "o"), "--quiet",

@@ -175,7 +175,7 @@ def test_commanded_hub_torque_capability():
     sc = load("torque_spinup_deploying_booms")
     assert "commanded_hub_torque" in required_capabilities(sc)
     assert "commanded_hub_torque" not in required_capabilities(load("spin_deploy_flexible"))
-    assert "commanded_hub_torque" in REF.capabilities and "commanded_hub_torque" in EXU.capabilities
+    assert "commanded_hub_torque" in REF.default_capabilities() and "commanded_hub_torque" in EXU.default_capabilities()
     assert "commanded_hub_torque" in BSK
 
 

@@ -77,8 +77,8 @@ def test_a_model_without_source_is_never_reused(plant, tmp_path, capsys, monkeyp
 
     spec = registry.get("plant")
 
-    def simulate(scenario, *, progress=False):
-        return spec.simulate(scenario, progress=progress)
+    def simulate(scenario, options=None, *, progress=False):
+        return spec.simulate(scenario, options, progress=progress)
 
     simulate.__module__ = "__main__"
     registry.register(dataclasses.replace(spec, simulate=simulate))

@@ -173,8 +173,8 @@ def test_figures_draw_every_model_of_a_run_in_its_order(tmp_path):
     real = registry.get("reference")
 
     def copy_of_reference(name: str):
-        def simulate(scenario, *, progress=False):
-            df = real.simulate(scenario, progress=progress)
+        def simulate(scenario, options=None, *, progress=False):
+            df = real.simulate(scenario, options, progress=progress)
             df.attrs["model"] = name
             return df
 

@@ -40,7 +40,7 @@ def with_models(sc: Scenario) -> Scenario:
 
     for spec in (reference_model.SPEC, exudyn_model.SPEC):
         spec.parse_options(sc.model_table(spec.name))
-        spec.check_scenario(sc)
+        spec.check_scenario(sc, spec.options(sc))
     return sc
 
 

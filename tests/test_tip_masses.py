@@ -367,15 +367,15 @@ def test_schema_tip_body_keys_and_capabilities():
     from reference_model import SPEC as REF
 
     assert "tip_masses" not in BSK
-    assert {"tip_masses", "asymmetric_tip_inertia"} <= REF.capabilities
-    assert "asymmetric_tip_inertia_on_flexible_booms" not in REF.capabilities
+    assert {"tip_masses", "asymmetric_tip_inertia"} <= REF.default_capabilities()
+    assert "asymmetric_tip_inertia_on_flexible_booms" not in REF.default_capabilities()
     assert REF.missing(skew) and not REF.missing(rigid_skew)
     try:
         from exudyn_model import SPEC as EXU
     except ImportError:  # pragma: no cover
         return
-    assert {"tip_masses", "asymmetric_tip_inertia"} <= EXU.capabilities
-    assert "asymmetric_tip_inertia_on_flexible_booms" not in EXU.capabilities
+    assert {"tip_masses", "asymmetric_tip_inertia"} <= EXU.default_capabilities()
+    assert "asymmetric_tip_inertia_on_flexible_booms" not in EXU.default_capabilities()
 
 
 def test_flexible_asymmetric_tip_bodies_are_refused_by_both_models():

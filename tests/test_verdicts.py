@@ -291,7 +291,7 @@ def test_model_failure_keeps_partial_trajectories_in_validate(tmp_path, monkeypa
             super().__init__("diverged at t = 100 s")
             self.partial, self.t_s = partial, 100.0
 
-    def failing(sc, progress=False):
+    def failing(sc, options=None, progress=False):
         df = real(sc)
         raise Boom(df[df.t_s <= 100.0].copy())
 

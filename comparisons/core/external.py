@@ -501,19 +501,22 @@ class ExternalModelSpec:
     cmap: ColumnMap
 
     def spec(self):
-        from scenarios.model_interface import ModelSpec
+        from scenarios.model_interface import ModelSpec, RunHints
 
         folder, cmap = Path(self.folder), self.cmap
 
-        def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
+        def simulate(scenario: Scenario, options: Any = None, *, progress: bool = False) -> pd.DataFrame:
             path = trajectory_file(folder, scenario.name)
             if path is None:
                 raise ColumnMapError(f"{folder}: no {scenario.name}.parquet or .csv")
             return read_external(path, cmap, scenario)
 
         class _FolderSpec(ModelSpec):
-            def missing(self, scenario: Scenario) -> list[str]:
-                out = super().missing(scenario)
+            """A folder is applicable to the scenarios it holds a file of: a per-scenario fact no capability set can
+            state, so the folder's spec adds it to what the capabilities miss."""
+
+            def missing(self, scenario: Scenario, options: Any = None) -> list[str]:
+                out = super().missing(scenario, options)
                 if trajectory_file(folder, scenario.name) is None:
                     out.append(f"trajectory: no {scenario.name}.parquet or .csv in {folder}")
                 return out
@@ -540,9 +543,9 @@ class ExternalModelSpec:
             name=cmap.model,
             version="external",
             description=f"trajectories read from {folder} with the column map {cmap.path}",
+            parse_options=dict,  # a folder of files takes no options
             simulate=simulate,
             capabilities=cmap.capabilities,
-            source_packages=(),
-            cacheable=False,  # the files may change under the same names
-            fingerprint=fingerprint,
+            # never cached (the files may change under the same names); its identity is the files' digest
+            hints=RunHints(cacheable=False, fingerprint=fingerprint),
         )

@@ -171,12 +171,12 @@ def model_packages(spec: ModelSpec) -> tuple[str, ...] | None:
     own = simulate_package(spec.simulate)
     if own is None:
         return None
-    return tuple(dict.fromkeys((own, *spec.source_packages, *PROBLEM_PACKAGES)))
+    return tuple(dict.fromkeys((own, *spec.hints.source_packages, *PROBLEM_PACKAGES)))
 
 
 def model_code(spec: ModelSpec, scenario: Scenario | None = None) -> str | None:
     """The model's code fingerprint for ``scenario`` (None: it cannot be fingerprinted, so nothing of it is reused)."""
-    hook = getattr(spec, "fingerprint", None)
+    hook = spec.hints.fingerprint
     if hook is not None:
         try:
             value = hook(scenario)
@@ -198,11 +198,11 @@ def options_record(options: Any) -> Any:
     return repr(options)
 
 
-def model_identity(spec: ModelSpec, scenario: Scenario) -> dict[str, Any]:
-    """Name, version, code fingerprint (and what it covers) and parsed options of ``spec`` for ``scenario``."""
-    table = scenario.model_table(spec.name)
-    options = spec.parse_options(table) if spec.parse_options is not None else dict(table)
-    packages = model_packages(spec) if getattr(spec, "fingerprint", None) is None else None
+def model_identity(spec: ModelSpec, scenario: Scenario, options: Any = None) -> dict[str, Any]:
+    """Name, version, code fingerprint (and what it covers) and parsed options of ``spec`` for ``scenario``
+    (``options``: the run's parsed options; None: parsed here)."""
+    options = spec.options(scenario) if options is None else options
+    packages = model_packages(spec) if spec.hints.fingerprint is None else None
     return {
         "name": spec.name,
         "version": str(spec.version),

@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Iterable
 from importlib.metadata import EntryPoint, entry_points
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from comparisons.core.errors import InputError
 from scenarios.model_interface import ModelSpec
@@ -106,10 +106,11 @@ def parse_model_list(text: str, option: str = "--models") -> tuple[str, ...]:
     return names
 
 
-def check_scenario(scenario: Scenario, models: Iterable[str] = ()) -> None:
+def check_scenario(scenario: Scenario, models: Iterable[str] = ()) -> dict[str, Any]:
     """Before anything runs: every options table of ``scenario`` names a registered model, and each of ``models``
-    accepts its own table (``ModelSpec.parse_options``) and the scenario as a whole (``ModelSpec.check_scenario``).
-    Raises InputError (exit 2) naming the scenario and the key."""
+    accepts its own table (``ModelSpec.parse_options``, the one parse of a run) and the scenario as a whole with
+    those options (``ModelSpec.check_scenario``). Returns model -> its parsed options; raises InputError (exit 2)
+    naming the scenario and the key."""
     known = model_names()
     for table in scenario.model_tables:
         if table not in known:
@@ -117,12 +118,13 @@ def check_scenario(scenario: Scenario, models: Iterable[str] = ()) -> None:
                 f"{scenario.name}: [{table}]: not a table of the scenario schema (docs/scenarios.md) and no registered "
                 f"model of that name, whose options it would be (registered: {', '.join(known) or 'none'})"
             )
+    parsed: dict[str, Any] = {}
     for name in dict.fromkeys(models):
         spec = get(name)
         try:
-            if spec.parse_options is not None:
-                spec.parse_options(scenario.model_table(name))
+            parsed[name] = spec.options(scenario)
             if spec.check_scenario is not None:
-                spec.check_scenario(scenario)
+                spec.check_scenario(scenario, parsed[name])
         except ValueError as exc:
             raise InputError(f"{scenario.name}: {exc}") from exc
+    return parsed

@@ -168,22 +168,25 @@ def certify(
     out_dir = Path(out_dir)
     rows: list[tuple[str, ScenarioResult]] = []
     needs: dict[str, frozenset[str]] = {}
+    declared: set[str] = set()  # what the model represents with the options the suites' scenarios give it
     for s in resolved:
         scenarios = s.scenarios(overrides)
         needs.update({sc.name: required_capabilities(sc) for sc in scenarios})
+        for sc in scenarios:
+            declared |= spec.capabilities_with(spec.options(sc))
         results = validate_scenarios(scenarios, out_dir / s.label, models=(reference, model), recording=False,
                                      plots=plots, resume=resume, progress=progress, log=log)  # fmt: skip
         write_reports(results, out_dir / s.label, f"Conformance of {model}: suite {s.source}")
         rows += [(s.label, r) for r in results]
-    coverage = capability_coverage(frozenset(spec.capabilities), rows, needs)
+    coverage = capability_coverage(frozenset(declared), rows, needs)
     result, reason = outcome(rows, coverage)
     doc = identity.seal(
         {
             "model": model,
             "model_version": spec.version,
             "model_description": spec.description,
-            "capabilities": sorted(spec.capabilities),
-            "capabilities_missing": sorted(set(CAPABILITIES) - spec.capabilities),
+            "capabilities": sorted(declared),
+            "capabilities_missing": sorted(set(CAPABILITIES) - declared),
             "reference": reference,
             "reference_version": ref_spec.version,
             "suites": [

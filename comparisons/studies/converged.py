@@ -2,7 +2,7 @@
 
 The suites' criteria judge many channels by peaks and frequencies, because at the default modes, elements and
 steps the phase of a free vibration drifts over tens of periods. Here each model runs at its finest declared
-setting (``ModelSpec.refinements``: the finest point of every study, merged, ``scenarios.model_interface.finest``),
+setting (``StudyHooks.refinements``: the finest point of every study, merged, ``scenarios.model_interface.finest``),
 and once more per study with that study one point coarser. Per scenario and channel:
 
 * the model's **own change**: the largest normalized distance (the suite's metric, ``comparisons.core.metrics``)
@@ -61,7 +61,7 @@ def _runs(sc_name: str, base: tuple[str, ...], model: str) -> dict[str, Scenario
 
     spec = registry.get(model)
     sc = load(sc_name, list(base))
-    points = spec.refinements(sc) if spec.refinements is not None else []
+    points = spec.studies.refinements(sc, spec.options(sc)) if spec.studies.refinements is not None else []
     fine, coarser = ladder(points)
     out = {"finest": load(sc_name, [*base, *fine])}
     out.update({study: load(sc_name, [*base, *o]) for study, o in coarser.items()})

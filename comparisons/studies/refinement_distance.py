@@ -1,6 +1,6 @@
 """The distance between two models as each is refined (``xval converge``): does it shrink with the discretisation?
 
-Each model declares its own convergence parameters (``ModelSpec.refinements``: the reference model its modes
+Each model declares its own convergence parameters (``StudyHooks.refinements``: the reference model its modes
 per direction, the Exudyn model its elements per boom and time step); each is refined while the other model
 stays at its finest setting. The distance is the worst normalized error over the attitude angles and tip
 deflections (``docs/comparisons.md``); the table (``convergence.md``, ``.csv``) and ``convergence.png`` show it.
@@ -41,9 +41,10 @@ def refinement_points(
     sc: Scenario, models: tuple[str, str]
 ) -> list[tuple[str, float, tuple[str, ...], tuple[str, ...]]]:
     """(study, resolution, overrides of A, overrides of B) for every point: each model's own refinements
-    (``ModelSpec.refinements``), the other model at its finest."""
+    (``StudyHooks.refinements``), the other model at its finest."""
     specs = [registry.get(m) for m in models]
-    points = [list(s.refinements(sc)) if s.refinements is not None else [] for s in specs]
+    points = [list(s.studies.refinements(sc, s.options(sc))) if s.studies.refinements is not None else []
+              for s in specs]  # fmt: skip
     fine = [finest(p) for p in points]
     rows = [(p.study, p.resolution, p.overrides, fine[1]) for p in points[0]]
     rows += [(p.study, p.resolution, fine[0], p.overrides) for p in points[1]]
@@ -64,7 +65,7 @@ def refinement_distance(
     rows = []
     plan = refinement_points(base, models)
     if not plan:
-        raise InputError(f"converge: neither {models[0]} nor {models[1]} declares refinements (ModelSpec.refinements)")
+        raise InputError(f"converge: neither {models[0]} nor {models[1]} declares refinements (StudyHooks.refinements)")
     for study, resolution, set_a, set_b in plan:
         sc_a = load(name, overrides + tuple(set_a))
         sc_b = load(name, overrides + tuple(set_b))

@@ -355,7 +355,7 @@ def run_case(case: Case, shipped: dict[str, Any] | None = None) -> dict[str, Any
     t0 = time.perf_counter()
     try:
         sc = load(case.base, case.overrides)
-        df = simulator(case.model)(sc)
+        df = simulator(case.model)(sc, registry.get(case.model).options(sc))
         row.update(outcomes(df, sc, case.threshold_deg))
         if row["motion"] == UNDETERMINED:  # a history without finite samples is no result (never "bounded")
             row.update(status="failed", reason=f"{row['tumbling_test']}: the model's trajectory is not finite")

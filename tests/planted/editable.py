@@ -20,7 +20,7 @@ from scenarios.model_interface import ModelSpec
 SIGN = {sign}
 
 
-def simulate(scenario, *, progress=False):
+def simulate(scenario, options=None, *, progress=False):
     df = reference_model.simulate(scenario)
     df["pitch_rad"] = SIGN * df["pitch_rad"]
     df.attrs["model"] = "plant"
@@ -28,7 +28,8 @@ def simulate(scenario, *, progress=False):
 
 
 SPEC = ModelSpec(name="plant", version="{version}", description="the reference model, pitch times SIGN",
-                 simulate=simulate, capabilities=frozenset({capabilities!r}), column_prefix="ref_")
+                 parse_options=dict, simulate=simulate, capabilities=frozenset({capabilities!r}),
+                 column_prefix="ref_")
 """
 
 

@@ -2,7 +2,7 @@
 foreshortening, boom offsets, higher modes) changes the peak of the main angle and of the tip deflection, per model
 (``xval paper --switches``; it runs the models, from the run's cache where it can).
 
-A model's own switches come from its ``ModelSpec.switches`` (a model without a switch is left out of that row); the
+A model's own switches come from its ``StudyHooks.switches`` (a model without a switch is left out of that row); the
 offset is a change of the problem, the same for every model.
 """
 
@@ -37,7 +37,7 @@ def offset_overrides(name: str) -> list[str]:
             enumerate((b.direction for b in sc.booms), start=1)]  # fmt: skip
 
 
-#: (switch, description, the model's switch): a model's own switches come from its ModelSpec.switches (a model
+#: (switch, description, the model's switch): a model's own switches come from its StudyHooks.switches (a model
 #: without the switch is left out of that row); the offset (None) is a change of the problem, the same for all
 SWITCHES: list[tuple[str, str, str | None]] = [
     ("cm_shift off", "system CM fixed at the hub CM", "cm_shift off"),
@@ -52,7 +52,7 @@ def switch_scenarios(name: str, shorten: list[str], model: str) -> tuple[Scenari
     """The base scenario of one switch case and, for each switch the model offers, its switched scenario."""
     base_sc = load(name, shorten)
     spec = registry.get(model)
-    own = spec.switches(base_sc) if spec.switches is not None else {}
+    own = spec.studies.switches(base_sc, spec.options(base_sc)) if spec.studies.switches is not None else {}
     switched = []
     for switch, _desc, key in SWITCHES:
         if key is None:

@@ -73,12 +73,13 @@ def mass_properties(sc: Scenario) -> tuple[float, np.ndarray, np.ndarray]:
     return M, c, J
 
 
-def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
-    """The trajectory of ``scenario`` on its output grid (docs/trajectory.md)."""
+def simulate(scenario: Scenario, options: Options | None = None, *, progress: bool = False) -> pd.DataFrame:
+    """The trajectory of ``scenario`` on its output grid (docs/trajectory.md). ``options``: the scenario's parsed
+    ``[rigid_gg]`` table (the suite parses it once and passes it; None: parsed here)."""
     wall0 = time.perf_counter()
     if any(not b.rigid or not b.profile.is_fixed for b in scenario.booms):
         raise RigidModelFailure("rigid_gg represents rigid booms of fixed length only", None, None)
-    opts = parse_options(scenario.model_table("rigid_gg"))
+    opts = parse_options(scenario.model_table("rigid_gg")) if options is None else options
     _, _, J = mass_properties(scenario)
     J_inv = np.linalg.inv(J)
     kep = scenario.orbit.kepler
@@ -145,11 +146,10 @@ SPEC = ModelSpec(
     name="rigid_gg",
     version=__version__,
     description="example adapter: hub and rigid booms as one rigid body under gravity-gradient torque (DOP853)",
+    parse_options=parse_options,
     simulate=simulate,
     capabilities=frozenset({"rigid_booms", "eccentric_orbit", "gravity_off", "attachment_offsets", "skew_booms"}),
-    parse_options=parse_options,
     column_prefix="rgg_",
-    source_packages=("rigid_gg_model",),
 )
 
 __all__ = ["SPEC", "Options", "RigidModelFailure", "mass_properties", "parse_options", "simulate"]

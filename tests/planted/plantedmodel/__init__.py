@@ -201,8 +201,8 @@ def _output(df: pd.DataFrame, scenario: Scenario, opts: Options) -> pd.DataFrame
     return df
 
 
-def simulate(scenario: Scenario, *, progress: bool = False) -> pd.DataFrame:
-    opts = parse_options(scenario.model_table("planted"))
+def simulate(scenario: Scenario, options: Options | None = None, *, progress: bool = False) -> pd.DataFrame:
+    opts = parse_options(scenario.model_table("planted")) if options is None else options
     rigid_fixed = all(b.rigid and b.profile.is_fixed for b in scenario.booms)
     if opts.bug == "gravity_gradient_sign" and rigid_fixed:
         df = _rigid_gg(scenario, -1.0)
