@@ -10,7 +10,7 @@ drive or hub torque;
 anything else is refused by :func:`unsupported` with an error naming the field. The element's nodes are rigid-body
 nodes (position and rotation), so the cable's deployment scheme (root element stretched every step, exact Hermite
 splits, the sliding material's convective terms, all on ``[r, r']``) does not carry over. What this path represents
-is ``exudyn_model.capabilities(options)`` with ``element = "beam3d"``; ``SPEC`` still declares the cable's
+is ``exudyn_model.capabilities(options)`` with ``element = "beam3d"``, which ``SPEC`` declares for those options
 (docs/exudyn-model.md, "Anisotropic bending").
 
 Outputs reuse the cable model's rows (``outputs.state_row``): each node is presented as ``[r, t]`` with ``t`` the

@@ -20,6 +20,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -168,3 +170,23 @@ def test_beam3d_refuses_what_it_does_not_model():
         with pytest.raises(exudyn_model.ExudynModelError, match=key) as info:
             exudyn_model.simulate(sc)
         assert info.value.t_s is None
+
+
+def test_xval_validate_judges_the_beam3d_path(tmp_path, capsys):
+    """With the options-dependent capabilities of the contract, `xval validate analytic_cantilever_anisotropic --set
+    exudyn.element=beam3d` compares Exudyn's beam3d path with the reference model instead of calling it not applicable
+    (before, the static capabilities lacked anisotropic_bending, so no validation could judge it). The tips' frequency
+    and peak checks pass (measured within 1.7e-3; the 8-element error of the element); H fails, the known output
+    approximation of the beam3d rows (docs/exudyn-model.md, "Anisotropic bending"): the test pins both, so a change
+    to either is seen."""
+    from comparisons.cli import main
+
+    rc = main(["validate", "analytic_cantilever_anisotropic", "--models", "reference,exudyn", "--out", str(tmp_path),
+               "--set", "exudyn.element=beam3d", "--no-plots", "--no-recording", "--quiet"])  # fmt: skip
+    result = json.loads((tmp_path / "metrics.json").read_text())["scenarios"]["analytic_cantilever_anisotropic"]
+    assert result["verdict"] == "fail" and rc == 1, result["error"]
+    status = {(c["channel"], c["metric"]): c["status"] for c in result["checks"]}
+    tips = {k: v for k, v in status.items() if k[0].startswith("boom1_tip_")}
+    assert tips and all(v == "passed" for v in tips.values()), tips
+    failed = {k for k, v in status.items() if v == "failed"}
+    assert failed and all(channel.startswith("H_") for channel, _ in failed), failed
