@@ -3,14 +3,15 @@
 Figures, each the best of ``--repeat`` fresh processes, the two trees alternated so that both see the same machine
 load:
 
-* microseconds per right-hand-side call (``integrator.model_rhs``, called in a compiled loop, so no Python dispatch)
+* microseconds per right-hand-side call (``model_rhs``, called in a compiled loop, so no Python dispatch)
   for the four-boom spinning deployment (4 modes per direction, 24 quadrature points per boom) at t = 10 s;
 * CPU seconds of ``simulate`` on the cases below (compilation / cache load excluded by a warm-up run); with
   ``method = auto`` each tree takes its own choice (this tree: dopri5 for the spinning deployment; 37bd692: LSODA).
 
 ``--against REV``: the previous implementation, the git revision REV of this repository (``git archive`` into a
 temporary folder, run with that tree first on PYTHONPATH; its numba cache is compiled there first, which is not
-timed). Both trees have ``integrator.model_rhs``, the right-hand side radau5 calls; LSODA calls each tree's own.
+timed). Both trees have ``model_rhs``, the right-hand side radau5 calls (``kernel.model_rhs``, before in
+``integrator.py``); LSODA calls each tree's own.
 
     python benchmarks/bench_reference_kernel.py [--against REV] [--repeat K] [--json]
 """
@@ -47,15 +48,20 @@ def worker() -> None:
     from numba import njit
 
     import scenarios
-    from reference_model import integrator, simulate
+    from reference_model import simulate
     from reference_model.model import ReferenceModel
     from reference_model.simulate import initial_state
+
+    try:
+        from reference_model.kernel import model_rhs
+    except ImportError:  # the previous implementation's location
+        from reference_model.integrator import model_rhs
 
     @njit
     def calls(t, y, args, n):
         s = 0.0
         for i in range(n):
-            s += integrator.model_rhs(t + i * 1e-9, y, args)[4]
+            s += model_rhs(t + i * 1e-9, y, args)[4]
         return s
 
     model = ReferenceModel(scenarios.load(RHS_CASE))

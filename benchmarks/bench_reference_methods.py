@@ -39,18 +39,18 @@ def main() -> None:
     args = parser.parse_args()
 
     import scenarios
-    from reference_model import integrator, simulate
+    from reference_model import integrators, simulate
     from reference_model.simulate import resolve_method, stiffness_ratio
 
     states: list = []
-    base = integrator.IntegratorState
+    base = integrators.IntegratorState
 
     class Recorded(base):  # keeps the counters of each run
         def __init__(self, *a, **k):
             super().__init__(*a, **k)
             states.append(self)
 
-    integrator.IntegratorState = Recorded
+    integrators.IntegratorState = Recorded
     methods = ("radau5", "dopri5", "LSODA")
     for method in methods:  # compilation / cache load outside the timings
         simulate(scenarios.load("spin_deploy_flexible", ["output.duration_s=2", f"reference.method={method}"]))

@@ -35,21 +35,13 @@ import math
 
 import numpy as np
 
-try:  # numba is a hard dependency in pyproject; the fallback keeps the code importable for reading
-    from functools import partial
+from reference_model import linalg
+from reference_model.jit_cache import flush_if_changed, njit
+from reference_model.linalg import spd_solve
 
-    from numba import njit as _numba_njit
-
-    # numpy's error model (the kernel and both compiled integrators): a division by zero gives inf / nan (which the
-    # integrators test for) instead of raising, and the compiled loops carry no zero-divisor checks (3 % of a
-    # right-hand-side call; LSODA's, dopri5's and radau5's trajectories bit-identical to numba's default)
-    njit = partial(_numba_njit, error_model="numpy")
-except ImportError:  # pragma: no cover
-
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
+#: the state ``[q_BN (4), omega (3), a (n_q), adot (n_q)]`` (doc 5.1): the first ``N_RIGID`` components, then the
+#: modal coordinates, whose derivatives are the modal rates exactly
+N_RIGID = 7
 
 
 @njit(cache=True)
@@ -772,3 +764,19 @@ def state_derivative(y, udot):
     out[7 : 7 + n_q] = y[7 + n_q :]
     out[7 + n_q :] = udot[3:]
     return out
+
+
+@njit(cache=True)
+def model_rhs(t, y, args):
+    """The reference model's state derivative (doc 5.1), its arrays as one tuple (``ReferenceModel._args``).
+
+    ``M udot = f`` is solved by :func:`linalg.spd_solve` instead of LAPACK, which lets numba cache the compiled
+    integrators that call this function; LSODA calls it too (``ReferenceModel.rhs``), so every method integrates the
+    same function."""
+    M, f, fU, H, r_c = assemble(t, y, *args)
+    return state_derivative(y, spd_solve(M, f))
+
+
+#: the other modules compiled into this module's cached functions, which numba's cache does not track (jit_cache.py)
+COMPILED_IN = (linalg,)
+flush_if_changed(globals(), "kernel", COMPILED_IN)

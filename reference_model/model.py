@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from reference_model import integrator, kernel
+from reference_model import kernel
 from reference_model.options import options_of
 from reference_model.shapes import ShapeBasis, basis, chebyshev_basis, evaluate, foreshortening_integrals
 from scenarios.schema import BoomSpec, Scenario
@@ -214,8 +214,8 @@ class ReferenceModel:
         return kernel.assemble(float(t), np.ascontiguousarray(y, dtype=float), *self._args)
 
     def rhs(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
-        """State derivative (doc 5.1): the compiled right-hand side that :func:`integrator.radau5` calls too."""
-        return integrator.model_rhs(float(t), y, self._args)
+        """State derivative (doc 5.1): the compiled right-hand side the compiled integrators call too."""
+        return kernel.model_rhs(float(t), y, self._args)
 
     def angular_momentum_N(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """System angular momentum about the system CM, inertial components (doc eq. 4.1)."""

@@ -16,7 +16,7 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from reference_model import explicit, integrator
+from reference_model import integrators
 from reference_model.model import ReferenceModel, material_step_times
 from reference_model.options import options_of, wave_constant
 from reference_model.shapes import drawing_basis
@@ -147,9 +147,7 @@ def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64
     return b.sigma_B + pts_b @ b.C_Bb.T
 
 
-#: ``[reference] method`` values integrated by compiled code, and the function that integrates one interval
-COMPILED_INTEGRATORS = {"radau5": integrator.integrate, "dopri5": explicit.integrate}
-COMPILED_METHODS = tuple(COMPILED_INTEGRATORS)
+COMPILED_METHODS = integrators.METHODS
 #: ``auto`` (docs/reference-model.md, section 5.3, measured over the library on the 2-core machine): radau5 when the
 #: stiffness ratio (radians turned by the stiffest modelled bending mode over the run) exceeds this (stiff booms)
 AUTO_STIFFNESS_RATIO = 1.0e5
@@ -225,7 +223,7 @@ class _Chunk:
 
     def __init__(self, status: int, t: NDArray[np.float64], Y: NDArray[np.float64], t_stop: float, y_stop):
         self.status = status
-        self.message = integrator.STATUS_TEXT[status]  # the caller names the method
+        self.message = integrators.STATUS_TEXT[status]  # the caller names the method
         self.t = t
         self.y = Y.T
         self.t_stop = t_stop
@@ -235,7 +233,7 @@ class _Chunk:
 def _compiled_chunk(
     model: ReferenceModel, t0: float, y0, t1: float, t_eval, rtol: float, atol, state, method: str
 ) -> _Chunk:
-    status, Y, t_stop, y_stop = COMPILED_INTEGRATORS[method](model._args, t0, y0, t1, t_eval, rtol, atol, state)
+    status, Y, t_stop, y_stop = integrators.integrate(method, model._args, t0, y0, t1, t_eval, rtol, atol, state)
     return _Chunk(status, np.asarray(t_eval[: len(Y)], dtype=float), Y, t_stop, y_stop)
 
 
@@ -301,7 +299,7 @@ def _simulate(scenario: Scenario, progress: bool) -> pd.DataFrame:
 
     method = resolve_method(scenario)
     compiled = method in COMPILED_METHODS
-    state = integrator.IntegratorState()
+    state = integrators.IntegratorState()
     try:
         t_done = 0.0
         for seg_start, seg_end in zip(cuts[:-1], cuts[1:]):

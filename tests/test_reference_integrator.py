@@ -1,8 +1,8 @@
-"""The compiled integrators of the reference model: Radau IIA (``reference_model/integrator.py``, ``method = "radau5"``)
-and Dormand-Prince 5(4) (``reference_model/explicit.py``, ``method = "dopri5"``).
+"""The compiled integrators of the reference model (``reference_model/integrators/``): Radau IIA (``radau5.py``,
+``method = "radau5"``) and Dormand-Prince 5(4) (``dopri5.py``, ``method = "dopri5"``).
 
-Its right-hand side is the reference model itself (numba caches the integrator only with a fixed right-hand side),
-so the closed-form and stiff test problems are scenarios of the model with known solutions.
+Their right-hand side is the reference model itself (``kernel.model_rhs``; numba caches an integrator only with a
+fixed right-hand side), so the closed-form and stiff test problems are scenarios of the model with known solutions.
 """
 
 from __future__ import annotations
@@ -11,19 +11,19 @@ import numpy as np
 import pytest
 
 import scenarios
-from reference_model import ReferenceModelError, explicit, integrator, simulate
+from reference_model import ReferenceModelError, integrators, kernel, linalg, simulate
+from reference_model.integrators import radau5
 from reference_model.model import ReferenceModel
 from reference_model.simulate import initial_state, resolve_method, stiffness_ratio
 
 
 def _fixed_step_run(model: ReferenceModel, y0: np.ndarray, t_end: float, h: float, method="radau5") -> np.ndarray:
-    state = integrator.IntegratorState()
+    state = integrators.IntegratorState()
     atol = np.full(model.n_y, 1e-12)
-    integrate = explicit.integrate if method == "dopri5" else integrator.integrate
-    status, _, t, y = integrate(
-        model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True
+    status, _, t, y = integrators.integrate(
+        method, model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True
     )
-    assert status == integrator.OK and t == t_end
+    assert status == integrators.OK and t == t_end
     return y
 
 
@@ -71,10 +71,10 @@ def test_stiff_cantilever_stays_bounded_where_explicit_fails():
     with np.errstate(all="ignore"):
         for k in range(n):  # RK4 on the same right-hand side
             t = k * h
-            k1 = integrator.model_rhs(t, z, model._args)
-            k2 = integrator.model_rhs(t + h / 2, z + h / 2 * k1, model._args)
-            k3 = integrator.model_rhs(t + h / 2, z + h / 2 * k2, model._args)
-            k4 = integrator.model_rhs(t + h, z + h * k3, model._args)
+            k1 = kernel.model_rhs(t, z, model._args)
+            k2 = kernel.model_rhs(t + h / 2, z + h / 2 * k1, model._args)
+            k3 = kernel.model_rhs(t + h / 2, z + h / 2 * k2, model._args)
+            k4 = kernel.model_rhs(t + h, z + h * k3, model._args)
             z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             if not np.all(np.isfinite(z)):
                 break
@@ -185,44 +185,107 @@ def test_auto_method_follows_stiffness_spin_and_frequency_spread():
     assert resolve_method(explicit) == "BDF"
 
 
-def test_cache_compiled_against_another_kernel_is_flushed(monkeypatch, tmp_path):
-    """numba keys a cached function on its own file only, and model_rhs / radau5 / dopri5 compile kernel.py (and
-    dopri5 integrator.py) into themselves: a stale hash beside the cache makes the import-time guard
-    (reference_model/jit_cache.py) flush every cached function of the module and record the current hash; a current
-    hash flushes nothing (flushes are recorded here, not done, so the test does not force a recompilation)."""
+def test_each_guarded_module_names_every_module_it_compiles_in():
+    """numba keys a cached function on its own file only, and a compiled function compiles the compiled functions it
+    calls into itself: model_rhs the linear algebra, the integrators the kernel and their common part. Each module
+    whose cached functions call another module's lists it, and what that one compiles in, in ``COMPILED_IN`` (its
+    import-time guard, reference_model/jit_cache.py), and the functions the integrators run are among the guarded."""
+    import importlib
+    import pkgutil
+    import sys
+
+    import reference_model
+    from reference_model import jit_cache
+
+    names = [m.name for m in pkgutil.walk_packages(reference_model.__path__, "reference_model.")]
+    modules = [importlib.import_module(n) for n in names]
+
+    def compiled_in(module) -> set:
+        out = set()
+        for f in jit_cache.cached_functions(vars(module)):
+            owner = sys.modules[f.py_func.__module__]
+            if owner is not module:
+                out |= {owner} | compiled_in(owner)
+        return out
+
+    guarded = 0
+    for module in modules:
+        needed = compiled_in(module)
+        if needed:
+            assert set(module.COMPILED_IN) == needed, module.__name__
+            guarded += 1
+    assert guarded == 4  # kernel, integrators.common, radau5, dopri5
+    assert {radau5.radau_iia, radau5.fd_jacobian} <= set(jit_cache.cached_functions(vars(radau5)))
+    assert kernel.model_rhs in jit_cache.cached_functions(vars(kernel))
+    assert integrators.dopri5.dormand_prince in jit_cache.cached_functions(vars(integrators.dopri5))
+
+
+_GUARD_DEP = """
+from reference_model.jit_cache import njit
+
+
+@njit(cache=True)
+def value():
+    return {value}
+"""
+_GUARD_USER = """
+from reference_model.jit_cache import flush_if_changed, njit
+from guarded import dep
+
+
+@njit(cache=True)
+def twice():
+    return 2.0 * dep.value()
+
+
+@njit(cache=True)
+def thrice():
+    return 3.0 * dep.value()
+
+
+{guard}
+"""
+
+
+def test_cache_compiled_against_a_changed_module_is_flushed(tmp_path):
+    """The guard in a fresh numba cache: a package whose two cached functions compile another module's function in.
+    Unchanged, the second process loads both from the cache (the current hash flushes nothing); after an edit of the
+    other module an unguarded copy still runs the old code from its cache (numba's behaviour the guard exists for),
+    while the guarded module, whose stored hash is now stale, flushes every cached function and recompiles against
+    the new code, and records the current hash."""
     import hashlib
+    import os
+    import subprocess
+    import sys
     from pathlib import Path
 
-    from reference_model import jit_cache, kernel
-
-    for module, deps in ((integrator, [kernel]), (explicit, [kernel, integrator])):
-        cached = jit_cache.cached_functions(vars(module))
-        flushed = []
-
-        class RecordingCache:
-            cache_path = str(tmp_path)
-
-            def __init__(self, owner, log):
-                self.owner, self.log = owner, log
-
-            def flush(self):
-                self.log.append(self.owner)
-
-        for f in cached:
-            monkeypatch.setattr(f, "_cache", RecordingCache(f, flushed))
-        stamp = tmp_path / f"{module.__name__}.deps.sha256"
-        stamp.write_text("a kernel of another day")
-        jit_cache.flush_if_changed(vars(module), module.__name__, deps)
-        assert cached and set(flushed) == set(cached)
-        digest = hashlib.sha256(b"".join(Path(m.__file__).read_bytes() for m in deps)).hexdigest()
-        assert stamp.read_text() == digest
-        flushed.clear()
-        jit_cache.flush_if_changed(vars(module), module.__name__, deps)
-        assert flushed == []
-    assert {integrator.radau5, integrator.model_rhs, integrator.fd_jacobian} <= set(
-        jit_cache.cached_functions(vars(integrator))
+    pkg = tmp_path / "guarded"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "dep.py").write_text(_GUARD_DEP.format(value="1.0"))
+    (pkg / "user.py").write_text(_GUARD_USER.format(guard='flush_if_changed(globals(), "user", [dep])'))
+    (pkg / "unguarded.py").write_text(_GUARD_USER.format(guard=""))
+    root = Path(__file__).resolve().parents[1]
+    env = dict(
+        os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)])
     )
-    assert explicit.dopri5 in jit_cache.cached_functions(vars(explicit))
+    code = (
+        "from guarded import unguarded, user\n"
+        "print(user.twice(), user.thrice(), unguarded.twice(),"
+        " sum(user.twice.stats.cache_hits.values()) + sum(user.thrice.stats.cache_hits.values()))"
+    )
+
+    def run() -> list[float]:
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        return [float(v) for v in out.stdout.split()]
+
+    assert run() == [2.0, 3.0, 2.0, 0]  # compiled, cached, hash recorded
+    assert run() == [2.0, 3.0, 2.0, 2]  # both loaded from the cache: nothing flushed
+    (pkg / "dep.py").write_text(_GUARD_DEP.format(value="50.0"))
+    assert run() == [100.0, 150.0, 2.0, 0]  # flushed and recompiled; the unguarded copy is stale
+    stamps = list((tmp_path / "cache").rglob("user.deps.sha256"))
+    assert len(stamps) == 1
+    assert stamps[0].read_text() == hashlib.sha256((pkg / "dep.py").read_bytes()).hexdigest()
 
 
 def test_spd_solve_against_lapack_and_on_a_matrix_that_is_not_positive_definite():
@@ -236,10 +299,10 @@ def test_spd_solve_against_lapack_and_on_a_matrix_that_is_not_positive_definite(
     D = np.diag(10.0 ** rng.uniform(-1, 11, n))
     A = np.sqrt(D) @ (B @ B.T + n * np.eye(n)) @ np.sqrt(D)
     b = rng.standard_normal(n)
-    x = integrator.spd_solve(A.copy(), b)
+    x = linalg.spd_solve(A.copy(), b)
     assert np.linalg.norm(A @ x - b) <= 1e-14 * np.linalg.norm(A) * np.linalg.norm(x)
     S = B + B.T  # symmetric, indefinite
-    x = integrator.spd_solve(S.copy(), b)
+    x = linalg.spd_solve(S.copy(), b)
     np.testing.assert_allclose(S @ x, b, atol=1e-12 * np.abs(b).max() * np.linalg.cond(S))
 
 
@@ -249,17 +312,17 @@ def test_reduced_newton_solve_solves_the_full_system(n_q):
     solve the full ``(gamma I - J) x = b`` for the real and the complex gamma of a step: random J with the model's
     exact a-rows, residual 1e-14 relative (rounding of a 39-row LU, a few hundred eps at most)."""
     rng = np.random.default_rng(7)
-    n = integrator.N_RIGID + 2 * n_q
+    n = kernel.N_RIGID + 2 * n_q
     J = rng.standard_normal((n, n))
-    J[integrator.N_RIGID : integrator.N_RIGID + n_q] = 0.0
-    J[integrator.N_RIGID : integrator.N_RIGID + n_q, integrator.N_RIGID + n_q :] = np.eye(n_q)
+    J[kernel.N_RIGID : kernel.N_RIGID + n_q] = 0.0
+    J[kernel.N_RIGID : kernel.N_RIGID + n_q, kernel.N_RIGID + n_q :] = np.eye(n_q)
     h = 0.03
-    Lr, pr, Lc, pc, Ja = integrator._newton_matrices(J, h)
+    Lr, pr, Lc, pc, Ja = radau5.newton_matrices(J, h)
     for LU, piv, gamma, b in (
-        (Lr, pr, integrator.MU_REAL / h, rng.standard_normal(n)),
-        (Lc, pc, integrator.MU_COMPLEX / h, rng.standard_normal(n) + 1j * rng.standard_normal(n)),
+        (Lr, pr, radau5.MU_REAL / h, rng.standard_normal(n)),
+        (Lc, pc, radau5.MU_COMPLEX / h, rng.standard_normal(n) + 1j * rng.standard_normal(n)),
     ):
-        x = integrator.newton_solve(LU, piv, Ja, gamma, b)
+        x = radau5.newton_solve(LU, piv, Ja, gamma, b)
         assert np.linalg.norm((gamma * np.eye(n) - J) @ x - b) <= 1e-14 * np.linalg.norm(b)
 
 

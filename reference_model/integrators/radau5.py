@@ -12,6 +12,8 @@ Method (Hairer & Wanner, *Solving ODEs II*, section IV.8, code RADAU5; the step 
   and *reused* across steps: it is recomputed only when the Newton iteration converges slowly (more than two
   iterations with a contraction rate above 1e-3) or fails. Convergence after the first iteration is accepted with
   the previous step's contraction rate (Hairer's ``faccon`` test);
+* the Newton matrices are reduced by the model's modal coordinates, whose rows ``a' = adot`` are exact
+  (:func:`newton_matrices`): the state layout of :data:`reference_model.kernel.N_RIGID`;
 * error control as scipy's ``solve_ivp``: the embedded order-3 estimate ``(mu_r/h I - J)^-1 (f0 + sum e_i z_i/h)``
   (filtered through the Newton matrix, so stiff components do not inflate it) in the RMS norm of
   ``err_i / (atol_i + rtol max(|y_i|, |y_new,i|))``, per-component ``atol``; step-size prediction of Gustafsson
@@ -20,24 +22,38 @@ Method (Hairer & Wanner, *Solving ODEs II*, section IV.8, code RADAU5; the step 
   order of the embedded estimate, i.e. of the tolerance) evaluated at the requested output times inside each step;
   the end of the interval is always a step point.
 
-The integrator works on any compiled right-hand side ``model_rhs(t, y, args) -> ydot`` (a numba function taking a
-tuple of arrays); :func:`model_rhs` is the reference model's (:func:`reference_model.kernel.assemble` and a solve).
-One call integrates one interval without discontinuities (the caller cuts the time line at deployment breakpoints
-and applies the rate jumps, ``reference_model/simulate.py``); the Jacobian and the step size are handed back for
-the next interval.
+It integrates the reference model's right-hand side :func:`reference_model.kernel.model_rhs` only (called directly
+in compiled code, so that numba caches the integrator). One call integrates one interval without discontinuities
+(the caller cuts the time line and applies the rate jumps); the Jacobian and the step size are handed back for the
+next interval (``reference_model.integrators.IntegratorState``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
-from reference_model import kernel
-from reference_model.jit_cache import flush_if_changed
-from reference_model.kernel import njit
+from reference_model import kernel, linalg
+from reference_model.integrators import common
+from reference_model.integrators.common import (
+    EPS,
+    NFEV,
+    NJEV,
+    NLU,
+    NON_FINITE,
+    NREJECT,
+    NSTEP,
+    OK,
+    STEP_TOO_SMALL,
+    all_finite,
+    initial_step,
+    rms,
+    start,
+)
+from reference_model.jit_cache import flush_if_changed, njit
+from reference_model.kernel import N_RIGID, model_rhs
+from reference_model.linalg import lu_factor, lu_solve
 
 #: Radau IIA nodes, error-estimate weights, transformation matrices and dense-output coefficients
 _S6 = 6.0**0.5
@@ -69,35 +85,6 @@ P = np.array(
 NEWTON_MAXITER = 6
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
-EPS = float(np.finfo(float).eps)
-
-#: status codes of :func:`radau5`
-OK = 0
-STEP_TOO_SMALL = 1
-NON_FINITE = 2
-STATUS_TEXT = {
-    OK: "",
-    STEP_TOO_SMALL: "step size became too small",
-    NON_FINITE: "non-finite right-hand side at the initial state",
-}
-#: indices of the counters returned by :func:`radau5`
-NFEV, NJEV, NLU, NSTEP, NREJECT = 0, 1, 2, 3, 4
-
-
-@njit(cache=True)
-def _rms(x):
-    s = 0.0
-    for v in x.ravel():
-        s += v * v
-    return math.sqrt(s / max(x.size, 1))
-
-
-@njit(cache=True)
-def all_finite(x):
-    for v in x.ravel():
-        if not math.isfinite(v):
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -117,27 +104,6 @@ def fd_jacobian(args, t, y, f, atol, rtol):
             J[i, j] = (fj[i] - f[i]) / d
         yp[j] = y[j]
     return J
-
-
-@njit(cache=True)
-def initial_step(args, t0, y0, f0, t_bound, rtol, atol, order):
-    """Hairer's starting-step rule (as scipy's ``select_initial_step``) for an error estimate of ``order``."""
-    interval = abs(t_bound - t0)
-    scale = atol + np.abs(y0) * rtol
-    d0 = _rms(y0 / scale)
-    d1 = _rms(f0 / scale)
-    if d0 < 1e-5 or d1 < 1e-5:
-        h0 = 1e-6
-    else:
-        h0 = 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    f1 = model_rhs(t0 + h0, y0 + h0 * f0, args)
-    d2 = _rms((f1 - f0) / scale) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1.0))
-    return min(100.0 * h0, h1, interval)
 
 
 @njit(cache=True)
@@ -206,121 +172,7 @@ def _newton(args, t, y, h, Z0, scale, tol, Lr, pr, Lc, pc, Ja, faccon):
 
 
 @njit(cache=True)
-def lu_factor(A):
-    """LU factorisation with partial pivoting in place (plain loops: no BLAS threads, real or complex)."""
-    n = A.shape[0]
-    piv = np.empty(n, dtype=np.int64)
-    for k in range(n):
-        p = k
-        big = abs(A[k, k])
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > big:
-                big = abs(A[i, k])
-                p = i
-        piv[k] = p
-        if p != k:
-            for j in range(n):
-                tmp = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = tmp
-        if A[k, k] == 0.0:
-            continue
-        inv = 1.0 / A[k, k]
-        for i in range(k + 1, n):
-            A[i, k] *= inv
-            lik = A[i, k]
-            if lik != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= lik * A[k, j]
-    return A, piv
-
-
-@njit(cache=True)
-def lu_solve(LU, piv, b):
-    """Solve ``A x = b`` from :func:`lu_factor`'s output."""
-    n = LU.shape[0]
-    x = b.copy()
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            tmp = x[k]
-            x[k] = x[p]
-            x[p] = tmp
-    for i in range(n):
-        s = x[i]
-        for j in range(i):
-            s -= LU[i, j] * x[j]
-        x[i] = s
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for j in range(i + 1, n):
-            s -= LU[i, j] * x[j]
-        x[i] = s / LU[i, i]
-    return x
-
-
-@njit(cache=True)
-def spd_solve(A, b):
-    """Solve ``A x = b`` for a symmetric positive definite ``A`` (a mass matrix) by Cholesky, A overwritten: half
-    the work of LU and backward stable without pivoting, also when the hub's inertia is 1e12 times a modal mass
-    (the clamped-root test cases), where unscaled partial pivoting loses digits. A pivot that is not positive
-    (rounding on a singular matrix) falls back to :func:`lu_factor` on A restored from its untouched upper triangle
-    and diagonal."""
-    n = A.shape[0]
-    diag = np.empty(n)
-    for j in range(n):
-        diag[j] = A[j, j]
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= A[j, k] * A[j, k]
-        if not s > 0.0:
-            for i in range(n):
-                A[i, i] = diag[i]
-                for k in range(i + 1, n):
-                    A[k, i] = A[i, k]
-            LU, piv = lu_factor(A)
-            return lu_solve(LU, piv, b)
-        d = math.sqrt(s)
-        A[j, j] = d
-        inv = 1.0 / d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s * inv
-    x = b.copy()
-    for i in range(n):  # L z = b
-        s = x[i]
-        for k in range(i):
-            s -= A[i, k] * x[k]
-        x[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):  # L^T x = z
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * x[k]
-        x[i] = s / A[i, i]
-    return x
-
-
-@njit(cache=True)
-def model_rhs(t, y, args):
-    """The reference model's state derivative (doc 5.1), its arrays as one tuple (``ReferenceModel._args``).
-
-    ``M udot = f`` is solved by :func:`spd_solve` instead of LAPACK, which lets numba cache the compiled integrator
-    (a LAPACK pointer is a dynamic global) and keeps BLAS threads out of the step loop; LSODA calls it too
-    (``ReferenceModel.rhs``), so both integrators integrate the same function."""
-    M, f, fU, H, r_c = kernel.assemble(t, y, *args)
-    return kernel.state_derivative(y, spd_solve(M, f))
-
-
-#: the model's state ``[q (4), omega (3), a (n_q), adot (n_q)]`` (doc 5.1): the first ``N_RIGID`` components, then
-#: the modal coordinates, whose derivatives are the modal rates exactly
-N_RIGID = 7
-
-
-@njit(cache=True)
-def _newton_matrices(J, h):
+def newton_matrices(J, h):
     """LU factors of ``(mu_r / h) I - J`` and ``(mu_c / h) I - J``, reduced by the modal coordinates.
 
     The rows of ``a' = adot`` are exact (``kernel.state_derivative``; their difference quotients are exactly 0 and 1),
@@ -343,7 +195,7 @@ def _newton_matrices(J, h):
 
 @njit(cache=True)
 def _reduced_factor(J, gamma, nq):
-    """LU factors of the reduced Newton matrix of :func:`_newton_matrices` (real or complex ``gamma``)."""
+    """LU factors of the reduced Newton matrix of :func:`newton_matrices` (real or complex ``gamma``)."""
     r = N_RIGID
     v = r + nq  # first row / column of adot in J
     m = r + nq
@@ -361,7 +213,7 @@ def _reduced_factor(J, gamma, nq):
 
 @njit(cache=True)
 def newton_solve(LU, piv, Ja, gamma, b):
-    """Solve ``(gamma I - J) x = b`` from the reduced factors of :func:`_newton_matrices` (``Ja = J[:, a]``)."""
+    """Solve ``(gamma I - J) x = b`` from the reduced factors of :func:`newton_matrices` (``Ja = J[:, a]``)."""
     n = b.size
     r = N_RIGID
     nq = (n - r) // 2
@@ -396,23 +248,7 @@ def _predict_factor(h_abs, h_abs_old, err, err_old):
 
 
 @njit(cache=True)
-def start(args, t0, y0, t_out):
-    """The start both compiled integrators share: a copy of the state, ``f(t0, y0)`` (one call counted), the output
-    rows at times ``<= t0``. Returns ``(counters, Y, t, y, f, k_out)``, ``Y`` the output array (len(t_out), n)."""
-    counters = np.zeros(5, dtype=np.int64)
-    Y = np.empty((t_out.size, y0.size))
-    y = y0.copy()
-    f = model_rhs(t0, y, args)
-    counters[NFEV] += 1
-    k_out = 0
-    while k_out < t_out.size and t_out[k_out] <= t0:
-        Y[k_out] = y
-        k_out += 1
-    return counters, Y, t0, y, f, k_out
-
-
-@njit(cache=True)
-def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_step, fixed):
+def radau_iia(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_step, fixed):
     """Integrate ``y' = model_rhs(t, y, args)`` from ``(t0, y0)`` to ``t_bound`` (> t0) with Radau IIA (order 5).
 
     ``t_out``: increasing output times in ``[t0, t_bound]``; ``h_abs``: first step to try (<= 0: Hairer's starting
@@ -440,7 +276,7 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
         current_jac = False
     lu_valid = False
     h_lu = -1.0
-    Lr, pr, Lc, pc, Ja = _newton_matrices(np.zeros((n, n)), 1.0)
+    Lr, pr, Lc, pc, Ja = newton_matrices(np.zeros((n, n)), 1.0)
     h_abs_old = -1.0
     err_old = -1.0
     have_sol = False
@@ -483,7 +319,7 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
             Z = Z0
             while not converged:
                 if not lu_valid or h_lu != h:
-                    Lr, pr, Lc, pc, Ja = _newton_matrices(J, h)
+                    Lr, pr, Lc, pc, Ja = newton_matrices(J, h)
                     counters[NLU] += 1
                     lu_valid = True
                     h_lu = h
@@ -511,12 +347,12 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
             ZE = (E[0] * Z[0] + E[1] * Z[1] + E[2] * Z[2]) / h
             error = newton_solve(Lr, pr, Ja, MU_REAL / h, f + ZE)
             scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
-            err = _rms(error / scale)
+            err = rms(error / scale)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if rejected and err > 1.0:
                 error = newton_solve(Lr, pr, Ja, MU_REAL / h, model_rhs(t, y + error, args) + ZE)
                 counters[NFEV] += 1
-                err = _rms(error / scale)
+                err = rms(error / scale)
             if fixed:
                 accepted = True
             elif not math.isfinite(err) or err > 1.0:
@@ -569,51 +405,6 @@ def radau5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, J, have_jac, max_ste
     return OK, k_out, Y, t, y, h_abs, J, counters
 
 
-@dataclass
-class IntegratorState:
-    """What one :func:`radau5` call hands to the next interval of the same run."""
-
-    h_abs: float = 0.0
-    jacobian: NDArray[np.float64] | None = None
-    counters: NDArray[np.int64] | None = None
-
-    def add(self, counters: NDArray[np.int64]) -> None:
-        self.counters = counters.copy() if self.counters is None else self.counters + counters
-
-
-def integrate(
-    args: tuple,
-    t0: float,
-    y0: NDArray[np.float64],
-    t_bound: float,
-    t_out: NDArray[np.float64],
-    rtol: float,
-    atol: NDArray[np.float64],
-    state: IntegratorState,
-    max_step: float = np.inf,
-    fixed: bool = False,
-) -> tuple[int, NDArray[np.float64], float, NDArray[np.float64]]:
-    """One interval of the reference model (``args``: ``ReferenceModel._args``) with :func:`radau5`, carrying
-    step size and Jacobian in ``state``. ``fixed``: constant steps ``max_step`` without error control (for
-    convergence-order studies).
-
-    Returns ``(status, Y, t, y)``: the states at the first ``len(Y)`` output times and where the integration
-    stopped (``t_bound`` when ``status == OK``)."""
-    n = y0.size
-    have = state.jacobian is not None and state.jacobian.shape == (n, n)
-    J = state.jacobian if have else np.zeros((n, n))
-    common = compiled_arguments(t0, y0, t_bound, t_out, rtol, atol, state)
-    status, n_out, Y, t, y, h_next, J, counters = radau5(args, *common, J, have, float(max_step), bool(fixed))
-    state.h_abs = float(h_next)
-    state.jacobian = J
-    state.add(counters)
-    return int(status), Y[:n_out], float(t), y
-
-
-def compiled_arguments(t0, y0, t_bound, t_out, rtol, atol, state: IntegratorState) -> tuple:
-    """The arguments the compiled integrators share, as the types they were compiled for."""
-    return (float(t0), np.ascontiguousarray(y0, dtype=float), float(t_bound), np.ascontiguousarray(t_out, dtype=float),
-            float(rtol), np.ascontiguousarray(atol, dtype=float), float(state.h_abs))  # fmt: skip
-
-
-flush_if_changed(globals(), "integrator", [kernel])  # model_rhs compiles the kernel in (reference_model/jit_cache.py)
+#: the other modules compiled into this module's cached functions, which numba's cache does not track (jit_cache.py)
+COMPILED_IN = (kernel, linalg, common)
+flush_if_changed(globals(), "radau5", COMPILED_IN)

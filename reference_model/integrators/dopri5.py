@@ -12,8 +12,9 @@ follows scipy's ``scipy.integrate.RK45``, the same algorithm in Python, whose ta
 
 It suits the runs whose bending vibration is excited above the tolerances anyway (the spinning deployments): every
 step then resolves it, so the stability region of an explicit method costs nothing and the fewer right-hand-side
-calls per unit of accuracy win over Radau IIA's (docs/reference-model.md 5.3). The caller cuts the time line at
-discontinuities, as for :func:`reference_model.integrator.radau5`.
+calls per unit of accuracy win over Radau IIA's (docs/reference-model.md 5.3). Like
+:mod:`reference_model.integrators.radau5` it integrates the reference model's right-hand side
+:func:`reference_model.kernel.model_rhs` only, one interval without discontinuities per call.
 """
 
 from __future__ import annotations
@@ -21,13 +22,24 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.integrate import RK45
 
-from reference_model import integrator, kernel
-from reference_model.integrator import EPS, NFEV, NON_FINITE, NREJECT, NSTEP, OK, STEP_TOO_SMALL, model_rhs
-from reference_model.jit_cache import flush_if_changed
-from reference_model.kernel import njit
+from reference_model import kernel, linalg
+from reference_model.integrators import common
+from reference_model.integrators.common import (
+    EPS,
+    NFEV,
+    NON_FINITE,
+    NREJECT,
+    NSTEP,
+    OK,
+    STEP_TOO_SMALL,
+    all_finite,
+    initial_step,
+    start,
+)
+from reference_model.jit_cache import flush_if_changed, njit
+from reference_model.kernel import model_rhs
 
 #: the Dormand-Prince tableau (nodes, stage coefficients, weights, error weights, dense-output coefficients)
 DP_C = np.ascontiguousarray(RK45.C, dtype=float)
@@ -79,20 +91,20 @@ def _error_norm(K, h, y, y_new, rtol, atol):
 
 
 @njit(cache=True)
-def dopri5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, max_step, fixed):
+def dormand_prince(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, max_step, fixed):
     """Integrate ``y' = model_rhs(t, y, args)`` from ``(t0, y0)`` to ``t_bound`` (> t0) with Dormand-Prince 5(4).
 
     ``t_out``: increasing output times in ``[t0, t_bound]``; ``h_abs``: first step to try (<= 0: Hairer's starting
     rule); ``max_step``: largest step (``fixed``: every step is ``max_step``, accepted without error test).
-    Returns ``(status, n_out, Y, t, y, h_next, counters)`` as :func:`reference_model.integrator.radau5` (no
-    Jacobian; counters NFEV, NJEV = 0, NLU = 0, NSTEP, NREJECT).
+    Returns ``(status, n_out, Y, t, y, h_next, counters)`` as :func:`reference_model.integrators.radau5.radau_iia`
+    (no Jacobian; counters NFEV, NJEV = 0, NLU = 0, NSTEP, NREJECT).
     """
     n = y0.size
-    counters, Y, t, y, f, k_out = integrator.start(args, t0, y0, t_out)
-    if not integrator.all_finite(f):
+    counters, Y, t, y, f, k_out = start(args, t0, y0, t_out)
+    if not all_finite(f):
         return NON_FINITE, k_out, Y, t, y, h_abs, counters
     if h_abs <= 0.0:
-        h_abs = integrator.initial_step(args, t, y, f, t_bound, rtol, atol, 4.0)
+        h_abs = initial_step(args, t, y, f, t_bound, rtol, atol, 4.0)
         counters[NFEV] += 1
     K = np.empty((7, n))
     Q = np.empty((n, 4))
@@ -148,25 +160,6 @@ def dopri5(args, t0, y0, t_bound, t_out, rtol, atol, h_abs, max_step, fixed):
     return OK, k_out, Y, t, y, h_abs, counters
 
 
-def integrate(
-    args: tuple,
-    t0: float,
-    y0: NDArray[np.float64],
-    t_bound: float,
-    t_out: NDArray[np.float64],
-    rtol: float,
-    atol: NDArray[np.float64],
-    state: integrator.IntegratorState,
-    max_step: float = np.inf,
-    fixed: bool = False,
-) -> tuple[int, NDArray[np.float64], float, NDArray[np.float64]]:
-    """One interval with :func:`dopri5`, as :func:`reference_model.integrator.integrate` (``state`` carries the
-    step size; no Jacobian)."""
-    common = integrator.compiled_arguments(t0, y0, t_bound, t_out, rtol, atol, state)
-    status, n_out, Y, t, y, h_next, counters = dopri5(args, *common, float(max_step), bool(fixed))
-    state.h_abs = float(h_next)
-    state.add(counters)
-    return int(status), Y[:n_out], float(t), y
-
-
-flush_if_changed(globals(), "explicit", [kernel, integrator])  # dopri5 compiles both in (reference_model/jit_cache.py)
+#: the other modules compiled into this module's cached functions, which numba's cache does not track (jit_cache.py)
+COMPILED_IN = (kernel, linalg, common)
+flush_if_changed(globals(), "dopri5", COMPILED_IN)
