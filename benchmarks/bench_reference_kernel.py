@@ -66,10 +66,11 @@ def worker() -> None:
 
     model = ReferenceModel(scenarios.load(RHS_CASE))
     y = np.ascontiguousarray(initial_state(model))
-    calls(10.0, y, model._args, 10)
+    args = model.arrays if hasattr(model, "arrays") else model._args  # the kernel's records; before, a flat tuple
+    calls(10.0, y, args, 10)
     n = 20000
     t0 = time.perf_counter()
-    calls(10.0, y, model._args, n)
+    calls(10.0, y, args, n)
     out = {"rhs_us": (time.perf_counter() - t0) / n * 1e6}
     for key, (name, overrides) in CASES.items():
         sc = scenarios.load(name, overrides)

@@ -1,39 +1,24 @@
-"""Compiled core of the reference model: Kane's equations by Gauss quadrature.
+"""Compiled core of the reference model: Kane's equations by Gauss quadrature, and the model's right-hand side.
 
-One function, :func:`assemble`, evaluates ``M(x, t)``, ``f(x, t)`` and the
-coefficient of the deployment accelerations ``f_Udot`` exactly as derived in
-``docs/reference-model.md`` (equation numbers in the comments). It is written
-as plain loops so numba compiles it; with numba absent it runs as (slow) Python.
+:func:`assemble` evaluates ``M(x, t)``, ``f(x, t)`` and the coefficient of the deployment accelerations ``f_Udot``
+exactly as derived in ``docs/reference-model.md`` (equation numbers in the comments), in plain loops that numba
+compiles; :func:`model_rhs` solves ``M udot = f`` and returns the state derivative, the one right-hand side every
+integrator integrates.
 
-Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
-
-* per boom ``b``: ``n_modes[b]`` (0 = rigid), ``q_off[b]`` (offset of its
-  amplitudes in ``a``), ``rho[b]``, ``EI[b, 0:2]`` (v, w), ``L_total[b]``,
-  ``sigma[b]`` (attachment point, hub axes), ``C[b]`` (columns e_x, e_y, e_z),
-  ``prof_t[b, :prof_n[b]]`` / ``prof_L[b, ...]`` the deployment table;
-* the shared basis at ``G`` Gauss points: ``xi``, ``wt``, ``phi``, ``dphi``,
-  ``ddphi`` (G, n), ``fs`` (G, n, n) the foreshortening integrals, ``K`` (n, n);
-* ``orbit = [mu, p, e, n_mean, M0, gravity]``, ``hub = [m_h, M_total]``,
-  ``I_h`` (3, 3), ``flags = [foreshortening, cm_shift]``;
-* tip bodies (doc section 9): ``tip_m[b]`` the tip mass, ``tip_J[b]`` its transverse moment (J_y = J_z) carried
-  by the tip slope (its axial moment is in ``I_h``), ``tip_phi``, ``tip_dphi``, ``tip_ddphi`` (1, n) and
-  ``tip_fs`` (1, n, n) the basis at ``xi = 1``;
-* properties along the material (doc section 10): ``dist_n[b]`` the number of stations (0: uniform, ``rho[b]`` and
-  ``EI[b]`` hold), ``dist_s[b, :dist_n[b]]`` the stations sigma (m, from the material tip), ``dist_v[b, 0:3, ...]``
-  density, EI_v, EI_w there, ``m_mat[b]`` the material's total mass; ``c_basis`` (3 n + n^2, nc) the Chebyshev
-  coefficients on [0, 1] of phi, phi', phi'' and G (rows) for the split rule;
-* the interval being integrated, ``tq = [t_ref, tau_ref (3), slope (3), t_piece]``: the commanded hub torque (doc
-  4.8) on its piece, ``tau_B(t) = tau_ref + slope (t - t_ref)`` (zeros without a torque), and the interval's
-  midpoint ``t_piece``, which selects the deployment profile's piece (:func:`profile_length_rate`; NaN: the piece
-  at t). The caller sets it per cut of the time line; it is the last argument so that the caller can replace it
-  alone.
+Its data is one :class:`ModelArrays` record of named records of arrays and numbers (built once by
+:class:`reference_model.model.ReferenceModel`; numba takes NamedTuples, and caches functions of them because the
+classes live here): the orbit, the hub, the two physics switches, the booms with their deployment tables, the shared
+basis, the tip bodies, the properties along the material, and the interval of the time line being integrated.
+Booms are indexed ``b``; the generalised speeds are ``u = (omega, adot)``, boom ``b``'s amplitudes at ``q_off[b]``.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from reference_model import linalg
 from reference_model.jit_cache import flush_if_changed, njit
@@ -42,6 +27,112 @@ from reference_model.linalg import spd_solve
 #: the state ``[q_BN (4), omega (3), a (n_q), adot (n_q)]`` (doc 5.1): the first ``N_RIGID`` components, then the
 #: modal coordinates, whose derivatives are the modal rates exactly
 N_RIGID = 7
+
+
+class Orbit(NamedTuple):
+    """The Kepler orbit of the system CM (doc 3.1); ``gravity`` false: no tidal field."""
+
+    mu_m3ps2: float
+    semi_latus_rectum_m: float
+    eccentricity: float
+    mean_motion_radps: float
+    mean_anomaly0_rad: float
+    gravity: bool
+
+
+class Hub(NamedTuple):
+    """The hub's mass, the system's total mass ``M`` and the hub-fixed inertia about the hub CM (hub axes): the hub's
+    own plus the constant parts of the tip bodies (docs 9.3-9.4, ``ReferenceModel.hub_inertia_with_tips``)."""
+
+    mass_kg: float
+    total_mass_kg: float
+    inertia_B: NDArray[np.float64]  # (3, 3)
+
+
+class Switches(NamedTuple):
+    """The physics switches of ``[reference]`` that the kernel reads (doc section 6)."""
+
+    foreshortening: bool
+    cm_shift: bool
+
+
+class Booms(NamedTuple):
+    """Per boom ``b``: modes per direction (0 = rigid), offset of its amplitudes in ``a``, the uniform density and
+    stiffnesses (v, w), the material's total length, the attachment point O_b from O_0 and the boom axes (columns
+    e_x, e_y, e_z), both hub axes, and the deployment table ``L(t)`` (its first ``profile_n[b]`` entries)."""
+
+    n_modes: NDArray[np.int64]  # (nb,)
+    q_off: NDArray[np.int64]  # (nb,)
+    density_kgpm: NDArray[np.float64]  # (nb,)
+    EI_Nm2: NDArray[np.float64]  # (nb, 2)
+    length_final_m: NDArray[np.float64]  # (nb,)
+    attach_B: NDArray[np.float64]  # (nb, 3)
+    C_Bb: NDArray[np.float64]  # (nb, 3, 3)
+    profile_t_s: NDArray[np.float64]  # (nb, k)
+    profile_L_m: NDArray[np.float64]  # (nb, k)
+    profile_n: NDArray[np.int64]  # (nb,)
+
+
+class Basis(NamedTuple):
+    """The admissible functions at the ``G`` Gauss points of the fixed rule (doc section 3): points and weights on
+    [0, 1], phi, phi', phi'' (G, n), the foreshortening integrals G(xi) (G, n, n) and ``K = int phi'' phi''^T``."""
+
+    xi: NDArray[np.float64]
+    weight: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    dphi: NDArray[np.float64]
+    ddphi: NDArray[np.float64]
+    G: NDArray[np.float64]
+    K: NDArray[np.float64]
+
+
+class Tips(NamedTuple):
+    """Tip bodies (doc section 9): per boom the mass and the transverse moment ``J_t`` carried by the tip slope (the
+    axial moment is in ``Hub.inertia_B``), and the basis at ``xi = 1`` (phi, phi', phi'' (1, n), G (1, n, n))."""
+
+    mass_kg: NDArray[np.float64]
+    J_t_kgm2: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    dphi: NDArray[np.float64]
+    ddphi: NDArray[np.float64]
+    G: NDArray[np.float64]
+
+
+class Materials(NamedTuple):
+    """Properties along the material (doc section 10): per boom the number of stations (0: uniform, ``Booms``'
+    values hold), the stations' material coordinates sigma (m from the material tip), the density, EI_v, EI_w there
+    (nb, 3, k), the material's total mass, and the Chebyshev coefficients on [0, 1] of phi, phi', phi'' and G
+    (rows; 3 n + n^2) for the rule split at the stations."""
+
+    n_stations: NDArray[np.int64]
+    sigma_m: NDArray[np.float64]
+    values: NDArray[np.float64]
+    mass_kg: NDArray[np.float64]
+    chebyshev: NDArray[np.float64]
+
+
+class Interval(NamedTuple):
+    """The interval of the time line being integrated: the commanded hub torque on its piece (doc 4.8),
+    ``tau_B(t) = tau_ref_B + slope_B (t - t_ref_s)`` (zeros without one), and the interval's midpoint ``t_piece_s``,
+    which selects the deployment profile's piece (:func:`profile_length_rate`; NaN: the piece at t)."""
+
+    t_ref_s: float
+    tau_ref_B: NDArray[np.float64]  # (3,)
+    slope_B: NDArray[np.float64]  # (3,)
+    t_piece_s: float
+
+
+class ModelArrays(NamedTuple):
+    """Everything the kernel reads; the caller replaces ``interval`` per cut of the time line."""
+
+    orbit: Orbit
+    hub: Hub
+    switches: Switches
+    booms: Booms
+    basis: Basis
+    tips: Tips
+    materials: Materials
+    interval: Interval
 
 
 @njit(cache=True)
@@ -67,8 +158,8 @@ def profile_length_rate(t, prof_t, prof_L, n_pts, t_piece):
 
 @njit(cache=True)
 def kepler_position(t, orbit):
-    """Orbit radius and true anomaly at t: ``orbit = [mu, p, e, n_mean, M0, gravity]``."""
-    p, e, nm, M0 = orbit[1], orbit[2], orbit[3], orbit[4]
+    """Orbit radius and true anomaly at t (:class:`Orbit`)."""
+    p, e, nm, M0 = orbit.semi_latus_rectum_m, orbit.eccentricity, orbit.mean_motion_radps, orbit.mean_anomaly0_rad
     M = M0 + nm * t
     E = M + e * math.sin(M)
     for _ in range(50):
@@ -105,7 +196,7 @@ def cross(a, b):
 
 
 @njit(cache=True)
-def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L, prof_n,
+def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, attach, C, prof_t, prof_L, prof_n,
                 xi, wt, phi, dphi, ddphi, fs, foreshortening, row, W, p, pd, pdd, pddU, Ax):  # fmt: skip
     """Quadrature-point kinematics of boom b (doc section 2), written into rows ``row ..`` of the caller's arrays;
     ``rho_pts`` (G,) the density of the material at each point (doc section 10; the boom's ``rho`` at every point
@@ -186,7 +277,7 @@ def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_
             pddb[0] -= cdd * S + 2.0 * cd * DS + c * DDS
             pddUb[0] -= cdd_U * S + c * xidd_U * S1
         for i in range(3):
-            p[r, i] = sigma[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
+            p[r, i] = attach[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
             pd[r, i] = Cb[i, 0] * pdb[0] + Cb[i, 1] * pdb[1] + Cb[i, 2] * pdb[2]
             pdd[r, i] = Cb[i, 0] * pddb[0] + Cb[i, 1] * pddb[1] + Cb[i, 2] * pddb[2]
             pddU[r, i] = Cb[i, 0] * pddUb[0] + Cb[i, 1] * pddUb[1] + Cb[i, 2] * pddUb[2]
@@ -384,11 +475,36 @@ def material_rule(L, s, v, K, xi, wt, phi, dphi, ddphi, fs, c_basis):
 
 
 @njit(cache=True)
-def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
-             xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-             tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
-             dist_n, dist_s, dist_v, m_mat, c_basis, tq):  # fmt: skip
-    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4); returns (M, f, fU, H_B, r_c)."""
+def assemble(t, y, arrays):
+    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4) at (t, y) of :class:`ModelArrays`; returns
+    (M, f, fU, H_B, r_c)."""
+    orbit, hub, booms, basis, tips, mat, iv = (arrays.orbit, arrays.hub, arrays.booms, arrays.basis, arrays.tips,
+                                               arrays.materials, arrays.interval)  # fmt: skip
+    n_modes, q_off, rho, EI, L_total = (
+        booms.n_modes,
+        booms.q_off,
+        booms.density_kgpm,
+        booms.EI_Nm2,
+        booms.length_final_m,
+    )
+    attach, C, prof_t, prof_L, prof_n = (
+        booms.attach_B,
+        booms.C_Bb,
+        booms.profile_t_s,
+        booms.profile_L_m,
+        booms.profile_n,
+    )
+    xi, wt, phi, dphi, ddphi, fs, K = basis.xi, basis.weight, basis.phi, basis.dphi, basis.ddphi, basis.G, basis.K
+    I_h = hub.inertia_B
+    tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs = (
+        tips.mass_kg,
+        tips.J_t_kgm2,
+        tips.phi,
+        tips.dphi,
+        tips.ddphi,
+        tips.G,
+    )
+    dist_n, dist_s, dist_v, m_mat, c_basis = mat.n_stations, mat.sigma_m, mat.values, mat.mass_kg, mat.chebyshev
     nb = n_modes.shape[0]
     n_q = 0
     for b in range(nb):
@@ -399,18 +515,18 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     a = y[7 : 7 + n_q]
     adot = y[7 + n_q : 7 + 2 * n_q]
     C_BN = dcm_from_quat(q)
-    t_piece = tq[7]  # the midpoint of the interval being integrated: the deployment pieces that hold (NaN: at t)
-    foreshortening = flags[0] != 0.0
-    cm = flags[1]
-    M_tot = hub[1]
-    m_h = hub[0]
+    t_piece = iv.t_piece_s  # the midpoint of the interval being integrated: the deployment pieces that hold (NaN: at t)
+    foreshortening = arrays.switches.foreshortening
+    cm = 1.0 if arrays.switches.cm_shift else 0.0
+    M_tot = hub.total_mass_kg
+    m_h = hub.mass_kg
 
     # gravity gradient: mu / R^3 and the local vertical in hub axes (doc 3.1)
     ng2 = 0.0
     o_hat = np.zeros(3)
-    if orbit[5] != 0.0:
+    if orbit.gravity:
         R, nu = kepler_position(t, orbit)
-        ng2 = orbit[0] / R**3
+        ng2 = orbit.mu_m3ps2 / R**3
         oN = np.array([math.cos(nu), math.sin(nu), 0.0])
         for i in range(3):
             o_hat[i] = C_BN[i, 0] * oN[0] + C_BN[i, 1] * oN[1] + C_BN[i, 2] * oN[2]
@@ -447,7 +563,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             Gb = G
             rho_uniform[:] = rho[b]
             L, U = boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, rho_uniform, sigma, C, prof_t, prof_L, prof_n,
+                t, t_piece, a, adot, b, n_modes, q_off, rho_uniform, attach, C, prof_t, prof_L, prof_n,
                 xi, wt, phi, dphi, ddphi, fs, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
             PH[b, :G, :n] = phi[:, :n]
@@ -459,7 +575,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             )
             Gb = xq.shape[0]
             L, U = boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, rho_q, sigma, C, prof_t, prof_L, prof_n,
+                t, t_piece, a, adot, b, n_modes, q_off, rho_q, attach, C, prof_t, prof_L, prof_n,
                 xq, wq, ph, dph, ddph, fq, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
             PH[b, :Gb, :n] = ph[:, :n]
@@ -476,16 +592,17 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         Us[b] = U
         if tip_m[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
             boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, np.ones(1), sigma, C, prof_t, prof_L, prof_n,
+                t, t_piece, a, adot, b, n_modes, q_off, np.ones(1), attach, C, prof_t, prof_L, prof_n,
                 np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening, G_cap,
                 Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
             Ws[b, G_cap] = tip_m[b]
             PH[b, G_cap, :n] = tip_phi[0, :n]
 
-    # system CM and its rates (doc 2.8-2.10); stowed mass at sigma: rho (L_total - L) uniform, the material's
-    # total mass less the deployed part's exact integral with a distribution (10.3). AtW[b] = sum_g W_g A_g, the
-    # mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z: phi).
+    # system CM and its rates (doc 2.8-2.10); stowed mass at the attachment point: rho (L_total - L) uniform, the
+    # material's total mass less the deployed part's exact integral with a distribution (10.3). AtW[b] = sum_g W_g
+    # A_g, the mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z:
+    # phi).
     r_c = np.zeros(3)
     rd_c = np.zeros(3)
     rdd_c = np.zeros(3)
@@ -515,7 +632,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             for k in range(n):
                 sWph[k] += W * PH[b, g, k]
         for i in range(3):
-            r_c[i] += m_stow[b] * sigma[b, i]
+            r_c[i] += m_stow[b] * attach[b, i]
             rdd_c[i] += rho_exit[b] * Us[b] * Us[b] * Cb[i, 0]  # momentum flux of emerging material
             rdd_cU[b, i] *= cm / M_tot
             for m in range(2 * n):
@@ -537,11 +654,11 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     c2 = cross(o_hat, Io)
     for i in range(3):
         H[i] += Iw[i]
-        # the commanded hub torque (doc 4.8), hub axes, linear on the current piece: tq = [t_ref, tau_ref, slope]
-        f[i] += -c1[i] + 3.0 * ng2 * c2[i] + tq[1 + i] + tq[4 + i] * (t - tq[0])
+        # the commanded hub torque (doc 4.8), hub axes, linear on the current piece
+        f[i] += -c1[i] + 3.0 * ng2 * c2[i] + iv.tau_ref_B[i] + iv.slope_B[i] * (t - iv.t_ref_s)
         for j in range(3):
             M[i, j] += I_h[i, j]
-    # point masses fixed in B: hub CM at -r_c, stowed masses at sigma - r_c.
+    # point masses fixed in B: hub CM at -r_c, stowed masses at r_Ob - r_c.
     # Terms in the CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2).
     r = np.empty(3)
     for pm in range(nb + 1):
@@ -552,7 +669,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         else:
             m = m_stow[pm - 1]
             for i in range(3):
-                r[i] = sigma[pm - 1, i] - r_c[i]
+                r[i] = attach[pm - 1, i] - r_c[i]
         if m == 0.0:
             continue
         r0, r1, r2 = r[0], r[1], r[2]
@@ -592,9 +709,9 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         n = n_modes[b]
         o = 3 + q_off[b]
         Cb = C[b]
-        # momentum given to the emerging material (doc 4.4): (sigma - r_c) x rho U^2 e_x
+        # momentum given to the emerging material (doc 4.4): (r_Ob - r_c) x rho U^2 e_x
         th = rho_exit[b] * Us[b] * Us[b]
-        x0, x1, x2 = sigma[b, 0] - r_c[0], sigma[b, 1] - r_c[1], sigma[b, 2] - r_c[2]
+        x0, x1, x2 = attach[b, 0] - r_c[0], attach[b, 1] - r_c[1], attach[b, 2] - r_c[2]
         f[0] -= th * (x1 * Cb[2, 0] - x2 * Cb[1, 0])
         f[1] -= th * (x2 * Cb[0, 0] - x0 * Cb[2, 0])
         f[2] -= th * (x0 * Cb[1, 0] - x1 * Cb[0, 0])
@@ -768,13 +885,39 @@ def state_derivative(y, udot):
 
 @njit(cache=True)
 def model_rhs(t, y, args):
-    """The reference model's state derivative (doc 5.1), its arrays as one tuple (``ReferenceModel._args``).
+    """The reference model's state derivative (doc 5.1) at (t, y) of :class:`ModelArrays` (``ReferenceModel.arrays``).
 
     ``M udot = f`` is solved by :func:`linalg.spd_solve` instead of LAPACK, which lets numba cache the compiled
     integrators that call this function; LSODA calls it too (``ReferenceModel.rhs``), so every method integrates the
     same function."""
-    M, f, fU, H, r_c = assemble(t, y, *args)
+    M, f, fU, H, r_c = assemble(t, y, args)
     return state_derivative(y, spd_solve(M, f))
+
+
+def as_tuples(arrays: ModelArrays) -> tuple:
+    """The records' fields as plain nested tuples, for calls from Python: numba types a plain tuple of arrays in C
+    and a NamedTuple in Python, 3 us against 8 us per call (measured for these records), which LSODA and the driven
+    hub pay on every right-hand-side call. :func:`rhs_of_tuples` and :func:`assemble_of_tuples` name them again."""
+    return tuple(tuple(record) for record in arrays)
+
+
+@njit(cache=True)
+def from_tuples(fields):
+    """The :class:`ModelArrays` of :func:`as_tuples`'s fields (compiled: the records are built in registers)."""
+    return ModelArrays(Orbit(*fields[0]), Hub(*fields[1]), Switches(*fields[2]), Booms(*fields[3]),
+                       Basis(*fields[4]), Tips(*fields[5]), Materials(*fields[6]), Interval(*fields[7]))  # fmt: skip
+
+
+@njit(cache=True)
+def rhs_of_tuples(t, y, fields):
+    """:func:`model_rhs` called from Python with :func:`as_tuples`'s fields."""
+    return model_rhs(t, y, from_tuples(fields))
+
+
+@njit(cache=True)
+def assemble_of_tuples(t, y, fields):
+    """:func:`assemble` called from Python with :func:`as_tuples`'s fields."""
+    return assemble(t, y, from_tuples(fields))
 
 
 #: the other modules compiled into this module's cached functions, which numba's cache does not track (jit_cache.py)

@@ -12,6 +12,7 @@ then ``n`` for w.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,7 @@ class BoomModel:
     flexible: bool
     n: int  # modes per direction (0 for a rigid boom)
     q_slice: slice  # this boom's amplitudes in the stacked a-vector
-    sigma_B: NDArray[np.float64]  # attachment point from O_0 (zero with offsets off)
+    attach_B: NDArray[np.float64]  # attachment point O_i from O_0 (zero with offsets off)
     C_Bb: NDArray[np.float64]  # boom axes -> hub axes (columns e_x, e_y, e_z)
 
 
@@ -59,21 +60,23 @@ class ReferenceModel:
                     flexible=not spec.rigid,
                     n=nb,
                     q_slice=slice(start, start + 2 * nb),
-                    sigma_B=np.array(spec.attach_m) if opts.offsets else np.zeros(3),
+                    attach_B=np.array(spec.attach_m) if opts.offsets else np.zeros(3),
                     C_Bb=spec.axes_B.T.copy(),
                 )
             )
             start += 2 * nb
         self.n_q = start
-        self.n_u = 3 + self.n_q
-        self.n_y = 7 + 2 * self.n_q
-        self.hub_mass = scenario.hub.mass_kg
-        self.hub_inertia = scenario.hub.inertia
-        self.total_mass = scenario.total_mass_kg
-        self._args = self._pack()
+        self.n_y = kernel.N_RIGID + 2 * self.n_q
+        self._use(self._pack())
 
-    def _pack(self) -> tuple:
-        """Arrays in the order of :func:`kernel.assemble`'s arguments."""
+    def _use(self, arrays: kernel.ModelArrays) -> None:
+        """Make ``arrays`` the kernel's data: ``self.arrays`` for the compiled integrators, and its fields as plain
+        tuples for the calls from Python (:func:`kernel.as_tuples`)."""
+        self.arrays = arrays
+        self._fields = kernel.as_tuples(arrays)
+
+    def _pack(self) -> kernel.ModelArrays:
+        """The kernel's records of this scenario and these options."""
         sc, B, nb = self.scenario, self.basis, len(self.booms)
         k_max = max([len(b.spec.profile.t_s) for b in self.booms] + [2])
         prof_t = np.zeros((nb, k_max))
@@ -83,48 +86,54 @@ class ReferenceModel:
             prof_t[b.index, :k] = b.spec.profile.t_s
             prof_L[b.index, :k] = b.spec.profile.length_m
         kep = self.orbit
-        return (
-            np.array([b.n for b in self.booms], dtype=np.int64),
-            np.array([b.q_slice.start for b in self.booms], dtype=np.int64),
-            np.array([b.spec.density_kgpm for b in self.booms], dtype=float),
-            np.array([[b.spec.bending_stiffness_v_Nm2, b.spec.bending_stiffness_w_Nm2] for b in self.booms]).reshape(
-                nb, 2
+        booms = kernel.Booms(
+            n_modes=np.array([b.n for b in self.booms], dtype=np.int64),
+            q_off=np.array([b.q_slice.start for b in self.booms], dtype=np.int64),
+            density_kgpm=np.array([b.spec.density_kgpm for b in self.booms], dtype=float),
+            EI_Nm2=np.array(
+                [[b.spec.bending_stiffness_v_Nm2, b.spec.bending_stiffness_w_Nm2] for b in self.booms]
+            ).reshape(nb, 2),
+            length_final_m=np.array([b.spec.total_length_m for b in self.booms], dtype=float),
+            attach_B=np.array([b.attach_B for b in self.booms], dtype=float).reshape(nb, 3),
+            C_Bb=np.array([b.C_Bb for b in self.booms], dtype=float).reshape(nb, 3, 3),
+            profile_t_s=prof_t,
+            profile_L_m=prof_L,
+            profile_n=np.array([len(b.spec.profile.t_s) for b in self.booms], dtype=np.int64),
+        )
+        basis = kernel.Basis(
+            xi=B.xi,
+            weight=B.weight,
+            phi=np.ascontiguousarray(B.phi),
+            dphi=np.ascontiguousarray(B.dphi),
+            ddphi=np.ascontiguousarray(B.ddphi),
+            G=np.ascontiguousarray(B.foreshortening),
+            K=np.ascontiguousarray(B.stiffness),
+        )
+        return kernel.ModelArrays(
+            orbit=kernel.Orbit(
+                mu_m3ps2=float(kep.mu_m3ps2),
+                semi_latus_rectum_m=float(kep.semi_latus_rectum_m),
+                eccentricity=float(kep.eccentricity),
+                mean_motion_radps=float(kep.mean_motion_radps),
+                mean_anomaly0_rad=float(kep.mean_anomaly0_rad),
+                gravity=bool(sc.orbit.gravity),
             ),
-            np.array([b.spec.total_length_m for b in self.booms], dtype=float),
-            np.array([b.sigma_B for b in self.booms], dtype=float).reshape(nb, 3),
-            np.array([b.C_Bb for b in self.booms], dtype=float).reshape(nb, 3, 3),
-            prof_t,
-            prof_L,
-            np.array([len(b.spec.profile.t_s) for b in self.booms], dtype=np.int64),
-            B.xi,
-            B.weight,
-            np.ascontiguousarray(B.phi),
-            np.ascontiguousarray(B.dphi),
-            np.ascontiguousarray(B.ddphi),
-            np.ascontiguousarray(B.foreshortening),
-            np.ascontiguousarray(B.stiffness),
-            np.array(
-                [
-                    kep.mu_m3ps2,
-                    kep.semi_latus_rectum_m,
-                    kep.eccentricity,
-                    kep.mean_motion_radps,
-                    kep.mean_anomaly0_rad,
-                    1.0 if sc.orbit.gravity else 0.0,
-                ]
+            hub=kernel.Hub(
+                mass_kg=float(sc.hub.mass_kg),
+                total_mass_kg=float(sc.total_mass_kg),
+                inertia_B=np.ascontiguousarray(self.hub_inertia_with_tips()),
             ),
-            np.array([sc.hub.mass_kg, sc.total_mass_kg]),
-            np.ascontiguousarray(self.hub_inertia_with_tips()),
-            np.array([1.0 if self.opts.foreshortening else 0.0, 1.0 if self.opts.cm_shift else 0.0]),
-            *self._tip_arrays(),
-            *self._distribution_arrays(),
-            np.array([0.0] * 7 + [np.nan]),  # the interval being integrated (set_interval), last: none yet
+            switches=kernel.Switches(foreshortening=bool(self.opts.foreshortening), cm_shift=bool(self.opts.cm_shift)),
+            booms=booms,
+            basis=basis,
+            tips=self._tips(),
+            materials=self._materials(),
+            interval=kernel.Interval(0.0, np.zeros(3), np.zeros(3), math.nan),  # set_interval: none yet
         )
 
-    def _distribution_arrays(self) -> tuple:
-        """``dist_n, dist_s, dist_v, m_mat, c_basis`` of :func:`kernel.assemble` (doc section
-        10): each boom's stations and property values along its material (0 stations: uniform), its material's
-        total mass, and the basis's Chebyshev series for the rule split at the stations."""
+    def _materials(self) -> kernel.Materials:
+        """Each boom's stations and property values along its material (0 stations: uniform), its material's total
+        mass, and the basis's Chebyshev series for the rule split at the stations (doc section 10)."""
         nb = len(self.booms)
         dists = [b.spec.distribution for b in self.booms]
         k_max = max([len(d.sigma_m) for d in dists if d is not None] + [2])
@@ -146,7 +155,7 @@ class ReferenceModel:
             c_basis = np.vstack((c_phi, c_dphi, c_ddphi, c_fs.reshape(B.n * B.n, -1)))
         else:
             c_basis = np.zeros((3 * B.n + B.n * B.n, 1))
-        return (dist_n, dist_s, dist_v, m_mat, np.ascontiguousarray(c_basis))
+        return kernel.Materials(dist_n, dist_s, dist_v, m_mat, np.ascontiguousarray(c_basis))
 
     def hub_inertia_with_tips(self) -> NDArray[np.float64]:
         """Hub inertia plus each tip body's axial moment J_x e_x e_x^T (doc 9.3: a boom without torsion turns its
@@ -164,21 +173,21 @@ class ReferenceModel:
                 J += (Jy - Jz) * np.outer(ey, ey)
         return J
 
-    def _tip_arrays(self) -> tuple:
-        """``tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs`` of :func:`kernel.assemble` (doc section 9)."""
+    def _tips(self) -> kernel.Tips:
+        """The tip bodies' masses and transverse moments, and the basis at xi = 1 (doc section 9)."""
         B = self.basis
         one = np.ones(1)
         fs1 = foreshortening_integrals(B.kind, B.n, one)
-        return (
-            np.array([b.spec.tip_mass_kg for b in self.booms], dtype=float),
+        return kernel.Tips(
+            mass_kg=np.array([b.spec.tip_mass_kg for b in self.booms], dtype=float),
             # the transverse moment on the tip tangent (doc 9.3): J_y = J_z on a flexible boom (capability
             # asymmetric_tip_inertia_on_flexible_booms is not declared), J_z on a rigid one, whose J_y - J_z is in the
             # hub's inertia (doc 9.4); the two are the same number when J_y = J_z
-            np.array([b.spec.tip_inertia_kgm2[1 if b.flexible else 2] for b in self.booms], dtype=float),
-            np.ascontiguousarray(evaluate(B.kind, B.n, one, 0)),
-            np.ascontiguousarray(evaluate(B.kind, B.n, one, 1)),
-            np.ascontiguousarray(evaluate(B.kind, B.n, one, 2)),
-            np.ascontiguousarray(fs1),
+            J_t_kgm2=np.array([b.spec.tip_inertia_kgm2[1 if b.flexible else 2] for b in self.booms], dtype=float),
+            phi=np.ascontiguousarray(evaluate(B.kind, B.n, one, 0)),
+            dphi=np.ascontiguousarray(evaluate(B.kind, B.n, one, 1)),
+            ddphi=np.ascontiguousarray(evaluate(B.kind, B.n, one, 2)),
+            G=np.ascontiguousarray(fs1),
         )
 
     def set_interval(self, t0: float, t1: float) -> None:
@@ -188,34 +197,26 @@ class ReferenceModel:
         at the end of the interval gets the left limits there, not the next piece's values
         (``kernel.profile_length_rate``)."""
         spec = self.scenario.hub_torque
-        tq = np.zeros(8)
-        tq[7] = 0.5 * (t0 + t1)
+        t_mid = 0.5 * (t0 + t1)
+        tau, slope, t_ref = np.zeros(3), np.zeros(3), 0.0
         if spec is not None:
-            t_ref, tau, slope = spec.piece_at(0.5 * (t0 + t1))
-            tq[0], tq[1:4], tq[4:7] = t_ref, tau, slope
-        self._args = (*self._args[:-1], tq)
-
-    def torque_B(self, t: float) -> NDArray[np.float64]:
-        """The commanded hub torque of the current piece at t (hub axes; zeros without one)."""
-        tq = self._args[-1]
-        return tq[1:4] + tq[4:7] * (t - tq[0])
+            t_ref, tau, slope = spec.piece_at(t_mid)
+        interval = kernel.Interval(float(t_ref), np.array(tau, dtype=float), np.array(slope, dtype=float), float(t_mid))
+        self._use(self.arrays._replace(interval=interval))
 
     def lengths(self, t: float) -> NDArray[np.float64]:
         return np.array([b.spec.profile.length_at(t) for b in self.booms], dtype=float)
-
-    def rates(self, t: float) -> NDArray[np.float64]:
-        return np.array([b.spec.profile.rate_at(t) for b in self.booms], dtype=float)
 
     def unpack(self, y: NDArray[np.float64]):
         return y[0:4], y[4:7], y[7 : 7 + self.n_q], y[7 + self.n_q :]
 
     def assemble(self, t: float, y: NDArray[np.float64]):
         """``(M, f, f_Udot, H_B, r_c)`` of Kane's equations at (t, y); see :func:`kernel.assemble`."""
-        return kernel.assemble(float(t), np.ascontiguousarray(y, dtype=float), *self._args)
+        return kernel.assemble_of_tuples(float(t), np.ascontiguousarray(y, dtype=float), self._fields)
 
     def rhs(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """State derivative (doc 5.1): the compiled right-hand side the compiled integrators call too."""
-        return kernel.model_rhs(float(t), y, self._args)
+        return kernel.rhs_of_tuples(float(t), y, self._fields)
 
     def angular_momentum_N(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
         """System angular momentum about the system CM, inertial components (doc eq. 4.1)."""

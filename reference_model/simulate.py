@@ -144,7 +144,7 @@ def _shape_points(model: ReferenceModel, b: Any, L: float, a: NDArray[np.float64
         pts_b[:, 2] = phi @ a[n:]
         if model.opts.foreshortening:  # u_f = (1/2L) sum_d a_d^T G(xi) a_d, doc eq. 2.5
             pts_b[:, 0] -= (G @ a[:n] @ a[:n] + G @ a[n:] @ a[n:]) / (2.0 * L)
-    return b.sigma_B + pts_b @ b.C_Bb.T
+    return b.attach_B + pts_b @ b.C_Bb.T
 
 
 COMPILED_METHODS = integrators.METHODS
@@ -233,7 +233,7 @@ class _Chunk:
 def _compiled_chunk(
     model: ReferenceModel, t0: float, y0, t1: float, t_eval, rtol: float, atol, state, method: str
 ) -> _Chunk:
-    status, Y, t_stop, y_stop = integrators.integrate(method, model._args, t0, y0, t1, t_eval, rtol, atol, state)
+    status, Y, t_stop, y_stop = integrators.integrate(method, model.arrays, t0, y0, t1, t_eval, rtol, atol, state)
     return _Chunk(status, np.asarray(t_eval[: len(Y)], dtype=float), Y, t_stop, y_stop)
 
 

@@ -21,7 +21,7 @@ def _fixed_step_run(model: ReferenceModel, y0: np.ndarray, t_end: float, h: floa
     state = integrators.IntegratorState()
     atol = np.full(model.n_y, 1e-12)
     status, _, t, y = integrators.integrate(
-        method, model._args, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True
+        method, model.arrays, 0.0, y0, t_end, np.array([t_end]), 1e-12, atol, state, max_step=h, fixed=True
     )
     assert status == integrators.OK and t == t_end
     return y
@@ -71,10 +71,10 @@ def test_stiff_cantilever_stays_bounded_where_explicit_fails():
     with np.errstate(all="ignore"):
         for k in range(n):  # RK4 on the same right-hand side
             t = k * h
-            k1 = kernel.model_rhs(t, z, model._args)
-            k2 = kernel.model_rhs(t + h / 2, z + h / 2 * k1, model._args)
-            k3 = kernel.model_rhs(t + h / 2, z + h / 2 * k2, model._args)
-            k4 = kernel.model_rhs(t + h, z + h * k3, model._args)
+            k1 = kernel.model_rhs(t, z, model.arrays)
+            k2 = kernel.model_rhs(t + h / 2, z + h / 2 * k1, model.arrays)
+            k3 = kernel.model_rhs(t + h / 2, z + h / 2 * k2, model.arrays)
+            k4 = kernel.model_rhs(t + h, z + h * k3, model.arrays)
             z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             if not np.all(np.isfinite(z)):
                 break
