@@ -10,6 +10,12 @@ Its data is one :class:`ModelArrays` record of named records of arrays and numbe
 classes live here): the orbit, the hub, the two physics switches, the booms with their deployment tables, the shared
 basis, the tip bodies, the properties along the material, and the interval of the time line being integrated.
 Booms are indexed ``b``; the generalised speeds are ``u = (omega, adot)``, boom ``b``'s amplitudes at ``q_off[b]``.
+
+:func:`assemble` is the sequence of the derivation's sections, one compiled function each (the tidal field, the
+kinematics of the mass points, the system CM, the hub, the hub-fixed point masses, the emerging material, the boom
+points' sums, the tip bodies, the CM-shift coupling, the strain energy). numba inlines the sections into it
+(``inline="always"``, at its IR level): as separate calls they passed the records by value and made a right-hand
+side 15-20 % slower (measured). One module, because numba's cache is keyed per file (``jit_cache.py``).
 """
 
 from __future__ import annotations
@@ -157,6 +163,12 @@ def profile_length_rate(t, prof_t, prof_L, n_pts, t_piece):
 
 
 @njit(cache=True)
+def boom_length_rate(t, booms, b, t_piece):
+    """Boom b's deployed length and its rate at t on the piece selected by ``t_piece`` (:func:`profile_length_rate`)."""
+    return profile_length_rate(t, booms.profile_t_s[b], booms.profile_L_m[b], booms.profile_n[b], t_piece)
+
+
+@njit(cache=True)
 def kepler_position(t, orbit):
     """Orbit radius and true anomaly at t (:class:`Orbit`)."""
     p, e, nm, M0 = orbit.semi_latus_rectum_m, orbit.eccentricity, orbit.mean_motion_radps, orbit.mean_anomaly0_rad
@@ -196,23 +208,20 @@ def cross(a, b):
 
 
 @njit(cache=True)
-def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, attach, C, prof_t, prof_L, prof_n,
-                xi, wt, phi, dphi, ddphi, fs, foreshortening, row, W, p, pd, pdd, pddU, Ax):  # fmt: skip
-    """Quadrature-point kinematics of boom b (doc section 2), written into rows ``row ..`` of the caller's arrays;
-    ``rho_pts`` (G,) the density of the material at each point (doc section 10; the boom's ``rho`` at every point
-    for a uniform boom).
+def boom_points(L, U, a, adot, o, n, attach_b, Cb, rho_pts, xi, wt, phi, dphi, ddphi, fs, foreshortening, row,
+                W, p, pd, pdd, pddU, Ax):  # fmt: skip
+    """Quadrature-point kinematics of a boom of length L deploying at U (doc section 2), its ``n`` modes per
+    direction at ``a[o:]``, attached at ``attach_b`` with axes ``Cb``, at the points ``xi`` (weights ``wt``, the
+    basis there), written into rows ``row ..`` of the caller's arrays; ``rho_pts`` (G,) the density of the material
+    at each point (doc section 10; the boom's ``rho`` at every point for a uniform boom).
 
     Fills W (mass the point stands for), p, pdot, pddot_rest, pddot_U (hub axes) and ``Ax``, the partial
     velocities of the point's velocity along the boom axis e_x with respect to the modal rates (2.7), boom axes.
     The other two components of the partial velocities are the shape functions themselves (e_y for the v
     coordinates, e_z for the w ones), which the caller takes from ``phi``; keeping the partial velocities in boom
-    axes lets the caller's sums use that sparsity. Returns L, U.
+    axes lets the caller's sums use that sparsity.
     """
     G = xi.shape[0]
-    n = n_modes[b]
-    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
-    Cb = C[b]
-    o = q_off[b]
     pb = np.empty(3)
     pdb = np.empty(3)
     pddb = np.empty(3)
@@ -277,22 +286,21 @@ def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, attach, C, prof
             pddb[0] -= cdd * S + 2.0 * cd * DS + c * DDS
             pddUb[0] -= cdd_U * S + c * xidd_U * S1
         for i in range(3):
-            p[r, i] = attach[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
+            p[r, i] = attach_b[i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
             pd[r, i] = Cb[i, 0] * pdb[0] + Cb[i, 1] * pdb[1] + Cb[i, 2] * pdb[2]
             pdd[r, i] = Cb[i, 0] * pddb[0] + Cb[i, 1] * pddb[1] + Cb[i, 2] * pddb[2]
             pddU[r, i] = Cb[i, 0] * pddUb[0] + Cb[i, 1] * pddUb[1] + Cb[i, 2] * pddUb[2]
-    return L, U
 
 
 @njit(cache=True)
-def tip_slope(t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, dphi1, foreshortening):
+def tip_slope(t, t_piece, a, adot, b, booms, dphi1, foreshortening):
     """Unit tangent ``t`` of boom b at its tip and its material rates, hub axes (doc 9.2).
 
     Returns t, t', t''_rest, t''_U (3,) and the partial velocities A_t = d t' / d adot (3, 2n).
     """
-    n = n_modes[b]
-    o = q_off[b]
-    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
+    n = booms.n_modes[b]
+    o = booms.q_off[b]
+    L, U = boom_length_rate(t, booms, b, t_piece)
     tb = np.zeros(3)
     tdb = np.zeros(3)
     tddb = np.zeros(3)
@@ -318,7 +326,7 @@ def tip_slope(t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n,
         for d in range(2):
             for k in range(n):
                 A[0, d * n + k] = -tb[1 + d] * dphi1[0, k] / L
-    Cb = C[b]
+    Cb = booms.C_Bb[b]
     Ah = np.zeros((3, 2 * n))
     out = np.zeros((4, 3))
     for i in range(3):
@@ -474,54 +482,10 @@ def material_rule(L, s, v, K, xi, wt, phi, dphi, ddphi, fs, c_basis):
     return xq, wq, ph, dph, ddph, fq, rho_q, EI_q
 
 
-@njit(cache=True)
-def assemble(t, y, arrays):
-    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4) at (t, y) of :class:`ModelArrays`; returns
-    (M, f, fU, H_B, r_c)."""
-    orbit, hub, booms, basis, tips, mat, iv = (arrays.orbit, arrays.hub, arrays.booms, arrays.basis, arrays.tips,
-                                               arrays.materials, arrays.interval)  # fmt: skip
-    n_modes, q_off, rho, EI, L_total = (
-        booms.n_modes,
-        booms.q_off,
-        booms.density_kgpm,
-        booms.EI_Nm2,
-        booms.length_final_m,
-    )
-    attach, C, prof_t, prof_L, prof_n = (
-        booms.attach_B,
-        booms.C_Bb,
-        booms.profile_t_s,
-        booms.profile_L_m,
-        booms.profile_n,
-    )
-    xi, wt, phi, dphi, ddphi, fs, K = basis.xi, basis.weight, basis.phi, basis.dphi, basis.ddphi, basis.G, basis.K
-    I_h = hub.inertia_B
-    tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs = (
-        tips.mass_kg,
-        tips.J_t_kgm2,
-        tips.phi,
-        tips.dphi,
-        tips.ddphi,
-        tips.G,
-    )
-    dist_n, dist_s, dist_v, m_mat, c_basis = mat.n_stations, mat.sigma_m, mat.values, mat.mass_kg, mat.chebyshev
-    nb = n_modes.shape[0]
-    n_q = 0
-    for b in range(nb):
-        n_q += 2 * n_modes[b]
-    n_u = 3 + n_q
-    q = y[0:4]
-    w = y[4:7].copy()
-    a = y[7 : 7 + n_q]
-    adot = y[7 + n_q : 7 + 2 * n_q]
-    C_BN = dcm_from_quat(q)
-    t_piece = iv.t_piece_s  # the midpoint of the interval being integrated: the deployment pieces that hold (NaN: at t)
-    foreshortening = arrays.switches.foreshortening
-    cm = 1.0 if arrays.switches.cm_shift else 0.0
-    M_tot = hub.total_mass_kg
-    m_h = hub.mass_kg
-
-    # gravity gradient: mu / R^3 and the local vertical in hub axes (doc 3.1)
+@njit(inline="always")
+def tidal_field(t, orbit, C_BN):
+    """The gravity gradient's ``mu / R^3`` and the local vertical in hub axes at t (doc 3.1); zeros with gravity
+    off."""
     ng2 = 0.0
     o_hat = np.zeros(3)
     if orbit.gravity:
@@ -530,23 +494,53 @@ def assemble(t, y, arrays):
         oN = np.array([math.cos(nu), math.sin(nu), 0.0])
         for i in range(3):
             o_hat[i] = C_BN[i, 0] * oN[0] + C_BN[i, 1] * oN[1] + C_BN[i, 2] * oN[2]
+    return ng2, o_hat
 
-    G = xi.shape[0]
-    # a boom with properties along its material has its own rule, split at its deployed stations (doc 10.2)
+
+@njit(inline="always")
+def rule_points(t, booms, basis, mat, t_piece):
+    """The most points a boom's rule has at t: the fixed rule's ``G``, or ``G`` per piece of a rule split at the
+    deployed stations of a boom's material (doc 10.2)."""
+    G = basis.xi.shape[0]
     G_cap = G
-    for b in range(nb):
-        if dist_n[b] > 0:
-            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
-            G_cap = max(G_cap, G * material_pieces(L, dist_s[b], dist_n[b]))
-    Gp = G_cap + 1  # point G_cap of each boom is its tip mass (doc 9.1): a material point at xi = 1 of mass tip_m[b]
-    n_max = 0
-    for b in range(nb):
-        n_max = max(n_max, n_modes[b])
+    for b in range(booms.n_modes.shape[0]):
+        if mat.n_stations[b] > 0:
+            L, _ = boom_length_rate(t, booms, b, t_piece)
+            G_cap = max(G_cap, G * material_pieces(L, mat.sigma_m[b], mat.n_stations[b]))
+    return G_cap
+
+
+@njit(inline="always")
+def material_stiffness(Kd, EI_q, ddph, wq, n):
+    """(10.4) ``K_d = int EI_d(sigma) phi'' phi''^T dxi`` of one boom over its split rule, into ``Kd`` (2, n, n)."""
+    Gb = wq.shape[0]
+    for d in range(2):
+        for k in range(n):
+            for kk in range(k, n):
+                kacc = 0.0
+                for g in range(Gb):
+                    kacc += EI_q[g, d] * ddph[g, k] * ddph[g, kk] * wq[g]
+                Kd[d, k, kk] = kacc
+                Kd[d, kk, k] = kacc
+
+
+@njit(inline="always")
+def boom_kinematics(t, a, adot, arrays, G_cap, n_max):
+    """The kinematics of every boom's mass points (doc section 2): per boom b and point g (the rule's points, then
+    the tip mass at row ``G_cap``, doc 9.1) the mass W, position, velocity and acceleration parts (hub axes), the
+    axial partial velocities Ax (boom axes) and the shape functions PH (the transverse partial velocities; doc 2.7);
+    per boom the length and its rate, the stiffness integrals of a boom with a distribution (10.4) and the density
+    of the material at the exit (10.3)."""
+    booms, basis, tips, mat = arrays.booms, arrays.basis, arrays.tips, arrays.materials
+    t_piece = arrays.interval.t_piece_s
+    foreshortening = arrays.switches.foreshortening
+    xi, wt, phi, dphi, ddphi, fs = basis.xi, basis.weight, basis.phi, basis.dphi, basis.ddphi, basis.G
+    nb = booms.n_modes.shape[0]
+    G = xi.shape[0]
+    Gp = G_cap + 1
     nK = max(n_max, 1)
-    Kd = np.zeros((nb, 2, nK, nK))  # (10.4) the stiffness integrals of a boom with a distribution
-    rho_exit = np.zeros(nb)  # density of the material at the exit, sigma = L (10.3)
-    # per boom and point: mass, position, velocity and acceleration parts (hub axes), the axial partial velocities
-    # Ax (boom axes) and the shape functions PH (the transverse partial velocities; doc 2.7)
+    Kd = np.zeros((nb, 2, nK, nK))
+    rho_exit = np.zeros(nb)
     Ws = np.zeros((nb, Gp))
     P = np.zeros((nb, Gp, 3))
     PD = np.zeros((nb, Gp, 3))
@@ -558,51 +552,54 @@ def assemble(t, y, arrays):
     Us = np.zeros(nb)
     rho_uniform = np.empty(G)
     for b in range(nb):
-        n = n_modes[b]
-        if dist_n[b] == 0:  # uniform: the fixed rule, the boom's density at every point
-            Gb = G
-            rho_uniform[:] = rho[b]
-            L, U = boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, rho_uniform, attach, C, prof_t, prof_L, prof_n,
-                xi, wt, phi, dphi, ddphi, fs, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
-            )  # fmt: skip
-            PH[b, :G, :n] = phi[:, :n]
-            rho_exit[b] = rho[b]
-        else:
-            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
-            xq, wq, ph, dph, ddph, fq, rho_q, EI_q = material_rule(
-                L, dist_s[b], dist_v[b], dist_n[b], xi, wt, phi, dphi, ddphi, fs, c_basis
-            )
-            Gb = xq.shape[0]
-            L, U = boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, rho_q, attach, C, prof_t, prof_L, prof_n,
-                xq, wq, ph, dph, ddph, fq, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
-            )  # fmt: skip
-            PH[b, :Gb, :n] = ph[:, :n]
-            rho_exit[b] = material_value(L, dist_s[b], dist_v[b, 0], dist_n[b])
-            for d in range(2):  # (10.4) K_d = int EI_d(sigma) phi'' phi''^T dxi, over the same rule
-                for k in range(n):
-                    for kk in range(k, n):
-                        kacc = 0.0
-                        for g in range(Gb):
-                            kacc += EI_q[g, d] * ddph[g, k] * ddph[g, kk] * wq[g]
-                        Kd[b, d, k, kk] = kacc
-                        Kd[b, d, kk, k] = kacc
-        Ls[b] = L
-        Us[b] = U
-        if tip_m[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
+        n = booms.n_modes[b]
+        o = booms.q_off[b]
+        attach_b, Cb = booms.attach_B[b], booms.C_Bb[b]
+        L, U = boom_length_rate(t, booms, b, t_piece)
+        if mat.n_stations[b] == 0:  # uniform: the fixed rule, the boom's density at every point
+            rho_uniform[:] = booms.density_kgpm[b]
             boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, np.ones(1), attach, C, prof_t, prof_L, prof_n,
-                np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening, G_cap,
+                L, U, a, adot, o, n, attach_b, Cb, rho_uniform, xi, wt, phi, dphi, ddphi, fs, foreshortening, 0,
                 Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
-            Ws[b, G_cap] = tip_m[b]
-            PH[b, G_cap, :n] = tip_phi[0, :n]
+            PH[b, :G, :n] = phi[:, :n]
+            rho_exit[b] = booms.density_kgpm[b]
+        else:
+            s_b, v_b, k_b = mat.sigma_m[b], mat.values[b], mat.n_stations[b]
+            xq, wq, ph, dph, ddph, fq, rho_q, EI_q = material_rule(
+                L, s_b, v_b, k_b, xi, wt, phi, dphi, ddphi, fs, mat.chebyshev
+            )
+            boom_points(
+                L, U, a, adot, o, n, attach_b, Cb, rho_q, xq, wq, ph, dph, ddph, fq, foreshortening, 0,
+                Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
+            )  # fmt: skip
+            PH[b, : xq.shape[0], :n] = ph[:, :n]
+            rho_exit[b] = material_value(L, s_b, v_b[0], k_b)
+            material_stiffness(Kd[b], EI_q, ddph, wq, n)
+        Ls[b] = L
+        Us[b] = U
+        if tips.mass_kg[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
+            boom_points(
+                L, U, a, adot, o, n, attach_b, Cb, np.ones(1), np.ones(1), np.ones(1), tips.phi, tips.dphi,
+                tips.ddphi, tips.G, foreshortening, G_cap, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
+            )  # fmt: skip
+            Ws[b, G_cap] = tips.mass_kg[b]
+            PH[b, G_cap, :n] = tips.phi[0, :n]
+    return Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, Kd, rho_exit
 
-    # system CM and its rates (doc 2.8-2.10); stowed mass at the attachment point: rho (L_total - L) uniform, the
-    # material's total mass less the deployed part's exact integral with a distribution (10.3). AtW[b] = sum_g W_g
-    # A_g, the mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z:
-    # phi).
+
+@njit(inline="always")
+def system_cm(arrays, Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, rho_exit, n_max):
+    """The system CM from O_0 and its rates (doc 2.8-2.10, zero with ``cm_shift`` off), the coefficient of each
+    boom's dU/dt in r_c'', the stowed masses at the attachment points (rho (L_total - L) uniform, the material's
+    total mass less the deployed part's exact integral with a distribution, 10.3) and ``AtW[b] = sum_g W_g A_g``, the
+    mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z: phi)."""
+    booms, mat = arrays.booms, arrays.materials
+    cm = 1.0 if arrays.switches.cm_shift else 0.0
+    M_tot = arrays.hub.total_mass_kg
+    nb = booms.n_modes.shape[0]
+    Gp = Ws.shape[1]
+    nK = max(n_max, 1)
     r_c = np.zeros(3)
     rd_c = np.zeros(3)
     rdd_c = np.zeros(3)
@@ -612,12 +609,13 @@ def assemble(t, y, arrays):
     sWAx = np.zeros(2 * n_max)
     sWph = np.zeros(nK)
     for b in range(nb):
-        n = n_modes[b]
-        Cb = C[b]
-        if dist_n[b] == 0:
-            m_stow[b] = rho[b] * (L_total[b] - Ls[b])
+        n = booms.n_modes[b]
+        Cb = booms.C_Bb[b]
+        if mat.n_stations[b] == 0:
+            m_stow[b] = booms.density_kgpm[b] * (booms.length_final_m[b] - Ls[b])
         else:
-            m_stow[b] = max(0.0, m_mat[b] - material_integral(Ls[b], dist_s[b], dist_v[b, 0], dist_n[b]))
+            deployed = material_integral(Ls[b], mat.sigma_m[b], mat.values[b, 0], mat.n_stations[b])
+            m_stow[b] = max(0.0, mat.mass_kg[b] - deployed)
         sWAx[:] = 0.0
         sWph[:] = 0.0
         for g in range(Gp):
@@ -632,7 +630,7 @@ def assemble(t, y, arrays):
             for k in range(n):
                 sWph[k] += W * PH[b, g, k]
         for i in range(3):
-            r_c[i] += m_stow[b] * attach[b, i]
+            r_c[i] += m_stow[b] * booms.attach_B[b, i]
             rdd_c[i] += rho_exit[b] * Us[b] * Us[b] * Cb[i, 0]  # momentum flux of emerging material
             rdd_cU[b, i] *= cm / M_tot
             for m in range(2 * n):
@@ -641,27 +639,31 @@ def assemble(t, y, arrays):
     r_c *= cm / M_tot
     rd_c *= cm / M_tot
     rdd_c *= cm / M_tot
+    return r_c, rd_c, rdd_c, rdd_cU, AtW, m_stow
 
-    M = np.zeros((n_u, n_u))
-    f = np.zeros(n_u)
-    fU = np.zeros((n_u, nb))
-    H = np.zeros(3)
 
-    # hub: rotation about its own CM, gravity-gradient torque 3 (mu/R^3) o x I o (doc 4.3)
+@njit(inline="always")
+def add_hub(M, f, H, t, w, I_h, o_hat, ng2, iv):
+    """The hub's rotation about its own CM (doc 4.3): its inertia, gyroscopic and gravity-gradient torque
+    ``3 (mu/R^3) o x I o``, angular momentum, and the commanded hub torque (4.8, hub axes, linear on the interval's
+    piece)."""
     Iw = I_h @ w
     Io = I_h @ o_hat
     c1 = cross(w, Iw)
     c2 = cross(o_hat, Io)
     for i in range(3):
         H[i] += Iw[i]
-        # the commanded hub torque (doc 4.8), hub axes, linear on the current piece
         f[i] += -c1[i] + 3.0 * ng2 * c2[i] + iv.tau_ref_B[i] + iv.slope_B[i] * (t - iv.t_ref_s)
         for j in range(3):
             M[i, j] += I_h[i, j]
-    # point masses fixed in B: hub CM at -r_c, stowed masses at r_Ob - r_c.
-    # Terms in the CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2).
+
+
+@njit(inline="always")
+def add_fixed_points(M, f, H, w, o_hat, ng2, r_c, rd_c, m_h, m_stow, attach):
+    """The point masses fixed in B (doc 4.3): the hub CM at -r_c and the stowed masses at r_Ob - r_c. Terms in the
+    CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2)."""
     r = np.empty(3)
-    for pm in range(nb + 1):
+    for pm in range(m_stow.shape[0] + 1):
         if pm == 0:
             m = m_h
             for i in range(3):
@@ -694,174 +696,244 @@ def assemble(t, y, arrays):
             for j in range(3):
                 M[i, j] += m * ((rr if i == j else 0.0) - r[i] * r[j])
 
-    # per-boom sums over the points of the elastic rows (4.6), boom axes: with the partial velocity of modal rate m
-    # A_m = (Ax_m, phi_k, 0) for v (m = k) and (Ax_m, 0, phi_k) for w (m = n + k), every sum over A_m splits into
-    # an axial part (over Ax) and a transverse part (over phi); the axial parts vanish without foreshortening.
-    Sx = np.zeros((3, 2 * n_max))  # sum W x_b,j Ax_m
-    Sph = np.zeros((3, nK))  # sum W x_b,j phi_k
-    Fx = np.zeros(2 * n_max)  # sum W e_b,x Ax_m
-    Fph = np.zeros((2, nK))  # sum W e_b,(y, z) phi_k
-    Ux = np.zeros(2 * n_max)
-    Uph = np.zeros((2, nK))
-    Mxx = np.zeros((2 * n_max, 2 * n_max))  # sum W Ax_m Ax_l (upper triangle)
-    Mpp = np.zeros((nK, nK))  # sum W phi_k phi_l (upper triangle)
-    for b in range(nb):
-        n = n_modes[b]
-        o = 3 + q_off[b]
-        Cb = C[b]
-        # momentum given to the emerging material (doc 4.4): (r_Ob - r_c) x rho U^2 e_x
-        th = rho_exit[b] * Us[b] * Us[b]
-        x0, x1, x2 = attach[b, 0] - r_c[0], attach[b, 1] - r_c[1], attach[b, 2] - r_c[2]
-        f[0] -= th * (x1 * Cb[2, 0] - x2 * Cb[1, 0])
-        f[1] -= th * (x2 * Cb[0, 0] - x0 * Cb[2, 0])
-        f[2] -= th * (x0 * Cb[1, 0] - x1 * Cb[0, 0])
-        Sx[:] = 0.0
-        Sph[:] = 0.0
-        Fx[:] = 0.0
-        Fph[:] = 0.0
-        Ux[:] = 0.0
-        Uph[:] = 0.0
-        Mxx[:] = 0.0
-        Mpp[:] = 0.0
-        w0, w1, w2 = w[0], w[1], w[2]
-        cr0 = w1 * rd_c[2] - w2 * rd_c[1]
-        cr1 = w2 * rd_c[0] - w0 * rd_c[2]
-        cr2 = w0 * rd_c[1] - w1 * rd_c[0]
-        for g in range(Gp):
-            W = Ws[b, g]
-            if W == 0.0:  # an unused point of the rule (another boom's rule is longer) or no tip mass
-                continue
-            x0 = P[b, g, 0] - r_c[0]
-            x1 = P[b, g, 1] - r_c[1]
-            x2 = P[b, g, 2] - r_c[2]
-            v0, v1, v2 = PD[b, g, 0], PD[b, g, 1], PD[b, g, 2]
-            # omega x r'
-            o0 = w1 * x2 - w2 * x1
-            o1 = w2 * x0 - w0 * x2
-            o2 = w0 * x1 - w1 * x0
-            # (4.5) acceleration without CM-rate terms: w x (w x r') + 2 w x pdot + pddot_rest
-            h0 = w1 * o2 - w2 * o1 + 2.0 * (w1 * v2 - w2 * v1) + PDD[b, g, 0]
-            h1 = w2 * o0 - w0 * o2 + 2.0 * (w2 * v0 - w0 * v2) + PDD[b, g, 1]
-            h2 = w0 * o1 - w1 * o0 + 2.0 * (w0 * v1 - w1 * v0) + PDD[b, g, 2]
-            ro = x0 * o_hat[0] + x1 * o_hat[1] + x2 * o_hat[2]
-            g0 = ng2 * (3.0 * ro * o_hat[0] - x0)
-            g1 = ng2 * (3.0 * ro * o_hat[1] - x1)
-            g2 = ng2 * (3.0 * ro * o_hat[2] - x2)
-            e0, e1, e2 = h0 - g0, h1 - g1, h2 - g2
-            f[0] -= W * (x1 * e2 - x2 * e1)
-            f[1] -= W * (x2 * e0 - x0 * e2)
-            f[2] -= W * (x0 * e1 - x1 * e0)
-            u0, u1, u2 = PDDU[b, g, 0], PDDU[b, g, 1], PDDU[b, g, 2]
-            fU[0, b] -= W * (x1 * u2 - x2 * u1)
-            fU[1, b] -= W * (x2 * u0 - x0 * u2)
-            fU[2, b] -= W * (x0 * u1 - x1 * u0)
-            # angular momentum about the CM: r' x (w x r' + pdot - rdot_c)
-            s0, s1, s2 = o0 + v0 - rd_c[0], o1 + v1 - rd_c[1], o2 + v2 - rd_c[2]
-            H[0] += W * (x1 * s2 - x2 * s1)
-            H[1] += W * (x2 * s0 - x0 * s2)
-            H[2] += W * (x0 * s1 - x1 * s0)
-            rr = x0 * x0 + x1 * x1 + x2 * x2
-            M[0, 0] += W * (rr - x0 * x0)
-            M[1, 1] += W * (rr - x1 * x1)
-            M[2, 2] += W * (rr - x2 * x2)
-            M[0, 1] -= W * x0 * x1
-            M[1, 0] -= W * x0 * x1
-            M[0, 2] -= W * x0 * x2
-            M[2, 0] -= W * x0 * x2
-            M[1, 2] -= W * x1 * x2
-            M[2, 1] -= W * x1 * x2
-            if n == 0:
-                continue
-            # (4.6) full acceleration for the elastic rows adds -2 w x rdot_c - rddot_c
-            e0 -= 2.0 * cr0 + rdd_c[0]
-            e1 -= 2.0 * cr1 + rdd_c[1]
-            e2 -= 2.0 * cr2 + rdd_c[2]
-            # r', the acceleration and its dU/dt coefficient in boom axes, times W
-            xb0 = W * (Cb[0, 0] * x0 + Cb[1, 0] * x1 + Cb[2, 0] * x2)
-            xb1 = W * (Cb[0, 1] * x0 + Cb[1, 1] * x1 + Cb[2, 1] * x2)
-            xb2 = W * (Cb[0, 2] * x0 + Cb[1, 2] * x1 + Cb[2, 2] * x2)
-            eb0 = W * (Cb[0, 0] * e0 + Cb[1, 0] * e1 + Cb[2, 0] * e2)
-            eb1 = W * (Cb[0, 1] * e0 + Cb[1, 1] * e1 + Cb[2, 1] * e2)
-            eb2 = W * (Cb[0, 2] * e0 + Cb[1, 2] * e1 + Cb[2, 2] * e2)
-            ub0 = W * (Cb[0, 0] * u0 + Cb[1, 0] * u1 + Cb[2, 0] * u2)
-            ub1 = W * (Cb[0, 1] * u0 + Cb[1, 1] * u1 + Cb[2, 1] * u2)
-            ub2 = W * (Cb[0, 2] * u0 + Cb[1, 2] * u1 + Cb[2, 2] * u2)
-            for k in range(n):
-                ph = PH[b, g, k]
-                Sph[0, k] += xb0 * ph
-                Sph[1, k] += xb1 * ph
-                Sph[2, k] += xb2 * ph
-                Fph[0, k] += eb1 * ph
-                Fph[1, k] += eb2 * ph
-                Uph[0, k] += ub1 * ph
-                Uph[1, k] += ub2 * ph
-                Wph = W * ph
-                for kk in range(k, n):
-                    Mpp[k, kk] += Wph * PH[b, g, kk]
-            if foreshortening:
-                for m in range(2 * n):
-                    ax = AX[b, g, m]
-                    Sx[0, m] += xb0 * ax
-                    Sx[1, m] += xb1 * ax
-                    Sx[2, m] += xb2 * ax
-                    Fx[m] += eb0 * ax
-                    Ux[m] += ub0 * ax
-                    Wax = W * ax
-                    for l in range(m, 2 * n):
-                        Mxx[m, l] += Wax * AX[b, g, l]
-        for m in range(2 * n):
-            d = m // n
-            k = m - d * n
-            # sum W r' x A_m in boom axes (the hub-axes cross product is C_b times it: C_b is a rotation)
-            if d == 0:  # A_m = (Ax, phi, 0)
-                c0, c1, c2 = -Sph[2, k], Sx[2, m], Sph[0, k] - Sx[1, m]
-            else:  # A_m = (Ax, 0, phi)
-                c0, c1, c2 = Sph[1, k], Sx[2, m] - Sph[0, k], -Sx[1, m]
-            for i in range(3):
-                ci = Cb[i, 0] * c0 + Cb[i, 1] * c1 + Cb[i, 2] * c2
-                M[i, o + m] += ci
-                M[o + m, i] += ci
-            f[o + m] -= Fx[m] + Fph[d, k]
-            fU[o + m, b] -= Ux[m] + Uph[d, k]
-            for l in range(m, 2 * n):
-                val = Mxx[m, l]
-                if l // n == d:
-                    val += Mpp[k, l - d * n]
-                M[o + m, o + l] += val
-                if l != m:
-                    M[o + l, o + m] += val
-        if tip_J[b] > 0.0:  # the tip body's transverse moment on the tip slope (doc 9.3)
-            x_t, v_t, a_t, aU_t, A_t = tip_slope(
-                t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, tip_dphi, foreshortening
-            )
-            add_tip_inertia(M, f, fU, H, b, o, tip_J[b], w, o_hat, ng2, x_t, v_t, a_t, aU_t, A_t)
+
+@njit(inline="always")
+def add_emerging_material(f, b, booms, r_c, rho_exit_b, U_b):
+    """The momentum given per unit time to the material leaving boom b's stowage (doc 4.4):
+    ``(r_Ob - r_c) x rho U^2 e_x`` in the omega rows."""
+    Cb = booms.C_Bb[b]
+    th = rho_exit_b * U_b * U_b
+    x0, x1, x2 = booms.attach_B[b, 0] - r_c[0], booms.attach_B[b, 1] - r_c[1], booms.attach_B[b, 2] - r_c[2]
+    f[0] -= th * (x1 * Cb[2, 0] - x2 * Cb[1, 0])
+    f[1] -= th * (x2 * Cb[0, 0] - x0 * Cb[2, 0])
+    f[2] -= th * (x0 * Cb[1, 0] - x1 * Cb[0, 0])
+
+
+class BoomSums(NamedTuple):
+    """Scratch sums over one boom's points in boom axes (:func:`add_boom_points`), allocated once per call."""
+
+    Sx: NDArray[np.float64]  # (3, 2 n_max): sum W x_b,j Ax_m
+    Sph: NDArray[np.float64]  # (3, nK): sum W x_b,j phi_k
+    Fx: NDArray[np.float64]  # (2 n_max,): sum W e_b,x Ax_m
+    Fph: NDArray[np.float64]  # (2, nK): sum W e_b,(y, z) phi_k
+    Ux: NDArray[np.float64]  # (2 n_max,)
+    Uph: NDArray[np.float64]  # (2, nK)
+    Mxx: NDArray[np.float64]  # (2 n_max, 2 n_max): sum W Ax_m Ax_l (upper triangle)
+    Mpp: NDArray[np.float64]  # (nK, nK): sum W phi_k phi_l (upper triangle)
+
+
+@njit(inline="always")
+def add_boom_points(M, f, fU, H, b, booms, foreshortening, w, o_hat, ng2, r_c, rd_c, rdd_c,
+                    Ws, P, PD, PDD, PDDU, AX, PH, sums):  # fmt: skip
+    """The Kane terms of boom b's mass points: the omega rows (4.5), the angular momentum (4.1) and the elastic rows
+    (4.6) with the mass matrix's blocks. With the partial velocity of modal rate m ``A_m = (Ax_m, phi_k, 0)`` for v
+    (m = k) and ``(Ax_m, 0, phi_k)`` for w (m = n + k) in boom axes, every sum over A_m splits into an axial part
+    (over Ax) and a transverse part (over phi); the axial parts vanish without foreshortening."""
+    n = booms.n_modes[b]
+    o = 3 + booms.q_off[b]
+    Cb = booms.C_Bb[b]
+    Sx, Sph, Fx, Fph, Ux, Uph, Mxx, Mpp = sums
+    Sx[:] = 0.0
+    Sph[:] = 0.0
+    Fx[:] = 0.0
+    Fph[:] = 0.0
+    Ux[:] = 0.0
+    Uph[:] = 0.0
+    Mxx[:] = 0.0
+    Mpp[:] = 0.0
+    w0, w1, w2 = w[0], w[1], w[2]
+    cr0 = w1 * rd_c[2] - w2 * rd_c[1]
+    cr1 = w2 * rd_c[0] - w0 * rd_c[2]
+    cr2 = w0 * rd_c[1] - w1 * rd_c[0]
+    for g in range(Ws.shape[1]):
+        W = Ws[b, g]
+        if W == 0.0:  # an unused point of the rule (another boom's rule is longer) or no tip mass
+            continue
+        x0 = P[b, g, 0] - r_c[0]
+        x1 = P[b, g, 1] - r_c[1]
+        x2 = P[b, g, 2] - r_c[2]
+        v0, v1, v2 = PD[b, g, 0], PD[b, g, 1], PD[b, g, 2]
+        # omega x r'
+        o0 = w1 * x2 - w2 * x1
+        o1 = w2 * x0 - w0 * x2
+        o2 = w0 * x1 - w1 * x0
+        # (4.5) acceleration without CM-rate terms: w x (w x r') + 2 w x pdot + pddot_rest
+        h0 = w1 * o2 - w2 * o1 + 2.0 * (w1 * v2 - w2 * v1) + PDD[b, g, 0]
+        h1 = w2 * o0 - w0 * o2 + 2.0 * (w2 * v0 - w0 * v2) + PDD[b, g, 1]
+        h2 = w0 * o1 - w1 * o0 + 2.0 * (w0 * v1 - w1 * v0) + PDD[b, g, 2]
+        ro = x0 * o_hat[0] + x1 * o_hat[1] + x2 * o_hat[2]
+        g0 = ng2 * (3.0 * ro * o_hat[0] - x0)
+        g1 = ng2 * (3.0 * ro * o_hat[1] - x1)
+        g2 = ng2 * (3.0 * ro * o_hat[2] - x2)
+        e0, e1, e2 = h0 - g0, h1 - g1, h2 - g2
+        f[0] -= W * (x1 * e2 - x2 * e1)
+        f[1] -= W * (x2 * e0 - x0 * e2)
+        f[2] -= W * (x0 * e1 - x1 * e0)
+        u0, u1, u2 = PDDU[b, g, 0], PDDU[b, g, 1], PDDU[b, g, 2]
+        fU[0, b] -= W * (x1 * u2 - x2 * u1)
+        fU[1, b] -= W * (x2 * u0 - x0 * u2)
+        fU[2, b] -= W * (x0 * u1 - x1 * u0)
+        # angular momentum about the CM: r' x (w x r' + pdot - rdot_c)
+        s0, s1, s2 = o0 + v0 - rd_c[0], o1 + v1 - rd_c[1], o2 + v2 - rd_c[2]
+        H[0] += W * (x1 * s2 - x2 * s1)
+        H[1] += W * (x2 * s0 - x0 * s2)
+        H[2] += W * (x0 * s1 - x1 * s0)
+        rr = x0 * x0 + x1 * x1 + x2 * x2
+        M[0, 0] += W * (rr - x0 * x0)
+        M[1, 1] += W * (rr - x1 * x1)
+        M[2, 2] += W * (rr - x2 * x2)
+        M[0, 1] -= W * x0 * x1
+        M[1, 0] -= W * x0 * x1
+        M[0, 2] -= W * x0 * x2
+        M[2, 0] -= W * x0 * x2
+        M[1, 2] -= W * x1 * x2
+        M[2, 1] -= W * x1 * x2
         if n == 0:
             continue
-        # CM-shift coupling between booms (doc 4.7) and strain energy (3.2)
-        for m in range(2 * n):
-            for bj in range(nb):
-                oj = 3 + q_off[bj]
+        # (4.6) full acceleration for the elastic rows adds -2 w x rdot_c - rddot_c
+        e0 -= 2.0 * cr0 + rdd_c[0]
+        e1 -= 2.0 * cr1 + rdd_c[1]
+        e2 -= 2.0 * cr2 + rdd_c[2]
+        # r', the acceleration and its dU/dt coefficient in boom axes, times W
+        xb0 = W * (Cb[0, 0] * x0 + Cb[1, 0] * x1 + Cb[2, 0] * x2)
+        xb1 = W * (Cb[0, 1] * x0 + Cb[1, 1] * x1 + Cb[2, 1] * x2)
+        xb2 = W * (Cb[0, 2] * x0 + Cb[1, 2] * x1 + Cb[2, 2] * x2)
+        eb0 = W * (Cb[0, 0] * e0 + Cb[1, 0] * e1 + Cb[2, 0] * e2)
+        eb1 = W * (Cb[0, 1] * e0 + Cb[1, 1] * e1 + Cb[2, 1] * e2)
+        eb2 = W * (Cb[0, 2] * e0 + Cb[1, 2] * e1 + Cb[2, 2] * e2)
+        ub0 = W * (Cb[0, 0] * u0 + Cb[1, 0] * u1 + Cb[2, 0] * u2)
+        ub1 = W * (Cb[0, 1] * u0 + Cb[1, 1] * u1 + Cb[2, 1] * u2)
+        ub2 = W * (Cb[0, 2] * u0 + Cb[1, 2] * u1 + Cb[2, 2] * u2)
+        for k in range(n):
+            ph = PH[b, g, k]
+            Sph[0, k] += xb0 * ph
+            Sph[1, k] += xb1 * ph
+            Sph[2, k] += xb2 * ph
+            Fph[0, k] += eb1 * ph
+            Fph[1, k] += eb2 * ph
+            Uph[0, k] += ub1 * ph
+            Uph[1, k] += ub2 * ph
+            Wph = W * ph
+            for kk in range(k, n):
+                Mpp[k, kk] += Wph * PH[b, g, kk]
+        if foreshortening:
+            for m in range(2 * n):
+                ax = AX[b, g, m]
+                Sx[0, m] += xb0 * ax
+                Sx[1, m] += xb1 * ax
+                Sx[2, m] += xb2 * ax
+                Fx[m] += eb0 * ax
+                Ux[m] += ub0 * ax
+                Wax = W * ax
+                for l in range(m, 2 * n):
+                    Mxx[m, l] += Wax * AX[b, g, l]
+    for m in range(2 * n):
+        d = m // n
+        k = m - d * n
+        # sum W r' x A_m in boom axes (the hub-axes cross product is C_b times it: C_b is a rotation)
+        if d == 0:  # A_m = (Ax, phi, 0)
+            c0, c1, c2 = -Sph[2, k], Sx[2, m], Sph[0, k] - Sx[1, m]
+        else:  # A_m = (Ax, 0, phi)
+            c0, c1, c2 = Sph[1, k], Sx[2, m] - Sph[0, k], -Sx[1, m]
+        for i in range(3):
+            ci = Cb[i, 0] * c0 + Cb[i, 1] * c1 + Cb[i, 2] * c2
+            M[i, o + m] += ci
+            M[o + m, i] += ci
+        f[o + m] -= Fx[m] + Fph[d, k]
+        fU[o + m, b] -= Ux[m] + Uph[d, k]
+        for l in range(m, 2 * n):
+            val = Mxx[m, l]
+            if l // n == d:
+                val += Mpp[k, l - d * n]
+            M[o + m, o + l] += val
+            if l != m:
+                M[o + l, o + m] += val
+
+
+@njit(inline="always")
+def add_cm_coupling(M, fU, b, booms, AtW, rdd_cU, cm, M_tot):
+    """The CM-shift coupling of boom b's elastic rows with every boom's modal and deployment accelerations (doc
+    4.7): ``-Abar_b^T Abar_j M`` through ``AtW``, and the dU/dt coefficient of r_c''."""
+    n = booms.n_modes[b]
+    o = 3 + booms.q_off[b]
+    for m in range(2 * n):
+        for bj in range(booms.n_modes.shape[0]):
+            oj = 3 + booms.q_off[bj]
+            s = 0.0
+            for i in range(3):
+                s += AtW[b, i, m] * rdd_cU[bj, i]
+            fU[o + m, bj] += s
+            for l in range(2 * booms.n_modes[bj]):
                 s = 0.0
                 for i in range(3):
-                    s += AtW[b, i, m] * rdd_cU[bj, i]
-                fU[o + m, bj] += s
-                for l in range(2 * n_modes[bj]):
-                    s = 0.0
-                    for i in range(3):
-                        s += AtW[b, i, m] * AtW[bj, i, l]
-                    M[o + m, oj + l] -= s * cm / M_tot
-        L3 = Ls[b] ** 3
-        for d in range(2):
-            for k in range(n):
-                s = 0.0
-                if dist_n[b] == 0:
-                    for l in range(n):
-                        s += K[k, l] * a[q_off[b] + d * n + l]
-                    f[o + d * n + k] -= EI[b, d] * s / L3
-                else:
-                    for l in range(n):
-                        s += Kd[b, d, k, l] * a[q_off[b] + d * n + l]
-                    f[o + d * n + k] -= s / L3
+                    s += AtW[b, i, m] * AtW[bj, i, l]
+                M[o + m, oj + l] -= s * cm / M_tot
+
+
+@njit(inline="always")
+def add_strain_energy(f, b, booms, K, Kd_b, uniform, L, a):
+    """Boom b's elastic force ``-EI_d K a_d / L^3`` (doc 3.2; with a distribution ``-K_d(t) a_d / L^3``, 10.4)."""
+    n = booms.n_modes[b]
+    o = 3 + booms.q_off[b]
+    L3 = L**3
+    for d in range(2):
+        for k in range(n):
+            s = 0.0
+            if uniform:
+                for l in range(n):
+                    s += K[k, l] * a[booms.q_off[b] + d * n + l]
+                f[o + d * n + k] -= booms.EI_Nm2[b, d] * s / L3
+            else:
+                for l in range(n):
+                    s += Kd_b[d, k, l] * a[booms.q_off[b] + d * n + l]
+                f[o + d * n + k] -= s / L3
+
+
+@njit(cache=True)
+def assemble(t, y, arrays):
+    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4) at (t, y) of :class:`ModelArrays`; returns
+    (M, f, fU, H_B, r_c): the sections of the derivation in their order, summed boom by boom."""
+    booms, hub, tips = arrays.booms, arrays.hub, arrays.tips
+    foreshortening = arrays.switches.foreshortening
+    t_piece = arrays.interval.t_piece_s
+    nb = booms.n_modes.shape[0]
+    n_q = 0
+    n_max = 0
+    for b in range(nb):
+        n_q += 2 * booms.n_modes[b]
+        n_max = max(n_max, booms.n_modes[b])
+    nK = max(n_max, 1)
+    n_u = 3 + n_q
+    w = y[4:7].copy()
+    a = y[7 : 7 + n_q]
+    adot = y[7 + n_q : 7 + 2 * n_q]
+    ng2, o_hat = tidal_field(t, arrays.orbit, dcm_from_quat(y[0:4]))
+    G_cap = rule_points(t, booms, arrays.basis, arrays.materials, t_piece)
+    Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, Kd, rho_exit = boom_kinematics(t, a, adot, arrays, G_cap, n_max)
+    r_c, rd_c, rdd_c, rdd_cU, AtW, m_stow = system_cm(arrays, Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, rho_exit, n_max)
+
+    M = np.zeros((n_u, n_u))
+    f = np.zeros(n_u)
+    fU = np.zeros((n_u, nb))
+    H = np.zeros(3)
+    add_hub(M, f, H, t, w, hub.inertia_B, o_hat, ng2, arrays.interval)
+    add_fixed_points(M, f, H, w, o_hat, ng2, r_c, rd_c, hub.mass_kg, m_stow, booms.attach_B)
+    m2 = 2 * n_max
+    sums = BoomSums(np.zeros((3, m2)), np.zeros((3, nK)), np.zeros(m2), np.zeros((2, nK)), np.zeros(m2),
+                    np.zeros((2, nK)), np.zeros((m2, m2)), np.zeros((nK, nK)))  # fmt: skip
+    cm = 1.0 if arrays.switches.cm_shift else 0.0
+    for b in range(nb):
+        add_emerging_material(f, b, booms, r_c, rho_exit[b], Us[b])
+        add_boom_points(M, f, fU, H, b, booms, foreshortening, w, o_hat, ng2, r_c, rd_c, rdd_c,
+                        Ws, P, PD, PDD, PDDU, AX, PH, sums)  # fmt: skip
+        if tips.J_t_kgm2[b] > 0.0:  # the tip body's transverse moment on the tip slope (doc 9.3)
+            x_t, v_t, a_t, aU_t, A_t = tip_slope(t, t_piece, a, adot, b, booms, tips.dphi, foreshortening)
+            o = 3 + booms.q_off[b]
+            add_tip_inertia(M, f, fU, H, b, o, tips.J_t_kgm2[b], w, o_hat, ng2, x_t, v_t, a_t, aU_t, A_t)
+        if booms.n_modes[b] == 0:
+            continue
+        add_cm_coupling(M, fU, b, booms, AtW, rdd_cU, cm, hub.total_mass_kg)
+        add_strain_energy(f, b, booms, arrays.basis.K, Kd[b], arrays.materials.n_stations[b] == 0, Ls[b], a)
     return M, f, fU, H, r_c
 
 
