@@ -50,7 +50,14 @@ def worker() -> None:
     import scenarios
     from reference_model import simulate
     from reference_model.model import ReferenceModel
-    from reference_model.simulate import initial_state
+
+    try:  # this tree
+        from reference_model.initial import initial_state
+        from reference_model.options import options_of
+    except ImportError:  # the previous implementation
+        from reference_model.simulate import initial_state
+
+        options_of = None
 
     try:
         from reference_model.kernel import model_rhs
@@ -64,7 +71,8 @@ def worker() -> None:
             s += model_rhs(t + i * 1e-9, y, args)[4]
         return s
 
-    model = ReferenceModel(scenarios.load(RHS_CASE))
+    sc = scenarios.load(RHS_CASE)
+    model = ReferenceModel(sc, options_of(sc)) if options_of else ReferenceModel(sc)
     y = np.ascontiguousarray(initial_state(model))
     args = model.arrays if hasattr(model, "arrays") else model._args  # the kernel's records; before, a flat tuple
     calls(10.0, y, args, 10)

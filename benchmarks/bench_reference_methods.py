@@ -39,8 +39,8 @@ def main() -> None:
     args = parser.parse_args()
 
     import scenarios
-    from reference_model import integrators, simulate
-    from reference_model.simulate import resolve_method, stiffness_ratio
+    from reference_model import integrators, options_of, simulate
+    from reference_model.method import resolve_method, stiffness_ratio
 
     states: list = []
     base = integrators.IntegratorState
@@ -60,8 +60,8 @@ def main() -> None:
         row = {"case": key, "scenario": name, "overrides": overrides}
         sc = scenarios.load(name, overrides)
         row["simulated_s"] = float(sc.times_s()[-1])
-        row["stiffness_ratio"] = stiffness_ratio(sc)
-        row["auto_picks"] = resolve_method(sc)
+        row["stiffness_ratio"] = stiffness_ratio(sc, options_of(sc))
+        row["auto_picks"] = resolve_method(sc, options_of(sc))
         for method in methods:
             sc = scenarios.load(name, [*overrides, f"reference.method={method}"])
             t0 = time.perf_counter()

@@ -1,13 +1,9 @@
-"""The reference model's data: the scenario turned into the arrays of the compiled kernel.
+"""The reference model's data: a scenario and its parsed options turned once into the records of the compiled
+kernel (``kernel.ModelArrays``), and the model's calls into the kernel from Python.
 
-Symbols follow ``docs/reference-model.md``: ``p`` position of a mass element
-from the hub CM O_0 (hub axes), ``r_c`` the system CM from O_0, ``A`` partial
-velocities of boom points w.r.t. the modal rates. Generalised speeds
-``u = (omega_BN_B, adot_1, ..., adot_N)``; Kane's equations ``M du/dt = f``.
-
-State vector ``y = [q_BN (4, scalar first), omega_BN_B (3), a (n_q), adot (n_q)]``,
-``a`` the modal amplitudes (metres) of all flexible booms, per boom ``n`` for v
-then ``n`` for w.
+Symbols follow ``docs/reference-model.md``: generalised speeds ``u = (omega_BN_B, adot_1, ..., adot_N)``, Kane's
+equations ``M du/dt = f``. State vector ``y = [q_BN (4, scalar first), omega_BN_B (3), a (n_q), adot (n_q)]``,
+``a`` the modal amplitudes (metres) of all flexible booms, per boom ``n`` for v then ``n`` for w.
 """
 
 from __future__ import annotations
@@ -19,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from reference_model import kernel
-from reference_model.options import options_of
+from reference_model.options import ReferenceOptions
 from reference_model.shapes import ShapeBasis, basis, chebyshev_basis, evaluate, foreshortening_integrals
 from scenarios.schema import BoomSpec, Scenario
 
@@ -38,12 +34,12 @@ class BoomModel:
 
 
 class ReferenceModel:
-    """Kane's equations for hub + N deploying booms, evaluated by Gauss quadrature."""
+    """The model's data, built once per run from the scenario and its parsed options: the booms, the shared basis,
+    the kernel's records (:attr:`arrays`), and the calls into the kernel from Python."""
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, options: ReferenceOptions):
         self.scenario = scenario
-        opts = options_of(scenario)
-        self.opts = opts
+        self.opts = opts = options
         self.orbit = scenario.orbit.kepler
         n = opts.modes_per_direction
         points = max(opts.quadrature_points, 4 * n + 8)
@@ -192,7 +188,7 @@ class ReferenceModel:
 
     def set_interval(self, t0: float, t1: float) -> None:
         """Put the interval ``[t0, t1]`` being integrated (no breakpoint of the deployment profiles or of the
-        commanded hub torque inside) into the kernel's arguments: the torque's piece (``[hub_torque]``, doc 4.8) and
+        commanded hub torque inside) into the kernel's records: the torque's piece (``[hub_torque]``, doc 4.8) and
         the midpoint that selects the deployment profiles' pieces, ends included, so that an integrator evaluating f
         at the end of the interval gets the left limits there, not the next piece's values
         (``kernel.profile_length_rate``)."""
@@ -205,9 +201,11 @@ class ReferenceModel:
         self._use(self.arrays._replace(interval=interval))
 
     def lengths(self, t: float) -> NDArray[np.float64]:
+        """Each boom's deployed length at t."""
         return np.array([b.spec.profile.length_at(t) for b in self.booms], dtype=float)
 
-    def unpack(self, y: NDArray[np.float64]):
+    def unpack(self, y: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """``q_BN, omega, a, adot`` of the state ``y`` (views)."""
         return y[0:4], y[4:7], y[7 : 7 + self.n_q], y[7 + self.n_q :]
 
     def assemble(self, t: float, y: NDArray[np.float64]):
@@ -222,17 +220,3 @@ class ReferenceModel:
         """System angular momentum about the system CM, inertial components (doc eq. 4.1)."""
         _, _, _, H_B, _ = self.assemble(t, y)
         return kernel.dcm_from_quat(np.ascontiguousarray(y[0:4])).T @ H_B
-
-
-def material_step_times(boom: BoomSpec) -> list[float]:
-    """Times at which the deployed length L(t) passes a step station of the boom's material (none when uniform)."""
-    if boom.distribution is None:
-        return []
-    t, L = boom.profile.t_s, boom.profile.length_m
-    out = []
-    for sigma in boom.distribution.steps_m:
-        for k in range(len(t) - 1):
-            lo, hi = sorted((L[k], L[k + 1]))
-            if L[k] != L[k + 1] and lo < sigma < hi:
-                out.append(t[k] + (sigma - L[k]) * (t[k + 1] - t[k]) / (L[k + 1] - L[k]))
-    return out

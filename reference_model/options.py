@@ -1,21 +1,20 @@
 """Options of the reference model: the ``[reference]`` table of a scenario, validated by the model itself.
 
-Every numeric option has a documented closed range (``OPTION_RANGES``; the table in ``docs/reference-model.md``,
-"Options", is generated from it) and an invalid value raises ``ScenarioError`` (a ``ValueError``) naming the key
-(``reference.rtol: ...``). :func:`check_scenario` bounds what a whole scenario implies for this model (the bending
-cycles of its highest modelled mode), so that no accepted scenario runs without end.
+Every numeric option has a documented closed range (``OPTION_RANGES``) and an invalid value raises ``ScenarioError``
+(a ``ValueError``) naming the key (``reference.rtol: ...``). The documented limit on a whole scenario, the bending
+cycles of the highest modelled mode (``MAX_BENDING_CYCLES``, checked by ``reference_model.cost.check_scenario``), is
+stated here beside the ranges, and both tables in ``docs/reference-model.md``, "Options", are generated from them
+(:func:`options_markdown`). A run parses the table once (:func:`parse_options`) and hands the options on.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
-from scenarios.schema import BoomSpec, Scenario
-from scenarios.shapes import CANTILEVER_BETAS
-from scenarios.tables import Range, ScenarioError, Table, range_rows_markdown
+from scenarios.schema import Scenario
+from scenarios.tables import Range, Table, range_rows_markdown
 
 TABLE = "reference"
 _ATOL = "absolute error per state component: below 1e-20 is beneath any state's round-off, above 1e-2 is no reference"
@@ -33,11 +32,11 @@ OPTION_RANGES: dict[str, Range] = {
     ),
 }
 #: "auto": radau5 for stiff booms, dopri5 for a spinning hub, radau5 with 4 modes, else LSODA (docs/reference-model.md
-#: 5.3, ``simulate.resolve_method``)
+#: 5.3, ``method.resolve_method``)
 METHODS = ("auto", "radau5", "dopri5", "LSODA", "Radau", "BDF", "DOP853", "RK45")
 SHAPE_FUNCTIONS = ("eigen", "polynomial")
 
-#: the reference model resolves its highest mode, so the cycles of that mode bound its cost
+#: the bound on a scenario: the reference model resolves its highest mode, so the cycles of that mode bound its cost
 MAX_BENDING_CYCLES = 2.0e5
 BENDING_CYCLES_REASON = (
     "the reference model resolves its highest mode, ~2 ms per cycle (analytic_spin_deploy_stiff: 3.3e4 cycles in "
@@ -50,14 +49,17 @@ class ReferenceOptions:
     """Settings of the assumed-mode reference model (defaults as in the paper; ``docs/reference-model.md``).
 
     ``foreshortening``: axial foreshortening (centrifugal and gravity-gradient stiffening); ``cm_shift``: the system
-    CM moves with deployment and deflection; ``offsets``: attachment offsets sigma_i (false: booms attached at the
-    hub CM); ``rtol`` and the ``atol_*``: the integrator's error control per state component (quaternion components,
-    hub angular velocity, modal amplitudes, modal rates); ``method``: the integrator (``auto``, the compiled
-    ``radau5`` or ``dopri5``, or a scipy one); ``quadrature_points``: Gauss points per boom for the modal integrals;
-    ``shape_functions``: cantilever eigenfunctions (``eigen``) or ``polynomial`` (xi^2, xi^3, ...).
+    CM moves with deployment and deflection; ``offsets``: the booms' attachment points off the hub CM (false: booms
+    attached at the hub CM); ``rtol`` and the ``atol_*``: the integrator's error control per state component
+    (quaternion components, hub angular velocity, modal amplitudes, modal rates); ``method``: the integrator
+    (``auto``, the compiled ``radau5`` or ``dopri5``, or a scipy one); ``quadrature_points``: Gauss points per boom
+    for the modal integrals; ``shape_functions``: cantilever eigenfunctions (``eigen``) or ``polynomial`` (xi^2,
+    xi^3, ...).
     """
 
+    # in the order of a trajectory's ``model_settings`` (reference_model.outputs.settings)
     modes_per_direction: int = 2
+    shape_functions: str = "eigen"
     foreshortening: bool = True
     cm_shift: bool = True
     offsets: bool = True
@@ -68,11 +70,6 @@ class ReferenceOptions:
     atol_deflection_rate_mps: float = 1e-7
     method: str = "auto"
     quadrature_points: int = 16
-    shape_functions: str = "eigen"
-
-    def settings(self) -> dict[str, Any]:
-        """The options as the plain dict written to ``df.attrs["model_settings"]``."""
-        return asdict(self)
 
 
 def parse_options(table: Mapping[str, Any]) -> ReferenceOptions:
@@ -98,80 +95,10 @@ def parse_options(table: Mapping[str, Any]) -> ReferenceOptions:
 
 
 def options_of(scenario: Scenario) -> ReferenceOptions:
-    """The reference model's options of ``scenario``."""
+    """The reference model's options of ``scenario``: the one parse of its table for the public entry points that
+    are handed a scenario without its options (``simulate``, ``check_scenario``, ``estimate_cost_s``,
+    ``switches``)."""
     return parse_options(scenario.model_table(TABLE))
-
-
-def wave_constant(boom: BoomSpec) -> float:
-    """``sqrt(EI / rho)`` (m^2/s) for the frequency estimates ``omega_n = (beta_n / L)^2 sqrt(EI / rho)``: the stiffer
-    plane of a uniform boom; with properties along the material (docs/reference-model.md, section 10) the largest
-    EI over the smallest density anywhere on the material, so that no estimate falls below the boom's frequencies
-    (min-max principle: the Rayleigh quotient int EI v''^2 / int rho v^2 is at most max EI / min rho times the
-    uniform beam's for every v, and so is each eigenvalue)."""
-    d = boom.distribution
-    if d is None:
-        return math.sqrt(max(boom.bending_stiffness_v_Nm2, boom.bending_stiffness_w_Nm2) / boom.density_kgpm)
-    return math.sqrt(max(*d.bending_stiffness_v_Nm2, *d.bending_stiffness_w_Nm2) / min(d.density_kgpm))
-
-
-def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
-    """Oscillation cycles of the boom's highest modelled bending mode over the run: the integral of
-    omega_n(L(t)) = beta_n^2 sqrt(EI / rho) / L(t)^2 (stiffer plane; :func:`wave_constant`, conservative for
-    properties along the material), exact for the piecewise-linear L(t) (the integral of dt / L^2 over a linear
-    segment is dt / (L_a L_b)); 0 for a rigid boom."""
-    if boom.rigid:
-        return 0.0
-    c = CANTILEVER_BETAS[min(modes, len(CANTILEVER_BETAS)) - 1] ** 2 * wave_constant(boom)
-    t, L = boom.profile.t_s, boom.profile.length_m
-    T = duration_s
-    integral = min(T, t[0]) / L[0] ** 2 + max(0.0, T - t[-1]) / L[-1] ** 2
-    for k in range(len(t) - 1):
-        a, b = t[k], min(T, t[k + 1])
-        if b <= a:
-            break
-        La, Lb = L[k], L[k] + (L[k + 1] - L[k]) * (b - a) / (t[k + 1] - a)
-        integral += (b - a) / (La * Lb)
-    return c * integral / (2.0 * math.pi)
-
-
-#: the cost estimate's constants (seconds, the 2-core machine; fitted to the paper suite's runs, within a factor
-#: ~3 except where the excited vibration is far below what the cycles suggest): a fixed part and the seconds per
-#: cycle of the highest mode and modal coordinate
-COST_FIXED_S = 0.3
-COST_PER_CYCLE_COORDINATE_S = 5.0e-5
-
-
-def estimate_cost_s(scenario: Scenario) -> float:
-    """Rough wall time of a run (``ModelSpec.cost_estimate_s``, scheduling only): the right-hand-side calls follow
-    the highest mode's cycles (:func:`bending_cycles`, docs/reference-model.md 5.3) and each call's cost the number
-    of modal coordinates."""
-    opts = options_of(scenario)
-    T = scenario.output.duration_s
-    n_q = sum(0 if b.rigid else 2 * opts.modes_per_direction for b in scenario.booms)
-    cycles = sum(bending_cycles(b, opts.modes_per_direction, T) for b in scenario.booms)
-    return COST_FIXED_S + COST_PER_CYCLE_COORDINATE_S * cycles * n_q
-
-
-def check_scenario(scenario: Scenario) -> None:
-    """Refuse a scenario whose highest modelled mode oscillates more than MAX_BENDING_CYCLES times over the run
-    (ScenarioError naming the boom's stiffness key and what to change)."""
-    opts = options_of(scenario)
-    raw_booms = scenario.raw.get("booms", [])
-    duration = scenario.output.duration_s
-    for i, b in enumerate(scenario.booms):
-        cycles = bending_cycles(b, opts.modes_per_direction, duration)
-        if cycles > MAX_BENDING_CYCLES:
-            given = raw_booms[i] if i < len(raw_booms) and isinstance(raw_booms[i], Mapping) else {}
-            plane = "v" if b.bending_stiffness_v_Nm2 >= b.bending_stiffness_w_Nm2 else "w"
-            # name the key the stiffer plane's value came from (a per-plane key overrides the common one)
-            which = f"bending_stiffness_{plane}_Nm2" if f"bending_stiffness_{plane}_Nm2" in given else (
-                "bending_stiffness_Nm2")  # fmt: skip
-            raise ScenarioError(
-                f"booms[{i + 1}].{which}: mode {opts.modes_per_direction} of this boom oscillates {cycles:.3g} times "
-                f"over {duration:g} s, more than the reference model's {MAX_BENDING_CYCLES:g} (a stiffer, shorter or "
-                "lighter boom, more modes or a longer duration than it can resolve; rigid = true treats it as "
-                "rigid, fewer reference.modes_per_direction lowers it)"
-            )
 
 
 def options_markdown() -> str:

@@ -1,20 +1,22 @@
-"""The reference model's convergence parameter for ``xval converge`` (modes per direction, 1 to 4) and its physics
-switches for ``xval paper --switches`` (conclusion 3 of the paper)."""
+"""What the comparison studies may vary in the reference model: its convergence parameter for ``xval converge``
+(modes per direction, 1 to 4) and its physics switches for ``xval paper --switches`` (conclusion 3 of the paper)."""
 
 from __future__ import annotations
 
-from reference_model.options import OPTION_RANGES, options_of
+from reference_model.options import OPTION_RANGES, ReferenceOptions, options_of
 from scenarios.model_interface import Refinement
 from scenarios.schema import Scenario
 
 
 def refinements(scenario: Scenario) -> list[Refinement]:
+    """Modes per direction 1 to 4, whatever the scenario."""
     return [Refinement("reference modes", float(n), (f"reference.modes_per_direction={n}",)) for n in (1, 2, 3, 4)]
 
 
-def switches(scenario: Scenario) -> dict[str, tuple[str, ...]]:
-    """No CM shift, no foreshortening, and twice the scenario's modes (at most the shape tables' 8)."""
-    n = options_of(scenario).modes_per_direction
+def switches(scenario: Scenario, options: ReferenceOptions | None = None) -> dict[str, tuple[str, ...]]:
+    """No CM shift, no foreshortening, and twice the scenario's modes (at most the shape tables' 8); ``options``:
+    the scenario's parsed options when the caller holds them."""
+    n = (options if options is not None else options_of(scenario)).modes_per_direction
     most = int(OPTION_RANGES["reference.modes_per_direction"].hi)
     return {
         "cm_shift off": ("reference.cm_shift=false",),

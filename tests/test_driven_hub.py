@@ -14,12 +14,13 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+import reference_model
+from reference_model.failures import DEFLECTION_LIMIT_FRACTION
 from scenarios.library import apply_overrides, library_paths, load, read_toml
 from scenarios.model_interface import required_capabilities
 from scenarios.schema import Scenario
 from scenarios.tables import ScenarioError
 
-ref_sim = importlib.import_module("reference_model.simulate")
 exu_sim = importlib.import_module("exudyn_model.simulate")
 
 #: Southwell coefficient of the first flapping mode of a uniform cantilever rotating about its root (hub radius 0)
@@ -127,7 +128,7 @@ def test_driven_hub_capability():
 @pytest.fixture(scope="module")
 def kane_runs():
     sc = _library("literature_kane_spinup")
-    return sc, ref_sim.simulate(sc), exu_sim.simulate(sc)
+    return sc, reference_model.simulate(sc), exu_sim.simulate(sc)
 
 
 def test_kane_spinup_bounded_returns_and_models_agree(kane_runs):
@@ -159,7 +160,7 @@ def test_kane_spinup_without_foreshortening_diverges(kane_runs):
     omega_0 = (beta_1 L / L)^2 sqrt(EI / rho A) = 3.7977 rad/s (beta_1 L = 1.8751), which the spin-up profile passes
     at t = 8.51 s: the classic failure of the linear theory that Kane et al. (1987) exposed. The reference model
     stops at the first output time after that at which a modal coordinate exceeds half the boom's length
-    (|a_k| > 0.5 L = 5 m, reference_model.simulate.DEFLECTION_LIMIT_FRACTION; with the modes of unit mean square a
+    (|a_k| > 0.5 L = 5 m, reference_model.failures.DEFLECTION_LIMIT_FRACTION; with the modes of unit mean square a
     first-mode coordinate a is a tip deflection of 2 a), with the tip beyond 5 x the correct peak. The scenario's
     text states those numbers (it said 3.75 rad/s and about 9 s, and a deflection limit)."""
     _, ref, _ = kane_runs
@@ -172,14 +173,14 @@ def test_kane_spinup_without_foreshortening_diverges(kane_runs):
     assert t_cross == pytest.approx(8.51, abs=5e-3)
     text = sc.raw["assumptions"]
     assert "3.7977 rad/s" in text and "8.51 s" in text and "3.75 rad/s" not in text
-    with pytest.raises(ref_sim.ReferenceModelError) as info:
-        ref_sim.simulate(sc)
+    with pytest.raises(reference_model.ReferenceModelError) as info:
+        reference_model.simulate(sc)
     err = info.value
     assert err.t_s > t_cross
     assert "modal deflection exceeded 50% of its boom's length" in str(err)
-    n_q = 2 * ref_sim.options_of(sc).modes_per_direction  # one flexible boom, v and w
+    n_q = 2 * reference_model.options_of(sc).modes_per_direction  # one flexible boom, v and w
     a = err.state[7 : 7 + n_q]  # the state [q, omega, a, adot] at the failure
-    assert np.abs(a).max() > ref_sim.DEFLECTION_LIMIT_FRACTION * b.total_length_m
+    assert np.abs(a).max() > DEFLECTION_LIMIT_FRACTION * b.total_length_m
     last = err.partial.boom1_tip_v_m.to_numpy()
     assert np.abs(last).max() > 5.0 * correct_peak
     assert err.partial.t_s.iloc[-1] < err.t_s <= err.partial.t_s.iloc[-1] + sc.output.step_s + 1e-9
@@ -270,7 +271,7 @@ def test_constant_rate_stiffening_matches_the_exact_rotating_beam(model):
     if model == "reference":
         data["reference"] = {"modes_per_direction": 4}
     sc = Scenario.from_dict(data)
-    df = (ref_sim if model == "reference" else exu_sim).simulate(sc)
+    df = (reference_model if model == "reference" else exu_sim).simulate(sc)
     t = df.t_s.to_numpy()
     W = 3.0
     unit = math.sqrt(14000.0 / (1.2 * 10.0**4))
@@ -289,7 +290,7 @@ def test_extrusion_from_rotating_base_models_agree():
     births against the modes of the deployed length; the scenario's criterion is the default 10 % normalized),
     follow the same length and the same prescribed hub angle."""
     sc = _library("literature_extrusion_rotating_base_1p0")
-    ref, exu = ref_sim.simulate(sc), exu_sim.simulate(sc)
+    ref, exu = reference_model.simulate(sc), exu_sim.simulate(sc)
     v_ref, v_exu = ref.boom1_tip_v_m.to_numpy(), exu.boom1_tip_v_m.to_numpy()
     peak = np.abs(v_ref).max()
     assert 0.2 < peak < 0.8
@@ -323,7 +324,7 @@ def test_driven_hub_with_gravity_skew_axis_light_hub_deploying_models_agree():
         ],
     )
     assert {"driven_hub", "gravity_gradient_on_booms", "deployment"} <= required_capabilities(sc)
-    ref, exu = ref_sim.simulate(sc), exu_sim.simulate(sc)
+    ref, exu = reference_model.simulate(sc), exu_sim.simulate(sc)
     for angle in ("roll_rad", "yaw_rad", "pitch_rad"):
         assert np.abs(ref[angle].to_numpy() - exu[angle].to_numpy()).max() < 1e-8
     for tip in ("boom1_tip_v_m", "boom1_tip_w_m"):
@@ -367,7 +368,7 @@ def test_kane_beam_deviations_are_as_stated(kane_runs):
     checked to 7-9 %), and the Exudyn cables' EA = 1e7 N against the beam's E A = 7e10 Pa x 4e-4 m^2 = 2.8e7 N
     (Exudyn runs at 2.8e7 N too and its tip moves by 0.16 mm, 0.03 % of the peak: checked below 0.1 %)."""
     sc, ref, exu = kane_runs
-    light = ref_sim.simulate(_library("literature_kane_spinup", ["booms.1.density_kgpm=1.106668"]))
+    light = reference_model.simulate(_library("literature_kane_spinup", ["booms.1.density_kgpm=1.106668"]))
     peak, peak_light = np.abs(ref.boom1_tip_v_m.to_numpy()).max(), np.abs(light.boom1_tip_v_m.to_numpy()).max()
     assert 0.07 < 1.0 - peak_light / peak < 0.09
     stiff = exu_sim.simulate(_library("literature_kane_spinup", ["exudyn.axial_stiffness_N=2.8e7"]))

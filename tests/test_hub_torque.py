@@ -15,14 +15,13 @@ import math
 import numpy as np
 import pytest
 
+import reference_model
 from scenarios.frames import dcm_body_from_orbital, rot3
 from scenarios.hub_torque import HubTorqueSpec
 from scenarios.library import library_paths, load, read_toml
 from scenarios.model_interface import required_capabilities
 from scenarios.schema import Scenario
 from scenarios.tables import ScenarioError
-
-ref_sim = importlib.import_module("reference_model.simulate")
 
 #: a rigid spacecraft: hub plus one rigid 5 m boom along hub x (z stays a principal axis about the system CM)
 HUB_J = (10.0, 20.0, 30.0)
@@ -188,7 +187,7 @@ def _jz_system() -> float:
 
 
 def _simulators():
-    sims = [("reference", ref_sim.simulate, 1e-7)]
+    sims = [("reference", reference_model.simulate, 1e-7)]
     if importlib.util.find_spec("exudyn") is not None:
         sims.append(("exudyn", importlib.import_module("exudyn_model.simulate").simulate, 2e-6))
     if importlib.util.find_spec("Basilisk") is not None:
@@ -227,7 +226,7 @@ def test_rigid_closed_form_compiled_radau5(table):
     gets the torque's piece through the kernel arguments of each cut: to 1e-12 of the rate change (Radau IIA is
     exact for the quadratic rate of a linear piece; measured 4.9e-16 linear, 3.5e-16 step)."""
     sc = Scenario.from_dict(_rigid(table, reference={"method": "radau5"}))
-    df = ref_sim.simulate(sc)
+    df = reference_model.simulate(sc)
     assert df.attrs["model_settings"]["method_used"] == "radau5"
     expect = np.array([_table_integral(sc.hub_torque, tk)[2] for tk in df.t_s]) / _jz_system()
     w = df.omega_z_radps.to_numpy()
@@ -238,7 +237,7 @@ def test_rigid_closed_form_compiled_radau5(table):
 @pytest.fixture(scope="module")
 def spinup_runs():
     sc = load("torque_spinup_deploying_booms")
-    runs = {"reference": ref_sim.simulate(sc)}
+    runs = {"reference": reference_model.simulate(sc)}
     if importlib.util.find_spec("exudyn") is not None:
         runs["exudyn"] = importlib.import_module("exudyn_model.simulate").simulate(sc)
     return sc, runs
@@ -320,7 +319,7 @@ def test_models_agree_with_gravity_torque_slew(tmp_path):
     exu_sim = importlib.import_module("exudyn_model.simulate")
     sc = load("torque_slew_gravity_gradient")
     assert {"commanded_hub_torque", "gravity_gradient_on_booms"} <= required_capabilities(sc)
-    ref, exu = ref_sim.simulate(sc), exu_sim.simulate(sc)
+    ref, exu = reference_model.simulate(sc), exu_sim.simulate(sc)
     result = compare_frames(sc, ref, exu, tmp_path, recording=False, plots=False)
     assert result.verdict == "pass", result.checks
     for df in (ref, exu):

@@ -26,12 +26,13 @@ import pytest
 import reference_model
 import scenarios
 from reference_model import ReferenceModelError
+from reference_model.model import ReferenceModel
 from scenarios import model_interface, trajectory
 from scenarios.library import library_paths
 from scenarios.schema import Scenario
 
-ref_sim = importlib.import_module("reference_model.simulate")
-
+#: the method whose right-hand side is called from Python (``ReferenceModel.rhs``) and integrated by scipy
+LSODA = ["reference.method=LSODA"]
 #: the roll-impulse case spun at 1000 theta' about the boom axis: the booms whip out within ~300 s (the literal
 #: readings of the paper: roll about the local vertical, the boom axis, and the hub's I22 = 18 along track)
 DIVERGING = [
@@ -92,9 +93,10 @@ def _assert_partial(partial, scenario: Scenario, t_fail: float, full_attrs: dict
 
 def test_reference_interrupt_in_rhs_propagates(monkeypatch):
     """A KeyboardInterrupt (or SystemExit, or a KeyboardInterrupt subclass such as a SIGTERM handler's) raised in the
-    right-hand side that scipy's LSODA calls comes out of simulate() unchanged, not as ReferenceModelError."""
-    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000"])
-    orig = ref_sim.ReferenceModel.rhs
+    right-hand side that scipy's LSODA calls (``ReferenceModel.rhs``; the method pinned, the compiled integrators call
+    the kernel directly) comes out of simulate() unchanged, not as ReferenceModelError."""
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000", *LSODA])
+    orig = ReferenceModel.rhs
     for exc in (KeyboardInterrupt("test"), SystemExit(3), _TerminateRequest()):
         calls = [0]
 
@@ -104,7 +106,7 @@ def test_reference_interrupt_in_rhs_propagates(monkeypatch):
                 raise exc
             return orig(self, t, y)
 
-        monkeypatch.setattr(ref_sim.ReferenceModel, "rhs", rhs)
+        monkeypatch.setattr(ReferenceModel, "rhs", rhs)
         with pytest.raises(type(exc)) as info:
             reference_model.simulate(sc)
         assert info.value is exc
@@ -112,9 +114,9 @@ def test_reference_interrupt_in_rhs_propagates(monkeypatch):
 
 def test_reference_interrupt_reported_as_systemerror_is_unwrapped(monkeypatch):
     """A signal handler that raises inside C code can surface as SystemError with the interrupt as its cause: the
-    model re-raises the interrupt itself."""
-    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000"])
-    orig = ref_sim.ReferenceModel.rhs
+    model re-raises the interrupt itself (LSODA pinned: its right-hand side is ``ReferenceModel.rhs``)."""
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000", *LSODA])
+    orig = ReferenceModel.rhs
     interrupt = KeyboardInterrupt()
     calls = [0]
 
@@ -124,7 +126,7 @@ def test_reference_interrupt_reported_as_systemerror_is_unwrapped(monkeypatch):
             raise SystemError("<built-in method> returned a result with an exception set") from interrupt
         return orig(self, t, y)
 
-    monkeypatch.setattr(ref_sim.ReferenceModel, "rhs", rhs)
+    monkeypatch.setattr(ReferenceModel, "rhs", rhs)
     with pytest.raises(KeyboardInterrupt) as info:
         reference_model.simulate(sc)
     assert info.value is interrupt
@@ -154,10 +156,13 @@ def test_reference_divergence_names_boom_and_time_with_partial():
 
 
 def test_reference_tail_integration_failure_keeps_partial(monkeypatch):
-    """The chunk-end integration (_final_state, used when the chunk end is no output time) failing also carries the
-    rows computed so far (it used to pass None)."""
-    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000"])  # 50 s chunks
-    real = ref_sim.solve_ivp
+    """The integration from a piece's last output time to its end (scipy's solve_ivp returns the states at the
+    output times only; used when the piece ends between output times) failing also carries the rows computed so
+    far. The failure is scipy's (``scipy.integrate.solve_ivp`` reporting one for that call), LSODA pinned."""
+    import scipy.integrate
+
+    sc = scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=["output.duration_s=2000", *LSODA])
+    real = scipy.integrate.solve_ivp  # 50 s pieces
 
     def solve_ivp(fun, t_span, y0, **kw):
         sol = real(fun, t_span, y0, **kw)
@@ -165,7 +170,7 @@ def test_reference_tail_integration_failure_keeps_partial(monkeypatch):
             sol.status, sol.message = -1, "forced failure"
         return sol
 
-    monkeypatch.setattr(ref_sim, "solve_ivp", solve_ivp)
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", solve_ivp)
     with pytest.raises(ReferenceModelError, match=r"forced failure\) at t = 550\.000 s") as info:
         reference_model.simulate(sc)
     err = info.value
@@ -353,7 +358,9 @@ def test_exudyn_heavy_fast_hub_runs():
 
 
 def test_both_models_have_one_signature():
-    """Both models are called the same way: simulate(scenario, *, progress: bool = False) (docs/trajectory.md)."""
+    """Both models are called the same way: simulate(scenario, *, progress: bool = False) (docs/trajectory.md). The
+    reference model's ``simulate`` also takes its parsed options (``options=None``: parsed from the scenario), which
+    a caller of that form never gives."""
     import inspect
 
     pytest.importorskip("exudyn")
@@ -361,9 +368,13 @@ def test_both_models_have_one_signature():
 
     sigs = [inspect.signature(m.simulate) for m in (reference_model, exudyn_model)]
     for sig in sigs:
-        scenario, progress = sig.parameters.values()
+        scenario, *others = sig.parameters.values()
+        progress = sig.parameters["progress"]
         assert scenario.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD
         assert progress.name == "progress" and progress.kind is inspect.Parameter.KEYWORD_ONLY
         assert progress.default is False
+        assert all(p.default is not inspect.Parameter.empty for p in others)  # nothing else a caller must give
+    options = inspect.signature(reference_model.simulate).parameters["options"]
+    assert options.default is None
     assert issubclass(exudyn_model.ExudynModelError, model_interface.ModelFailure)
     assert issubclass(ReferenceModelError, model_interface.ModelFailure)

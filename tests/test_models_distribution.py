@@ -17,7 +17,7 @@ from __future__ import annotations
 import pytest
 
 from comparisons.runner import compare_frames
-from reference_model.simulate import simulate as simulate_reference
+from reference_model import simulate as simulate_reference
 from scenarios import load
 
 pytestmark = [pytest.mark.exudyn, pytest.mark.slow]

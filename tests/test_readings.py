@@ -22,8 +22,9 @@ from comparisons.studies.paper import (
     readings_markdown,
 )
 from reference_model import simulate as ref_simulate
+from reference_model.initial import initial_state as ref_initial_state
 from reference_model.model import ReferenceModel
-from reference_model.simulate import initial_state as ref_initial_state
+from reference_model.options import options_of
 from scenarios import ScenarioError
 from scenarios.frames import CONVENTIONS, angles_from_dcm, dcm_body_from_orbital
 from scenarios.shapes import FIRST_MODE_TIP_UNIT_L2, first_mode_shape, first_mode_shape_unit_l2
@@ -81,7 +82,7 @@ def test_both_models_start_from_the_same_tip_deflection_for_the_mode_key():
     sc = scenarios.load(
         "gg_tip_planar_antisymmetric", ["booms.*.tip_v_initial_fraction=0.0", "booms.*.mode1_v_initial_fraction=0.05"]
     )
-    model = ReferenceModel(sc)
+    model = ReferenceModel(sc, options_of(sc))
     y = ref_initial_state(model)
     ref_tips = [float(model.basis.tip @ y[7 + b.q_slice.start : 7 + b.q_slice.start + b.n]) for b in model.booms]
     state = exu_initial_state(sc)
@@ -105,7 +106,7 @@ def test_both_models_agree_at_a_non_default_convention_and_mode_key():
     from exudyn_model.simulate import initial_omega_B
 
     roll = scenarios.load("gg_roll_impulse_fixed_rigid", [ALONG_TRACK, "output.duration_s=300.0"])
-    model = ReferenceModel(roll)
+    model = ReferenceModel(roll, options_of(roll))
     np.testing.assert_allclose(initial_omega_B(roll), ref_initial_state(model)[4:7], rtol=1e-14, atol=1e-18)
     a, b = ref_simulate(roll), exudyn_model.simulate(roll)
     peak = np.abs(a.roll_rad).max()

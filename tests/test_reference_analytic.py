@@ -12,9 +12,10 @@ from scipy.integrate import solve_ivp
 
 import scenarios
 from reference_model import ReferenceModelError, simulate
+from reference_model.initial import initial_state
 from reference_model.model import ReferenceModel
+from reference_model.options import options_of
 from reference_model.shapes import cantilever_beta
-from reference_model.simulate import initial_state
 from scenarios.frames import dcm_body_from_orbital
 
 
@@ -196,7 +197,7 @@ def test_cantilever_frequency_time_domain(sinusoid_fit):
 
 def linear_frequencies(sc: scenarios.Scenario) -> np.ndarray:
     """Natural frequencies (rad/s) of the model linearised about its initial state (central differences)."""
-    model = ReferenceModel(sc)
+    model = ReferenceModel(sc, options_of(sc))
     y0 = initial_state(model)
     n = model.n_y
     jac = np.empty((n, n))
@@ -276,7 +277,7 @@ def test_energy_conserved_fixed_flexible_booms():
          "booms.2.tip_w_initial_fraction=0.04", "initial.roll_rate_radps=0.01", "output.duration_s=200.0",
          "output.step_s=2.0", "reference.modes_per_direction=2"],
     )  # fmt: skip
-    model = ReferenceModel(sc)
+    model = ReferenceModel(sc, options_of(sc))
     y = initial_state(model)
     energies = []
     sol = solve_ivp(model.rhs, (0, 200.0), y, method="DOP853", rtol=1e-10, atol=1e-12, t_eval=np.linspace(0, 200, 41))

@@ -15,10 +15,12 @@ from scipy.integrate import quad
 
 import scenarios
 from reference_model import simulate as reference_simulate
-from reference_model.model import ReferenceModel, material_step_times
-from reference_model.options import wave_constant
+from reference_model.initial import initial_state
+from reference_model.method import wave_constant
+from reference_model.model import ReferenceModel
+from reference_model.options import options_of
 from reference_model.shapes import cantilever_beta, evaluate
-from reference_model.simulate import initial_state
+from reference_model.timeline import material_step_times
 
 RHO, EI, L = 0.023024, 7.85, 10.0  # analytic_cantilever_modes (RAE boom, 10 m)
 BETA_L = (1.8751040687119611, 4.694091132974175, 7.854757438237613)
@@ -122,7 +124,7 @@ def linearised(model: ReferenceModel, t: float = 0.0, condensed: bool = True) ->
 
 
 def model_frequencies(sc: scenarios.Scenario) -> np.ndarray:
-    Me, K = linearised(ReferenceModel(sc))
+    Me, K = linearised(ReferenceModel(sc, options_of(sc)))
     return np.sqrt(sl.eigh(K, Me, eigvals_only=True))
 
 
@@ -215,7 +217,7 @@ def test_modal_integrals_against_adaptive_quadrature(case, length):
     Gauss rule integrates the piecewise-linear properties exactly, so they agree to 1e-12 relative (measured
     <= 4e-15: round-off of the Chebyshev series and the quadrature; CM shift off so M_aa is the boom's own)."""
     sc = _partly_deployed(CASES[case], length, ("reference.modes_per_direction=4", "reference.cm_shift=false"))
-    Me, K = linearised(ReferenceModel(sc), condensed=False)
+    Me, K = linearised(ReferenceModel(sc, options_of(sc)), condensed=False)
     b = sc.booms[0]
     n = 4
     cuts = sorted({0.0, 1.0, *[1.0 - s / length for s in b.distribution.breakpoints_m if s < length]})
@@ -273,7 +275,7 @@ def test_mass_properties_against_closed_forms(case):
                 "booms.1.normal=[0.0, 0.0, 1.0]",
             ),
         )
-        model = ReferenceModel(sc)
+        model = ReferenceModel(sc, options_of(sc))
         y = initial_state(model)
         y[4:] = 0.0
         M, _, _, _, r_c = model.assemble(0.0, y)
@@ -307,8 +309,8 @@ def test_uniform_distribution_reproduces_the_uniform_model():
         f"booms.*.distribution.bending_stiffness_Nm2=[{EI}, {EI}, {EI}, {EI}, {EI}]",
     ]
     base = ["booms.*.length_final_m=10.0", "reference.modes_per_direction=4"]
-    uni = ReferenceModel(scenarios.load("spin_deploy_flexible", base))
-    dist = ReferenceModel(scenarios.load("spin_deploy_flexible", base + flat))
+    uni_sc, dist_sc = scenarios.load("spin_deploy_flexible", base), scenarios.load("spin_deploy_flexible", base + flat)
+    uni, dist = ReferenceModel(uni_sc, options_of(uni_sc)), ReferenceModel(dist_sc, options_of(dist_sc))
     y = initial_state(uni)
     y[7:] = 0.02 * np.sin(np.arange(y.size - 7) + 1.0)
     for t in (0.0, 25.0, 40.0):  # L = 5, 7.5, 9 m: stations 3 and 7 inside or not

@@ -12,9 +12,11 @@ import pytest
 
 import scenarios
 from reference_model import ReferenceModelError, integrators, kernel, linalg, simulate
+from reference_model.initial import initial_state
 from reference_model.integrators import radau5
+from reference_model.method import resolve_method, stiffness_ratio
 from reference_model.model import ReferenceModel
-from reference_model.simulate import initial_state, resolve_method, stiffness_ratio
+from reference_model.options import options_of
 
 
 def _fixed_step_run(model: ReferenceModel, y0: np.ndarray, t_end: float, h: float, method="radau5") -> np.ndarray:
@@ -36,7 +38,7 @@ def test_fixed_step_order_five_on_torque_free_body(method):
     solution (accepted 4.6-5.6: the fit over a factor 4 in h still sees the next error term; order 3 or 4 would give
     those)."""
     sc = scenarios.load("analytic_torque_free_axisymmetric")
-    model = ReferenceModel(sc)
+    model = ReferenceModel(sc, options_of(sc))
     y0 = initial_state(model)
     J = model.assemble(0.0, y0)[0][:3, :3]
     It, Iz = J[0, 0], J[2, 2]
@@ -61,7 +63,7 @@ def test_stiff_cantilever_stays_bounded_where_explicit_fails():
     Runge-Kutta method of order 4 (stable only for h omega < 2.8) on the same right-hand side and steps grows them by
     more than 1e10 within 20 steps."""
     sc = scenarios.load("analytic_cantilever_modes", ["booms.*.bending_stiffness_Nm2=1e8", "output.duration_s=1"])
-    model = ReferenceModel(sc)
+    model = ReferenceModel(sc, options_of(sc))
     y0 = initial_state(model)
     a0 = np.abs(y0[7 : 7 + model.n_q]).max()
     h, n = 0.01, 20
@@ -153,7 +155,7 @@ def test_auto_method_follows_stiffness_spin_and_frequency_spread():
     orbital rates or more; else radau5 when the modelled frequency spread (beta_n / beta_1)^2 reaches
     AUTO_FREQUENCY_SPREAD (4 modes: 34.4, 2 modes: 6.3; against the cantilever roots to the 8 digits written here, so
     1e-7); else LSODA, and LSODA for rigid scenarios (ratio 0). The library's cases fall on each branch."""
-    from reference_model.simulate import (
+    from reference_model.method import (
         AUTO_FREQUENCY_SPREAD,
         AUTO_SPIN_RATE_THETADOT,
         AUTO_STIFFNESS_RATIO,
@@ -162,10 +164,10 @@ def test_auto_method_follows_stiffness_spin_and_frequency_spread():
     )
 
     rigid = scenarios.load("gg_pitch_impulse_fixed_rigid")
-    assert stiffness_ratio(rigid) == 0.0 and resolve_method(rigid) == "LSODA"
+    assert stiffness_ratio(rigid, options_of(rigid)) == 0.0 and resolve_method(rigid, options_of(rigid)) == "LSODA"
     two_modes, four_modes = scenarios.load("gg_tip_planar_antisymmetric"), scenarios.load("gg_roll_rate_0p5")
-    assert frequency_spread(two_modes) == pytest.approx((4.6940911 / 1.8751041) ** 2, rel=1e-7)
-    assert frequency_spread(four_modes) == pytest.approx((10.9955407 / 1.8751041) ** 2, rel=1e-7)
+    assert frequency_spread(options_of(two_modes)) == pytest.approx((4.6940911 / 1.8751041) ** 2, rel=1e-7)
+    assert frequency_spread(options_of(four_modes)) == pytest.approx((10.9955407 / 1.8751041) ** 2, rel=1e-7)
     spin = scenarios.load("spin_deploy_flexible")  # 0.1 rad/s relative to the orbital frame, plus theta'
     assert spin_rate_ratio(spin) == pytest.approx(0.1 / spin.orbit.kepler.true_anomaly_rate_radps(0.0) + 1.0)
     expected = {
@@ -177,12 +179,17 @@ def test_auto_method_follows_stiffness_spin_and_frequency_spread():
     }
     for name, method in expected.items():
         sc = scenarios.load(name)
-        ratio, spin = stiffness_ratio(sc), spin_rate_ratio(sc)
+        opts = options_of(sc)
+        ratio, spin = stiffness_ratio(sc, opts), spin_rate_ratio(sc)
         rule = ("radau5" if ratio > AUTO_STIFFNESS_RATIO else "dopri5" if spin >= AUTO_SPIN_RATE_THETADOT
-                else "radau5" if frequency_spread(sc) >= AUTO_FREQUENCY_SPREAD else "LSODA")  # fmt: skip
-        assert resolve_method(sc) == rule == method, name
+                else "radau5" if frequency_spread(opts) >= AUTO_FREQUENCY_SPREAD else "LSODA")  # fmt: skip
+        assert resolve_method(sc, opts) == rule == method, name
     explicit = scenarios.load("analytic_spin_deploy_stiff", ["reference.method=BDF"])
-    assert resolve_method(explicit) == "BDF"
+    assert resolve_method(explicit, options_of(explicit)) == "BDF"
+    # a driven hub integrates its modal coordinates with LSODA whatever the free-hub rule would pick (4 modes: radau5)
+    driven = scenarios.load("literature_kane_spinup", ["reference.modes_per_direction=4"])
+    assert frequency_spread(options_of(driven)) >= AUTO_FREQUENCY_SPREAD
+    assert resolve_method(driven, options_of(driven)) == "LSODA"
 
 
 def test_each_guarded_module_names_every_module_it_compiles_in():

@@ -36,11 +36,11 @@ def with_models(sc: Scenario) -> Scenario:
     bounds the scenario implies for each (``check_scenario``): each raises ScenarioError naming the key, as the
     comparisons run them before any model (``comparisons.core.registry.check_scenario``)."""
     from exudyn_model import options as exudyn_options
-    from reference_model import options as reference_options
+    from reference_model import SPEC as REFERENCE
 
-    for model in (reference_options, exudyn_options):
-        model.parse_options(sc.model_table(model.TABLE))
-        model.check_scenario(sc)
+    REFERENCE.check_scenario(sc, REFERENCE.parse_options(sc.model_table(REFERENCE.name)))
+    exudyn_options.parse_options(sc.model_table(exudyn_options.TABLE))
+    exudyn_options.check_scenario(sc)
     return sc
 
 
@@ -393,7 +393,7 @@ def test_bending_cycles_bounded():
     """Stiff short booms: EI = 1e9 on the 5 m spinning booms is 1e7 cycles of mode 4 in 0.1 orbit (the reference
     model hung on 20 s of it), refused naming the stiffness; the same booms made rigid, or EI = 1e3, are accepted.
     The cycle count is exact for a constant-rate deployment: checked against a fine trapezoidal integration."""
-    from reference_model.options import bending_cycles
+    from reference_model.method import bending_cycles
     from scenarios.shapes import CANTILEVER_BETAS
 
     with pytest.raises(ScenarioError, match=r"booms\[1\]\.bending_stiffness_Nm2: mode 4 .* oscillates"):

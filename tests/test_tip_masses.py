@@ -14,8 +14,9 @@ from test_reference_analytic import linear_frequencies  # the same linearisation
 
 import scenarios
 from reference_model import simulate as reference_simulate
+from reference_model.initial import initial_state
 from reference_model.model import ReferenceModel
-from reference_model.simulate import initial_state
+from reference_model.options import options_of
 from scenarios.model_interface import required_capabilities
 from scenarios.tables import ScenarioError
 
@@ -266,7 +267,7 @@ def test_mass_properties_with_tip_bodies():
         m, S, J_O = _closed_form_inertia_O(sc, t)
         c = S / m
         J_c = J_O - m * ((c @ c) * np.eye(3) - np.outer(c, c))
-        model = ReferenceModel(sc)
+        model = ReferenceModel(sc, options_of(sc))
         y0 = initial_state(model)
         M = model.assemble(t, y0)[0]
         np.testing.assert_allclose(M[:3, :3], J_c, rtol=1e-12, atol=1e-12 * np.abs(J_c).max())
@@ -400,11 +401,11 @@ def test_axisymmetric_tip_bodies_assemble_as_before():
     tip tangent exactly J_y, as before the term existed (bit for bit: every trajectory without such a tip body, the
     quick-suite baselines and the paper claims among them, is unchanged)."""
     sc = scenarios.load("spin_deploy_flexible", [*TIPS, "booms.3.rigid=true"])
-    model = ReferenceModel(sc)
+    model = ReferenceModel(sc, options_of(sc))
     expected = np.array(sc.hub.inertia, dtype=float)
     for b in model.booms:
         ex = b.C_Bb[:, 0]
         expected += b.spec.tip_inertia_kgm2[0] * np.outer(ex, ex)
     assert np.array_equal(model.hub_inertia_with_tips(), expected)
-    tip_J = model._tip_arrays()[1]
+    tip_J = model.arrays.tips.J_t_kgm2
     assert np.array_equal(tip_J, np.array([b.tip_inertia_kgm2[1] for b in sc.booms]))

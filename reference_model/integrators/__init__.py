@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from reference_model.integrators import dopri5, radau5
 from reference_model.integrators.common import OK, STATUS_TEXT
+from reference_model.kernel import ModelArrays
 
 __all__ = ["METHODS", "OK", "STATUS_TEXT", "IntegratorState", "integrate"]
 
@@ -38,7 +39,7 @@ class IntegratorState:
 
 def integrate(
     method: str,
-    args: tuple,
+    args: ModelArrays,
     t0: float,
     y0: NDArray[np.float64],
     t_bound: float,
@@ -49,7 +50,7 @@ def integrate(
     max_step: float = np.inf,
     fixed: bool = False,
 ) -> tuple[int, NDArray[np.float64], float, NDArray[np.float64]]:
-    """One interval of the reference model (``args``: ``ReferenceModel._args``) with the compiled ``method``
+    """One interval of the reference model (``args``: ``ReferenceModel.arrays``) with the compiled ``method``
     (:data:`METHODS`), carrying the step size and radau5's Jacobian in ``state``. ``fixed``: constant steps
     ``max_step`` without error control (for convergence-order studies).
 
