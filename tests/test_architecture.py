@@ -77,3 +77,55 @@ def test_no_import_cycles():
             if imported != module and graph.find_shortest_chain(importer=imported, imported=module):
                 cycles.append((module, imported))
     assert not cycles, cycles
+
+
+#: the project's packages, whose modules import one another only by import statements
+PACKAGES = ("scenarios", "reference_model", "exudyn_model", "basilisk_model", "comparisons")
+_DYNAMIC_IMPORTS = {"importlib.import_module", "import_module", "__import__", "importlib.__import__"}
+
+
+def _dynamic_imports_of_project_modules(source: str) -> list[int]:
+    """Lines of ``source`` that import a module by name at run time (``importlib.import_module``, ``__import__``)
+    when the name is one of the project's modules, or not a literal (it could name any module)."""
+    import ast
+
+    def dotted(node: ast.AST) -> str:
+        if isinstance(node, ast.Attribute):
+            return f"{dotted(node.value)}.{node.attr}"
+        return node.id if isinstance(node, ast.Name) else ""
+
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Call) and dotted(node.func) in _DYNAMIC_IMPORTS:
+            arg = node.args[0] if node.args else None
+            name = arg.value if isinstance(arg, ast.Constant) and isinstance(arg.value, str) else None
+            if name is None or name.split(".")[0] in PACKAGES:
+                lines.append(node.lineno)
+    return lines
+
+
+def test_no_module_imports_a_project_module_by_name():
+    """No module of the project's packages imports one of the project's modules through ``importlib.import_module``
+    or ``__import__``: grimp's graph (test_no_import_cycles) cannot see such an import, which once hid a cycle
+    between two modules of the reference model. Imports of the project's modules are import statements."""
+    found = []
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            found += [
+                f"{path.relative_to(ROOT)}:{line}" for line in _dynamic_imports_of_project_modules(path.read_text())
+            ]
+    assert not found, found
+
+
+def test_dynamic_import_check_detects_one():
+    """The check is not vacuous: a literal project module, an aliased import_module and a computed name are found;
+    a third-party module by literal name is not."""
+    source = (
+        "import importlib\n"
+        "from importlib import import_module\n"
+        "a = importlib.import_module('reference_model.simulate')\n"
+        "b = import_module('comparisons')\n"
+        "c = __import__(name)\n"
+        "d = importlib.import_module('exudyn')\n"
+    )
+    assert _dynamic_imports_of_project_modules(source) == [3, 4, 5]
