@@ -148,8 +148,8 @@ def profile_length_rate(t, prof_t, prof_L, n_pts, t_piece):
     The caller integrates between the table's breakpoints and passes the midpoint of that interval as ``t_piece``:
     at the interval's ends (an integrator evaluates f at both) L and its rate are then the one-sided limits of the
     interval's own piece, not the next piece's (a rate evaluated on the far side of a deployment stop is an O(h)
-    error of the last step; measured 1.5e-6 of H with radau5 before). ``t_piece`` NaN: the piece at t itself,
-    rate right-continuous."""
+    error of the last step: 1.5e-6 of H with radau5, measured; docs/reference-model.md 4.8). ``t_piece`` NaN: the
+    piece at t itself, rate right-continuous."""
     tp = t if math.isnan(t_piece) else t_piece
     if tp < prof_t[0] or (tp == prof_t[0] and n_pts < 2):
         return prof_L[0], 0.0

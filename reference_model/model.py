@@ -157,8 +157,8 @@ class ReferenceModel:
         """Hub inertia plus each tip body's axial moment J_x e_x e_x^T (doc 9.3: a boom without torsion turns its
         tip body about the boom axis with the hub) and, on a rigid boom whose tip body has J_y != J_z, the rest of
         its transverse inertia (J_y - J_z) e_y e_y^T (doc 9.4: that body is fixed to the hub, and its J_z is carried
-        by the tip tangent, ``_tip_arrays``). Without such a tip body the sum is the one of the earlier model, term
-        for term."""
+        by the tip tangent, :meth:`_tips`). Without a tip body of J_y != J_z on a rigid boom the second term is absent
+        and the sum is the hub inertia plus the axial moments alone, term for term (tests/test_tip_masses.py)."""
         J = np.array(self.scenario.hub.inertia, dtype=float)
         for b in self.booms:
             ex = b.C_Bb[:, 0]
