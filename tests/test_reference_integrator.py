@@ -351,3 +351,53 @@ def test_compiled_methods_refuse_a_driven_hub_naming_the_key(method):
     with pytest.raises(ReferenceModelError, match=rf"reference\.method: {method} integrates the free hub only") as info:
         simulate(sc)
     assert info.value.t_s == 0.0 and info.value.partial is None
+
+
+@pytest.mark.parametrize("method", ["Radau", "BDF", "DOP853", "RK45"])
+@pytest.mark.parametrize("name,overrides", [("spin_deploy_flexible", ["output.duration_s=10"]),
+                                            ("literature_kane_spinup", ["output.duration_s=10"])])  # fmt: skip
+def test_scipy_methods_agree_with_lsoda(name, overrides, method):
+    """Every scipy method ``[reference] method`` offers runs the free hub (the spinning deployment, through the
+    booms' start) and the driven hub (the Kane spin-up), records itself as ``method_used``, and agrees with LSODA
+    at the scenario's tolerances: attitude and rates to 2e-5 of their largest value, boom tips to 1e-3 of theirs,
+    as the compiled methods (measured on the spinning deployment: 1e-4 of the tips at most)."""
+    a = simulate(scenarios.load(name, [*overrides, f"reference.method={method}"]))
+    b = simulate(scenarios.load(name, [*overrides, "reference.method=LSODA"]))
+    assert a.attrs["model_settings"]["method_used"] == method
+    assert np.array_equal(a.t_s.to_numpy(), b.t_s.to_numpy())
+    for col in ["roll_rad", "yaw_rad", "pitch_rad", "omega_x_radps", "omega_y_radps", "omega_z_radps"]:
+        assert np.abs(a[col] - b[col]).max() <= 2e-5 * np.abs(b[col]).max() + 1e-12, col
+    for col in [c for c in b.columns if c.startswith("boom") and "_tip_" in c]:
+        assert np.abs(a[col] - b[col]).max() <= 1e-3 * np.abs(b[col]).max() + 1e-12, col
+
+
+def test_offsets_off_is_the_model_of_booms_attached_at_the_hub_cm():
+    """``offsets = false`` attaches every boom at the hub CM: the run is bit for bit the run of the same scenario
+    with every ``attach_m`` zero (the skewed, offset rigid booms of analytic_libration_offset_skew_booms), and not
+    the run with the offsets (measured: pitch moves by 1.4e-4 rad of its 8.7e-3 rad amplitude over 2000 s)."""
+    name, overrides = "analytic_libration_offset_skew_booms", ["output.duration_s=2000"]
+    off = simulate(scenarios.load(name, [*overrides, "reference.offsets=false"]))
+    zero = simulate(scenarios.load(name, [*overrides, "booms.*.attach_m=[0.0, 0.0, 0.0]"]))
+    on = simulate(scenarios.load(name, overrides))
+    for col in ("roll_rad", "yaw_rad", "pitch_rad", "H_x_Nms", "H_y_Nms", "H_z_Nms"):
+        assert np.array_equal(off[col].to_numpy(), zero[col].to_numpy()), col
+    assert not np.array_equal(off.pitch_rad.to_numpy(), on.pitch_rad.to_numpy())
+
+
+def test_each_tolerance_reaches_the_integrator():
+    """Each ``atol_*`` sets the absolute tolerance of its components of the state (quaternion, hub rates, modal
+    amplitudes, modal rates): a hub-rate tolerance loosened to 1e-6 rad/s changes the spinning deployment's
+    history, within what it allows (measured 3.7e-8 of omega_z over 10 s, bounded at 1e-4)."""
+    from reference_model.steppers import atol_vector
+
+    sc = scenarios.load("spin_deploy_flexible", ["output.duration_s=10", "reference.atol_rate_radps=1e-6"])
+    model = ReferenceModel(sc, options_of(sc))
+    atol = atol_vector(model)
+    opts = model.opts
+    assert np.array_equal(atol[:4], np.full(4, opts.atol_attitude)) and np.all(atol[4:7] == 1e-6)
+    assert np.all(atol[7 : 7 + model.n_q] == opts.atol_deflection_m)
+    assert np.all(atol[7 + model.n_q :] == opts.atol_deflection_rate_mps)
+    loose = simulate(sc)
+    default = simulate(scenarios.load("spin_deploy_flexible", ["output.duration_s=10"]))
+    assert not np.array_equal(loose.omega_z_radps.to_numpy(), default.omega_z_radps.to_numpy())
+    assert np.abs(loose.omega_z_radps - default.omega_z_radps).max() <= 1e-4 * np.abs(default.omega_z_radps).max()
