@@ -16,6 +16,7 @@ from reference_model import run
 from reference_model.cost import check_scenario, estimate_cost_s
 from reference_model.failures import ReferenceModelError, refuse_unmodelled
 from reference_model.options import ReferenceOptions, options_of, parse_options
+from reference_model.outputs import EXTRA_PREFIX
 from reference_model.refinements import refinements, switches
 from scenarios.model_interface import CAPABILITIES, ModelSpec, interrupt_cause, package_version
 from scenarios.schema import Scenario
@@ -61,7 +62,7 @@ SPEC = ModelSpec(
     # the hub and carries J_y != J_z exactly (docs/reference-model.md, sections 9.3-9.4); properties along the
     # material: section 10
     capabilities=frozenset(CAPABILITIES) - {"asymmetric_tip_inertia_on_flexible_booms"},
-    column_prefix="ref_",
+    column_prefix=EXTRA_PREFIX,
     source_packages=("reference_model", "scenarios"),
     refinements=refinements,
     parse_options=parse_options,

@@ -7,7 +7,8 @@ Two bases (``docs/reference-model.md`` section 3):
 * ``"polynomial"``: ``phi_k = xi^(k+1)``, admissible but not eigenfunctions, so
   Rayleigh-Ritz frequencies converge from above as modes are added.
 
-Everything here is dimensionless; the boom length enters in ``model.py``.
+Everything here is dimensionless; the boom length enters in the kernel (``kernel.boom_points``, the stiffness
+terms), which scales these by L(t).
 """
 
 from __future__ import annotations

@@ -139,6 +139,8 @@ class FreeHub:
         self.model.set_interval(t0, t1)
 
     def advance(self, t0: float, y: NDArray[np.float64], t1: float, t_eval: NDArray[np.float64]) -> Samples:
+        """The states at the output times, by the compiled integrator (which also hands back the state where it
+        stopped) or by scipy's ``solve_ivp``; a failure names the compiled method."""
         model, rtol = self.model, self.model.opts.rtol
         if self.compiled:
             status, Y, t_stop, y_stop = integrators.integrate(
@@ -288,6 +290,8 @@ class DrivenHub:
         return samples.Z[:, -1].copy() if self.n_q else z
 
     def divergence_reason(self, y: NDArray[np.float64], limits: NDArray[np.float64]) -> str:
+        """A modal deflection beyond the limit, naming no boom: the driven hub's failure message as users know it
+        (tests/test_driven_hub.py matches it); the free hub's names the boom (``failures.divergence_reason``)."""
         limit = f"{DEFLECTION_LIMIT_FRACTION:.0%}"
         return f"a modal deflection exceeded {limit} of its boom's length (the solution diverged)"
 
