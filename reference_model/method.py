@@ -1,10 +1,10 @@
 """Which integrator a run uses (``[reference] method``, ``auto`` resolved) and the bending-frequency estimates the
 choice and the scenario bound read (docs/reference-model.md, section 5.3).
 
-The estimates use the cantilever frequency of the highest modelled mode at the deployed length,
-``omega_n(L) = (beta_n / L)^2 sqrt(EI / rho)``: :func:`stiffness_ratio` (radians it turns over the run) for the
-``auto`` rule, :func:`bending_cycles` (its cycles per boom) for the bound and the cost estimate
-(``reference_model.cost``).
+The estimates use one integral, :func:`bending_radians`, of the cantilever frequency of the highest modelled mode
+at the deployed length, ``omega_n(L) = (beta_n / L)^2 sqrt(EI / rho)``, over the run: :func:`stiffness_ratio` (the
+radians it turns, the largest boom's) for the ``auto`` rule, :func:`bending_cycles` (its cycles per boom) for the
+bound and the cost estimate (``reference_model.cost``).
 """
 
 from __future__ import annotations
@@ -53,14 +53,15 @@ def wave_constant(boom: BoomSpec) -> float:
     return math.sqrt(max(*d.bending_stiffness_v_Nm2, *d.bending_stiffness_w_Nm2) / min(d.density_kgpm))
 
 
-def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
-    """Oscillation cycles of the boom's highest modelled bending mode over the run: the integral of
-    omega_n(L(t)) = beta_n^2 sqrt(EI / rho) / L(t)^2 (stiffer plane; :func:`wave_constant`, conservative for
-    properties along the material), exact for the piecewise-linear L(t) (the integral of dt / L^2 over a linear
-    segment is dt / (L_a L_b)); 0 for a rigid boom."""
+def bending_radians(boom: BoomSpec, beta: float, duration_s: float) -> float:
+    """Radians turned over ``[0, duration_s]`` by the boom's cantilever mode of root ``beta`` (beta_n L),
+    ``int omega_n(L(t)) dt`` with ``omega_n(L) = beta^2 sqrt(EI / rho) / L^2`` (stiffer plane; :func:`wave_constant`,
+    conservative for properties along the material), exact for the piecewise-linear L(t): the integral of dt / L^2
+    over a linear segment is dt / (L_a L_b); 0 for a rigid boom. The one estimate the ``auto`` rule, the bound and
+    the cost read."""
     if boom.rigid:
         return 0.0
-    c = CANTILEVER_BETAS[modes - 1] ** 2 * wave_constant(boom)
+    c = beta**2 * wave_constant(boom)
     t, L = boom.profile.t_s, boom.profile.length_m
     T = duration_s
     integral = min(T, t[0]) / L[0] ** 2 + max(0.0, T - t[-1]) / L[-1] ** 2
@@ -70,28 +71,21 @@ def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
             break
         La, Lb = L[k], L[k] + (L[k + 1] - L[k]) * (b - a) / (t[k + 1] - a)
         integral += (b - a) / (La * Lb)
-    return c * integral / (2.0 * math.pi)
+    return c * integral
+
+
+def bending_cycles(boom: BoomSpec, modes: int, duration_s: float) -> float:
+    """Oscillation cycles of the boom's highest modelled bending mode (``modes`` per direction) over the run:
+    :func:`bending_radians` / 2 pi."""
+    return bending_radians(boom, CANTILEVER_BETAS[modes - 1], duration_s) / (2.0 * math.pi)
 
 
 def stiffness_ratio(scenario: Scenario, options: ReferenceOptions) -> float:
-    """Radians turned by the highest modelled bending mode over the run, ``max_booms int omega_n(L(t)) dt`` with the
-    cantilever frequency ``omega_n = (beta_n / L)^2 sqrt(EI / rho)`` of the highest mode at the deployed length:
-    the number of steps an explicit method would need, against the slow motion sampled on the output grid; 0 for
-    all-rigid scenarios (docs/reference-model.md, section 5.3)."""
-    beta = highest_beta(options)
-    times = scenario.times_s()
-    t = np.unique(np.concatenate([times, *[np.asarray(b.profile.t_s, dtype=float) for b in scenario.booms]]))
-    t = t[(t >= 0.0) & (t <= times[-1])]
-    ratio = 0.0
-    for b in scenario.booms:
-        if b.rigid:
-            continue
-        L = np.array([b.profile.length_at(tk) for tk in t], dtype=float)
-        omega = (beta / L) ** 2 * wave_constant(b)  # conservative along a varying material (wave_constant)
-        # exact for piecewise-linear L(t): int (beta/L)^2 dt = beta^2 dt / (L0 L1) per piece
-        dt = np.diff(t)
-        ratio = max(ratio, float(np.sum(omega[:-1] * L[:-1] / L[1:] * dt)))
-    return ratio
+    """Radians turned by the highest modelled bending mode over the run (to the last output time), the largest of
+    the booms' :func:`bending_radians`: the number of steps an explicit method would need, against the slow motion
+    sampled on the output grid; 0 for all-rigid scenarios (docs/reference-model.md, section 5.3)."""
+    t_end = float(scenario.times_s()[-1])
+    return max([bending_radians(b, highest_beta(options), t_end) for b in scenario.booms] + [0.0])
 
 
 def frequency_spread(options: ReferenceOptions) -> float:
