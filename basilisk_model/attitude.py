@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix, quaternion_from_dcm, skew
+from scenarios.frames import quaternion_from_dcm, skew
 from scenarios.schema import Scenario
 
 
@@ -24,15 +24,6 @@ def dcm_to_mrp(C_BN: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def initial_hub_rates(scenario: Scenario) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """C_BN(0) and omega_BN_B(0) from the scenario's attitude and angle rates, angles of its attitude convention
-    (``[attitude] convention``, docs/conventions.md)."""
-    ini = scenario.initial
-    orbit = scenario.orbit.kepler
-    conv = scenario.attitude.convention
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
-    C_ON = orbit.dcm_orbital_from_inertial(0.0)
-    thetadot = float(orbit.true_anomaly_rate_radps(0.0))
-    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    E = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
-    omega = E @ rates + C_BO @ np.array([0.0, 0.0, thetadot])
-    return C_BO @ C_ON, omega
+    """C_BN(0) and omega_BN_B(0) as the problem statement composes them from the scenario's attitude and angle rates
+    (``Scenario.initial_C_BN``, ``InitialSpec.omega_BN_B``; docs/conventions.md). The model runs no driven hub."""
+    return scenario.initial_C_BN(), scenario.initial.omega_BN_B(scenario.orbit, scenario.attitude)

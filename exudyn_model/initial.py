@@ -11,30 +11,20 @@ from exudyn_model.kinematics import cross
 from exudyn_model.mesh import BoomMesh, arc_positions, initial_layout, initial_shape_B
 from exudyn_model.momentum import momentum
 from exudyn_model.system import HubState, ModelState
-from scenarios.frames import dcm_body_from_orbital, euler_rate_matrix
 from scenarios.schema import Scenario
 
 
 def initial_omega_B(scenario: Scenario) -> NDArray:
-    """Inertial angular velocity of the hub at t = 0, hub axes, from the angle rates of the scenario's attitude
-    convention (docs/conventions.md); a driven hub's is the drive's, theta'(0) axis (exudyn_model/drive.py)."""
-    if scenario.hub_drive is not None:
-        return scenario.hub_drive.angle_rate_accel(0.0)[1] * scenario.hub_drive.axis_B
-    ini = scenario.initial
-    conv = scenario.attitude.convention
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv)
-    rates = np.array([ini.roll_rate_radps, ini.yaw_rate_radps, ini.pitch_rate_radps])
-    w_B = euler_rate_matrix(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, conv) @ rates
-    return w_B + C_BO @ np.array([0.0, 0.0, float(scenario.orbit.kepler.true_anomaly_rate_radps(0.0))])
+    """Inertial angular velocity of the hub at t = 0, hub axes, as the problem statement composes it
+    (``Scenario.initial_omega_BN_B``: from the angle rates of the scenario's attitude convention, docs/conventions.md;
+    a driven hub's is the drive's)."""
+    return scenario.initial_omega_BN_B()
 
 
 def initial_state(scenario: Scenario, elements_per_boom: int) -> ModelState:
     """Attitude and rates from scenario.initial, booms in their initial shape on meshes of ``elements_per_boom``
     elements when fully deployed, system CM at rest at the origin."""
-    kep = scenario.orbit.kepler
-    ini = scenario.initial
-    C_BO = dcm_body_from_orbital(ini.roll_rad, ini.yaw_rad, ini.pitch_rad, scenario.attitude.convention)
-    C_NB = (C_BO @ kep.dcm_orbital_from_inertial(0.0)).T
+    C_NB = scenario.initial_C_BN().T
     omega_BN_N = C_NB @ initial_omega_B(scenario)
     hub = HubState(np.zeros(3), C_NB, np.zeros(3), omega_BN_N)
     meshes = []

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import scenarios
-from scenarios.frames import CONVENTIONS, quaternion_from_dcm
+from scenarios.frames import CONVENTIONS
 from scenarios.model_interface import package_version
 from scenarios.trajectory import BASE_COLUMNS, boom_columns, metadata, required_columns, row_columns
 
@@ -153,42 +153,42 @@ def test_a_driven_hub_starts_at_its_drive_rate():
     np.testing.assert_array_equal(table.initial_C_BN(), table.initial.C_BN(table.orbit, table.attitude))
 
 
-# --------------------------------------------------------------------------- the models' own copies
-@pytest.mark.parametrize("sc", CASES, ids=lambda sc: sc.name + "-" + sc.attitude.convention)
-def test_the_models_initial_attitude_and_rates_are_these_bit_for_bit(sc):
-    """Each model's own computation of C_BN(0) and omega_BN_B(0) equals the shared one exactly (``array_equal``: the
-    same IEEE operations in the same order), on every library scenario and on attitudes and rates in each
-    convention, so a model that adopts ``Scenario.initial_C_BN`` / ``initial_omega_BN_B`` (or
-    ``InitialSpec.omega_BN_B``) gets the same trajectory:
+# --------------------------------------------------------------------------- the models start from it
+#: (scenario, overrides) cases with attitudes and rates in each convention, short enough to run every model on
+START_CASES = [
+    ("gg_roll_impulse_fixed_flexible", ["initial.pitch_deg=12.0", "initial.yaw_rate_thetadot=0.3"]),
+    ("gg_pitch_impulse_fixed_rigid", ["attitude.convention='yaw_x0_roll_y_pitch_z'", "initial.roll_deg=5.0"]),
+    ("spin_deploy_flexible", ["initial.roll_deg=3.0", "initial.roll_rate_thetadot=2.0"]),
+]
 
-    * reference_model: ``simulate.initial_omega_B`` (the free-hub formula, also for a driven hub, whose run ignores
-      it but whose ``auto`` method rule reads it) is ``InitialSpec.omega_BN_B``; ``simulate.initial_state``'s
-      quaternion is that of ``initial_C_BN``;
-    * exudyn_model: ``initial.initial_omega_B`` (the drive's rate for a driven hub) is ``initial_omega_BN_B``, and
-      ``initial.initial_state``'s hub attitude ``C_NB`` is ``initial_C_BN().T``;
-    * basilisk_model: ``attitude.initial_hub_rates`` is ``(initial_C_BN, InitialSpec.omega_BN_B)`` (it runs no
-      driven hub);
-    * the example adapter (examples/rigid_gg_model) calls the shared functions; its former lines were the reference
-      model's, character for character, and its trajectories are bit-identical before and after the switch."""
-    from basilisk_model.attitude import initial_hub_rates
-    from exudyn_model.initial import initial_omega_B as exudyn_omega
-    from exudyn_model.initial import initial_state as exudyn_initial_state
-    from exudyn_model.options import options_of as exudyn_options
-    from reference_model.model import ReferenceModel
-    from reference_model.simulate import initial_omega_B as reference_omega
-    from reference_model.simulate import initial_state as reference_initial_state
 
-    free_hub = sc.initial.omega_BN_B(sc.orbit, sc.attitude)
-    C_BN = sc.initial_C_BN()
-    np.testing.assert_array_equal(reference_omega(sc), free_hub)
-    np.testing.assert_array_equal(reference_initial_state(ReferenceModel(sc))[0:4], quaternion_from_dcm(C_BN))
-    np.testing.assert_array_equal(exudyn_omega(sc), sc.initial_omega_BN_B())
-    np.testing.assert_array_equal(exudyn_initial_state(sc, exudyn_options(sc).elements_per_boom).hub.C_NB, C_BN.T)
-    C_basilisk, omega_basilisk = initial_hub_rates(sc)
-    np.testing.assert_array_equal(C_basilisk, C_BN)
-    np.testing.assert_array_equal(omega_basilisk, free_hub)
-    if sc.hub_drive is None:
-        np.testing.assert_array_equal(sc.initial_omega_BN_B(), free_hub)
+@pytest.mark.parametrize("model", ["reference", "exudyn", "basilisk"])
+@pytest.mark.parametrize("case", START_CASES, ids=lambda c: c[0])
+def test_every_model_starts_from_the_problem_statements_initial_state(model, case):
+    """Every model's trajectory starts from the state the problem statement composes (``Scenario.initial_C_BN`` and
+    ``initial_omega_BN_B``, which the models call): its first row's body rates are ``initial_omega_BN_B`` to 1e-15
+    rad/s (Exudyn carries omega in inertial axes and back: one rotation's round-off) and its angles the scenario's
+    initial angles to 1e-12 rad (extracted again from C_BN); the schema columns come in ``row_columns`` order
+    (reference, basilisk) or ``required_columns`` order (Exudyn's row dict)."""
+    from comparisons.core import registry
+
+    name, overrides = case
+    spec = registry.get(model)
+    sc = scenarios.load(name, [*overrides, f"output.duration_s={2 * scenarios.load(name).output.step_s}"])
+    if spec.missing(sc):
+        pytest.skip(f"{model} does not represent {name}")
+    if model == "basilisk":
+        pytest.importorskip("Basilisk")
+    df = spec.simulate(sc)
+    first = df.iloc[0]
+    np.testing.assert_allclose(first[["omega_x_radps", "omega_y_radps", "omega_z_radps"]].to_numpy(dtype=float),
+                               sc.initial_omega_BN_B(), rtol=0, atol=1e-15)  # fmt: skip
+    ini = sc.initial
+    np.testing.assert_allclose(first[["roll_rad", "yaw_rad", "pitch_rad"]].to_numpy(dtype=float),
+                               [ini.roll_rad, ini.yaw_rad, ini.pitch_rad], rtol=0, atol=1e-12)  # fmt: skip
+    schema_cols = [c for c in df.columns if c in set(required_columns(len(sc.booms)))]
+    expected = required_columns(len(sc.booms)) if model == "exudyn" else row_columns(len(sc.booms))
+    assert schema_cols == expected
 
 
 # --------------------------------------------------------------------------- row columns
@@ -208,26 +208,6 @@ def test_row_columns_are_the_schema_columns_in_row_order(n_booms):
     assert rows == [c for c in BASE_COLUMNS if c not in H] + booms + H
     assert required == list(BASE_COLUMNS) + booms
     assert rows[2:] == compared_channels(n_booms)
-
-
-@pytest.mark.parametrize("name", ["spin_deploy_flexible", "six_boom_skewed_deploying", "analytic_pitch_libration"])
-def test_the_models_rows_are_in_these_orders(name):
-    """The reference model's frame (``simulate.to_frame``) puts its schema columns in ``row_columns`` order, as
-    basilisk's ``_frame`` does (the same hand-written list); Exudyn's output row (``outputs.state_row``, a dict, H
-    before the booms) is in ``required_columns`` order. Built from the models' own code with no step run."""
-    from exudyn_model.initial import initial_state as exudyn_initial_state
-    from exudyn_model.options import options_of as exudyn_options
-    from exudyn_model.outputs import state_row
-    from reference_model.model import ReferenceModel
-    from reference_model.simulate import to_frame
-
-    sc = scenarios.load(name)
-    n = len(sc.booms)
-    schema = set(required_columns(n))
-    reference = [c for c in to_frame(ReferenceModel(sc), sc, [], [], 0.0).columns if c in schema]
-    assert reference == row_columns(n)
-    exudyn = [c for c in state_row(sc, exudyn_initial_state(sc, exudyn_options(sc).elements_per_boom)) if c in schema]
-    assert exudyn == required_columns(n)
 
 
 # --------------------------------------------------------------------------- version
