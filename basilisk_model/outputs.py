@@ -62,19 +62,7 @@ def row(model: BasiliskSimulation, t: float) -> tuple[list[float], list[float], 
 
 def frame(plan: Plan, rows: list[list[float]], extras: list[list[float]], wall_s: float) -> pd.DataFrame:
     """The rows (schema columns and extras) as a schema frame, pitch unwrapped, with the trajectory metadata."""
-    cols = [
-        "t_s",
-        "orbit_fraction",
-        "roll_rad",
-        "yaw_rad",
-        "pitch_rad",
-        "omega_x_radps",
-        "omega_y_radps",
-        "omega_z_radps",
-    ]
-    for i in range(1, len(plan.scenario.booms) + 1):
-        cols += trajectory.boom_columns(i)
-    cols += ["H_x_Nms", "H_y_Nms", "H_z_Nms"]
+    cols = trajectory.row_columns(len(plan.scenario.booms))  # the order row() builds
     df = pd.DataFrame(np.array(rows, dtype=float).reshape(len(rows), len(cols)), columns=cols)
     if len(df):
         df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())

@@ -1,55 +1,144 @@
-"""Compiled core of the reference model: Kane's equations by Gauss quadrature.
+"""Compiled core of the reference model: Kane's equations by Gauss quadrature, and the model's right-hand side.
 
-One function, :func:`assemble`, evaluates ``M(x, t)``, ``f(x, t)`` and the
-coefficient of the deployment accelerations ``f_Udot`` exactly as derived in
-``docs/reference-model.md`` (equation numbers in the comments). It is written
-as plain loops so numba compiles it; with numba absent it runs as (slow) Python.
+:func:`assemble` evaluates ``M(x, t)``, ``f(x, t)`` and the coefficient of the deployment accelerations ``f_Udot``
+exactly as derived in ``docs/reference-model.md`` (equation numbers in the comments), in plain loops that numba
+compiles; :func:`model_rhs` solves ``M udot = f`` and returns the state derivative, the one right-hand side every
+integrator integrates.
 
-Array arguments (prepared by :class:`reference_model.model.ReferenceModel`):
+Its data is one :class:`ModelArrays` record of named records of arrays and numbers (built once by
+:class:`reference_model.model.ReferenceModel`; numba takes NamedTuples, and caches functions of them because the
+classes live here): the orbit, the hub, the two physics switches, the booms with their deployment tables, the shared
+basis, the tip bodies, the properties along the material, and the interval of the time line being integrated.
+Booms are indexed ``b``; the generalised speeds are ``u = (omega, adot)``, boom ``b``'s amplitudes at ``q_off[b]``.
 
-* per boom ``b``: ``n_modes[b]`` (0 = rigid), ``q_off[b]`` (offset of its
-  amplitudes in ``a``), ``rho[b]``, ``EI[b, 0:2]`` (v, w), ``L_total[b]``,
-  ``sigma[b]`` (attachment point, hub axes), ``C[b]`` (columns e_x, e_y, e_z),
-  ``prof_t[b, :prof_n[b]]`` / ``prof_L[b, ...]`` the deployment table;
-* the shared basis at ``G`` Gauss points: ``xi``, ``wt``, ``phi``, ``dphi``,
-  ``ddphi`` (G, n), ``fs`` (G, n, n) the foreshortening integrals, ``K`` (n, n);
-* ``orbit = [mu, p, e, n_mean, M0, gravity]``, ``hub = [m_h, M_total]``,
-  ``I_h`` (3, 3), ``flags = [foreshortening, cm_shift]``;
-* tip bodies (doc section 9): ``tip_m[b]`` the tip mass, ``tip_J[b]`` its transverse moment (J_y = J_z) carried
-  by the tip slope (its axial moment is in ``I_h``), ``tip_phi``, ``tip_dphi``, ``tip_ddphi`` (1, n) and
-  ``tip_fs`` (1, n, n) the basis at ``xi = 1``;
-* properties along the material (doc section 10): ``dist_n[b]`` the number of stations (0: uniform, ``rho[b]`` and
-  ``EI[b]`` hold), ``dist_s[b, :dist_n[b]]`` the stations sigma (m, from the material tip), ``dist_v[b, 0:3, ...]``
-  density, EI_v, EI_w there, ``m_mat[b]`` the material's total mass; ``c_basis`` (3 n + n^2, nc) the Chebyshev
-  coefficients on [0, 1] of phi, phi', phi'' and G (rows) for the split rule;
-* the interval being integrated, ``tq = [t_ref, tau_ref (3), slope (3), t_piece]``: the commanded hub torque (doc
-  4.8) on its piece, ``tau_B(t) = tau_ref + slope (t - t_ref)`` (zeros without a torque), and the interval's
-  midpoint ``t_piece``, which selects the deployment profile's piece (:func:`profile_length_rate`; NaN: the piece
-  at t). The caller sets it per cut of the time line; it is the last argument so that the caller can replace it
-  alone.
+:func:`assemble` is the sequence of the derivation's sections, one compiled function each (the tidal field, the
+kinematics of the mass points, the system CM, the hub, the hub-fixed point masses, the emerging material, the boom
+points' sums, the tip bodies, the CM-shift coupling, the strain energy). numba inlines the sections into it
+(``inline="always"``, at its IR level): as separate calls they passed the records by value and made a right-hand
+side 15-20 % slower (measured). One module, because numba's cache is keyed per file (``jit_cache.py``).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
-try:  # numba is a hard dependency in pyproject; the fallback keeps the code importable for reading
-    from functools import partial
+from reference_model import linalg
+from reference_model.jit_cache import flush_if_changed, njit
+from reference_model.linalg import spd_solve
 
-    from numba import njit as _numba_njit
+#: the state ``[q_BN (4), omega (3), a (n_q), adot (n_q)]`` (doc 5.1): the first ``N_RIGID`` components, then the
+#: modal coordinates, whose derivatives are the modal rates exactly
+N_RIGID = 7
 
-    # numpy's error model (the kernel and both compiled integrators): a division by zero gives inf / nan (which the
-    # integrators test for) instead of raising, and the compiled loops carry no zero-divisor checks (3 % of a
-    # right-hand-side call; LSODA's, dopri5's and radau5's trajectories bit-identical to numba's default)
-    njit = partial(_numba_njit, error_model="numpy")
-except ImportError:  # pragma: no cover
 
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
+class Orbit(NamedTuple):
+    """The Kepler orbit of the system CM (doc 3.1); ``gravity`` false: no tidal field."""
+
+    mu_m3ps2: float
+    semi_latus_rectum_m: float
+    eccentricity: float
+    mean_motion_radps: float
+    mean_anomaly0_rad: float
+    gravity: bool
+
+
+class Hub(NamedTuple):
+    """The hub's mass, the system's total mass ``M`` and the hub-fixed inertia about the hub CM (hub axes): the hub's
+    own plus the constant parts of the tip bodies (docs 9.3-9.4, ``ReferenceModel.hub_inertia_with_tips``)."""
+
+    mass_kg: float
+    total_mass_kg: float
+    inertia_B: NDArray[np.float64]  # (3, 3)
+
+
+class Switches(NamedTuple):
+    """The physics switches of ``[reference]`` that the kernel reads (doc section 6)."""
+
+    foreshortening: bool
+    cm_shift: bool
+
+
+class Booms(NamedTuple):
+    """Per boom ``b``: modes per direction (0 = rigid), offset of its amplitudes in ``a``, the uniform density and
+    stiffnesses (v, w), the material's total length, the attachment point O_b from O_0 and the boom axes (columns
+    e_x, e_y, e_z), both hub axes, and the deployment table ``L(t)`` (its first ``profile_n[b]`` entries)."""
+
+    n_modes: NDArray[np.int64]  # (nb,)
+    q_off: NDArray[np.int64]  # (nb,)
+    density_kgpm: NDArray[np.float64]  # (nb,)
+    EI_Nm2: NDArray[np.float64]  # (nb, 2)
+    length_final_m: NDArray[np.float64]  # (nb,)
+    attach_B: NDArray[np.float64]  # (nb, 3)
+    C_Bb: NDArray[np.float64]  # (nb, 3, 3)
+    profile_t_s: NDArray[np.float64]  # (nb, k)
+    profile_L_m: NDArray[np.float64]  # (nb, k)
+    profile_n: NDArray[np.int64]  # (nb,)
+
+
+class Basis(NamedTuple):
+    """The admissible functions at the ``G`` Gauss points of the fixed rule (doc section 3): points and weights on
+    [0, 1], phi, phi', phi'' (G, n), the foreshortening integrals G(xi) (G, n, n) and ``K = int phi'' phi''^T``."""
+
+    xi: NDArray[np.float64]
+    weight: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    dphi: NDArray[np.float64]
+    ddphi: NDArray[np.float64]
+    G: NDArray[np.float64]
+    K: NDArray[np.float64]
+
+
+class Tips(NamedTuple):
+    """Tip bodies (doc section 9): per boom the mass and the transverse moment ``J_t`` carried by the tip slope (the
+    axial moment is in ``Hub.inertia_B``), and the basis at ``xi = 1`` (phi, phi', phi'' (1, n), G (1, n, n))."""
+
+    mass_kg: NDArray[np.float64]
+    J_t_kgm2: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    dphi: NDArray[np.float64]
+    ddphi: NDArray[np.float64]
+    G: NDArray[np.float64]
+
+
+class Materials(NamedTuple):
+    """Properties along the material (doc section 10): per boom the number of stations (0: uniform, ``Booms``'
+    values hold), the stations' material coordinates sigma (m from the material tip), the density, EI_v, EI_w there
+    (nb, 3, k), the material's total mass, and the Chebyshev coefficients on [0, 1] of phi, phi', phi'' and G
+    (rows; 3 n + n^2) for the rule split at the stations."""
+
+    n_stations: NDArray[np.int64]
+    sigma_m: NDArray[np.float64]
+    values: NDArray[np.float64]
+    mass_kg: NDArray[np.float64]
+    chebyshev: NDArray[np.float64]
+
+
+class Interval(NamedTuple):
+    """The interval of the time line being integrated: the commanded hub torque on its piece (doc 4.8),
+    ``tau_B(t) = tau_ref_B + slope_B (t - t_ref_s)`` (zeros without one), and the interval's midpoint ``t_piece_s``,
+    which selects the deployment profile's piece (:func:`profile_length_rate`; NaN: the piece at t)."""
+
+    t_ref_s: float
+    tau_ref_B: NDArray[np.float64]  # (3,)
+    slope_B: NDArray[np.float64]  # (3,)
+    t_piece_s: float
+
+
+class ModelArrays(NamedTuple):
+    """Everything the kernel reads; the caller replaces ``interval`` per cut of the time line."""
+
+    orbit: Orbit
+    hub: Hub
+    switches: Switches
+    booms: Booms
+    basis: Basis
+    tips: Tips
+    materials: Materials
+    interval: Interval
 
 
 @njit(cache=True)
@@ -59,8 +148,8 @@ def profile_length_rate(t, prof_t, prof_L, n_pts, t_piece):
     The caller integrates between the table's breakpoints and passes the midpoint of that interval as ``t_piece``:
     at the interval's ends (an integrator evaluates f at both) L and its rate are then the one-sided limits of the
     interval's own piece, not the next piece's (a rate evaluated on the far side of a deployment stop is an O(h)
-    error of the last step; measured 1.5e-6 of H with radau5 before). ``t_piece`` NaN: the piece at t itself,
-    rate right-continuous."""
+    error of the last step: 1.5e-6 of H with radau5, measured; docs/reference-model.md 4.8). ``t_piece`` NaN: the
+    piece at t itself, rate right-continuous."""
     tp = t if math.isnan(t_piece) else t_piece
     if tp < prof_t[0] or (tp == prof_t[0] and n_pts < 2):
         return prof_L[0], 0.0
@@ -74,9 +163,15 @@ def profile_length_rate(t, prof_t, prof_L, n_pts, t_piece):
 
 
 @njit(cache=True)
+def boom_length_rate(t, booms, b, t_piece):
+    """Boom b's deployed length and its rate at t on the piece selected by ``t_piece`` (:func:`profile_length_rate`)."""
+    return profile_length_rate(t, booms.profile_t_s[b], booms.profile_L_m[b], booms.profile_n[b], t_piece)
+
+
+@njit(cache=True)
 def kepler_position(t, orbit):
-    """Orbit radius and true anomaly at t: ``orbit = [mu, p, e, n_mean, M0, gravity]``."""
-    p, e, nm, M0 = orbit[1], orbit[2], orbit[3], orbit[4]
+    """Orbit radius and true anomaly at t (:class:`Orbit`)."""
+    p, e, nm, M0 = orbit.semi_latus_rectum_m, orbit.eccentricity, orbit.mean_motion_radps, orbit.mean_anomaly0_rad
     M = M0 + nm * t
     E = M + e * math.sin(M)
     for _ in range(50):
@@ -113,23 +208,20 @@ def cross(a, b):
 
 
 @njit(cache=True)
-def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_t, prof_L, prof_n,
-                xi, wt, phi, dphi, ddphi, fs, foreshortening, row, W, p, pd, pdd, pddU, Ax):  # fmt: skip
-    """Quadrature-point kinematics of boom b (doc section 2), written into rows ``row ..`` of the caller's arrays;
-    ``rho_pts`` (G,) the density of the material at each point (doc section 10; the boom's ``rho`` at every point
-    for a uniform boom).
+def boom_points(L, U, a, adot, o, n, attach_b, Cb, rho_pts, xi, wt, phi, dphi, ddphi, fs, foreshortening, row,
+                W, p, pd, pdd, pddU, Ax):  # fmt: skip
+    """Quadrature-point kinematics of a boom of length L deploying at U (doc section 2), its ``n`` modes per
+    direction at ``a[o:]``, attached at ``attach_b`` with axes ``Cb``, at the points ``xi`` (weights ``wt``, the
+    basis there), written into rows ``row ..`` of the caller's arrays; ``rho_pts`` (G,) the density of the material
+    at each point (doc section 10; the boom's ``rho`` at every point for a uniform boom).
 
     Fills W (mass the point stands for), p, pdot, pddot_rest, pddot_U (hub axes) and ``Ax``, the partial
     velocities of the point's velocity along the boom axis e_x with respect to the modal rates (2.7), boom axes.
     The other two components of the partial velocities are the shape functions themselves (e_y for the v
     coordinates, e_z for the w ones), which the caller takes from ``phi``; keeping the partial velocities in boom
-    axes lets the caller's sums use that sparsity. Returns L, U.
+    axes lets the caller's sums use that sparsity.
     """
     G = xi.shape[0]
-    n = n_modes[b]
-    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
-    Cb = C[b]
-    o = q_off[b]
     pb = np.empty(3)
     pdb = np.empty(3)
     pddb = np.empty(3)
@@ -194,22 +286,21 @@ def boom_points(t, t_piece, a, adot, b, n_modes, q_off, rho_pts, sigma, C, prof_
             pddb[0] -= cdd * S + 2.0 * cd * DS + c * DDS
             pddUb[0] -= cdd_U * S + c * xidd_U * S1
         for i in range(3):
-            p[r, i] = sigma[b, i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
+            p[r, i] = attach_b[i] + Cb[i, 0] * pb[0] + Cb[i, 1] * pb[1] + Cb[i, 2] * pb[2]
             pd[r, i] = Cb[i, 0] * pdb[0] + Cb[i, 1] * pdb[1] + Cb[i, 2] * pdb[2]
             pdd[r, i] = Cb[i, 0] * pddb[0] + Cb[i, 1] * pddb[1] + Cb[i, 2] * pddb[2]
             pddU[r, i] = Cb[i, 0] * pddUb[0] + Cb[i, 1] * pddUb[1] + Cb[i, 2] * pddUb[2]
-    return L, U
 
 
 @njit(cache=True)
-def tip_slope(t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, dphi1, foreshortening):
+def tip_slope(t, t_piece, a, adot, b, booms, dphi1, foreshortening):
     """Unit tangent ``t`` of boom b at its tip and its material rates, hub axes (doc 9.2).
 
     Returns t, t', t''_rest, t''_U (3,) and the partial velocities A_t = d t' / d adot (3, 2n).
     """
-    n = n_modes[b]
-    o = q_off[b]
-    L, U = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
+    n = booms.n_modes[b]
+    o = booms.q_off[b]
+    L, U = boom_length_rate(t, booms, b, t_piece)
     tb = np.zeros(3)
     tdb = np.zeros(3)
     tddb = np.zeros(3)
@@ -235,7 +326,7 @@ def tip_slope(t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n,
         for d in range(2):
             for k in range(n):
                 A[0, d * n + k] = -tb[1 + d] * dphi1[0, k] / L
-    Cb = C[b]
+    Cb = booms.C_Bb[b]
     Ah = np.zeros((3, 2 * n))
     out = np.zeros((4, 3))
     for i in range(3):
@@ -391,54 +482,65 @@ def material_rule(L, s, v, K, xi, wt, phi, dphi, ddphi, fs, c_basis):
     return xq, wq, ph, dph, ddph, fq, rho_q, EI_q
 
 
-@njit(cache=True)
-def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, prof_n,
-             xi, wt, phi, dphi, ddphi, fs, K, orbit, hub, I_h, flags,
-             tip_m, tip_J, tip_phi, tip_dphi, tip_ddphi, tip_fs,
-             dist_n, dist_s, dist_v, m_mat, c_basis, tq):  # fmt: skip
-    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4); returns (M, f, fU, H_B, r_c)."""
-    nb = n_modes.shape[0]
-    n_q = 0
-    for b in range(nb):
-        n_q += 2 * n_modes[b]
-    n_u = 3 + n_q
-    q = y[0:4]
-    w = y[4:7].copy()
-    a = y[7 : 7 + n_q]
-    adot = y[7 + n_q : 7 + 2 * n_q]
-    C_BN = dcm_from_quat(q)
-    t_piece = tq[7]  # the midpoint of the interval being integrated: the deployment pieces that hold (NaN: at t)
-    foreshortening = flags[0] != 0.0
-    cm = flags[1]
-    M_tot = hub[1]
-    m_h = hub[0]
-
-    # gravity gradient: mu / R^3 and the local vertical in hub axes (doc 3.1)
+@njit(inline="always")
+def tidal_field(t, orbit, C_BN):
+    """The gravity gradient's ``mu / R^3`` and the local vertical in hub axes at t (doc 3.1); zeros with gravity
+    off."""
     ng2 = 0.0
     o_hat = np.zeros(3)
-    if orbit[5] != 0.0:
+    if orbit.gravity:
         R, nu = kepler_position(t, orbit)
-        ng2 = orbit[0] / R**3
+        ng2 = orbit.mu_m3ps2 / R**3
         oN = np.array([math.cos(nu), math.sin(nu), 0.0])
         for i in range(3):
             o_hat[i] = C_BN[i, 0] * oN[0] + C_BN[i, 1] * oN[1] + C_BN[i, 2] * oN[2]
+    return ng2, o_hat
 
-    G = xi.shape[0]
-    # a boom with properties along its material has its own rule, split at its deployed stations (doc 10.2)
+
+@njit(inline="always")
+def rule_points(t, booms, basis, mat, t_piece):
+    """The most points a boom's rule has at t: the fixed rule's ``G``, or ``G`` per piece of a rule split at the
+    deployed stations of a boom's material (doc 10.2)."""
+    G = basis.xi.shape[0]
     G_cap = G
-    for b in range(nb):
-        if dist_n[b] > 0:
-            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
-            G_cap = max(G_cap, G * material_pieces(L, dist_s[b], dist_n[b]))
-    Gp = G_cap + 1  # point G_cap of each boom is its tip mass (doc 9.1): a material point at xi = 1 of mass tip_m[b]
-    n_max = 0
-    for b in range(nb):
-        n_max = max(n_max, n_modes[b])
+    for b in range(booms.n_modes.shape[0]):
+        if mat.n_stations[b] > 0:
+            L, _ = boom_length_rate(t, booms, b, t_piece)
+            G_cap = max(G_cap, G * material_pieces(L, mat.sigma_m[b], mat.n_stations[b]))
+    return G_cap
+
+
+@njit(inline="always")
+def material_stiffness(Kd, EI_q, ddph, wq, n):
+    """(10.4) ``K_d = int EI_d(sigma) phi'' phi''^T dxi`` of one boom over its split rule, into ``Kd`` (2, n, n)."""
+    Gb = wq.shape[0]
+    for d in range(2):
+        for k in range(n):
+            for kk in range(k, n):
+                kacc = 0.0
+                for g in range(Gb):
+                    kacc += EI_q[g, d] * ddph[g, k] * ddph[g, kk] * wq[g]
+                Kd[d, k, kk] = kacc
+                Kd[d, kk, k] = kacc
+
+
+@njit(inline="always")
+def boom_kinematics(t, a, adot, arrays, G_cap, n_max):
+    """The kinematics of every boom's mass points (doc section 2): per boom b and point g (the rule's points, then
+    the tip mass at row ``G_cap``, doc 9.1) the mass W, position, velocity and acceleration parts (hub axes), the
+    axial partial velocities Ax (boom axes) and the shape functions PH (the transverse partial velocities; doc 2.7);
+    per boom the length and its rate, the stiffness integrals of a boom with a distribution (10.4) and the density
+    of the material at the exit (10.3)."""
+    booms, basis, tips, mat = arrays.booms, arrays.basis, arrays.tips, arrays.materials
+    t_piece = arrays.interval.t_piece_s
+    foreshortening = arrays.switches.foreshortening
+    xi, wt, phi, dphi, ddphi, fs = basis.xi, basis.weight, basis.phi, basis.dphi, basis.ddphi, basis.G
+    nb = booms.n_modes.shape[0]
+    G = xi.shape[0]
+    Gp = G_cap + 1
     nK = max(n_max, 1)
-    Kd = np.zeros((nb, 2, nK, nK))  # (10.4) the stiffness integrals of a boom with a distribution
-    rho_exit = np.zeros(nb)  # density of the material at the exit, sigma = L (10.3)
-    # per boom and point: mass, position, velocity and acceleration parts (hub axes), the axial partial velocities
-    # Ax (boom axes) and the shape functions PH (the transverse partial velocities; doc 2.7)
+    Kd = np.zeros((nb, 2, nK, nK))
+    rho_exit = np.zeros(nb)
     Ws = np.zeros((nb, Gp))
     P = np.zeros((nb, Gp, 3))
     PD = np.zeros((nb, Gp, 3))
@@ -450,50 +552,54 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     Us = np.zeros(nb)
     rho_uniform = np.empty(G)
     for b in range(nb):
-        n = n_modes[b]
-        if dist_n[b] == 0:  # uniform: the fixed rule, the boom's density at every point
-            Gb = G
-            rho_uniform[:] = rho[b]
-            L, U = boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, rho_uniform, sigma, C, prof_t, prof_L, prof_n,
-                xi, wt, phi, dphi, ddphi, fs, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
-            )  # fmt: skip
-            PH[b, :G, :n] = phi[:, :n]
-            rho_exit[b] = rho[b]
-        else:
-            L, _ = profile_length_rate(t, prof_t[b], prof_L[b], prof_n[b], t_piece)
-            xq, wq, ph, dph, ddph, fq, rho_q, EI_q = material_rule(
-                L, dist_s[b], dist_v[b], dist_n[b], xi, wt, phi, dphi, ddphi, fs, c_basis
-            )
-            Gb = xq.shape[0]
-            L, U = boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, rho_q, sigma, C, prof_t, prof_L, prof_n,
-                xq, wq, ph, dph, ddph, fq, foreshortening, 0, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
-            )  # fmt: skip
-            PH[b, :Gb, :n] = ph[:, :n]
-            rho_exit[b] = material_value(L, dist_s[b], dist_v[b, 0], dist_n[b])
-            for d in range(2):  # (10.4) K_d = int EI_d(sigma) phi'' phi''^T dxi, over the same rule
-                for k in range(n):
-                    for kk in range(k, n):
-                        kacc = 0.0
-                        for g in range(Gb):
-                            kacc += EI_q[g, d] * ddph[g, k] * ddph[g, kk] * wq[g]
-                        Kd[b, d, k, kk] = kacc
-                        Kd[b, d, kk, k] = kacc
-        Ls[b] = L
-        Us[b] = U
-        if tip_m[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
+        n = booms.n_modes[b]
+        o = booms.q_off[b]
+        attach_b, Cb = booms.attach_B[b], booms.C_Bb[b]
+        L, U = boom_length_rate(t, booms, b, t_piece)
+        if mat.n_stations[b] == 0:  # uniform: the fixed rule, the boom's density at every point
+            rho_uniform[:] = booms.density_kgpm[b]
             boom_points(
-                t, t_piece, a, adot, b, n_modes, q_off, np.ones(1), sigma, C, prof_t, prof_L, prof_n,
-                np.ones(1), np.ones(1), tip_phi, tip_dphi, tip_ddphi, tip_fs, foreshortening, G_cap,
+                L, U, a, adot, o, n, attach_b, Cb, rho_uniform, xi, wt, phi, dphi, ddphi, fs, foreshortening, 0,
                 Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
             )  # fmt: skip
-            Ws[b, G_cap] = tip_m[b]
-            PH[b, G_cap, :n] = tip_phi[0, :n]
+            PH[b, :G, :n] = phi[:, :n]
+            rho_exit[b] = booms.density_kgpm[b]
+        else:
+            s_b, v_b, k_b = mat.sigma_m[b], mat.values[b], mat.n_stations[b]
+            xq, wq, ph, dph, ddph, fq, rho_q, EI_q = material_rule(
+                L, s_b, v_b, k_b, xi, wt, phi, dphi, ddphi, fs, mat.chebyshev
+            )
+            boom_points(
+                L, U, a, adot, o, n, attach_b, Cb, rho_q, xq, wq, ph, dph, ddph, fq, foreshortening, 0,
+                Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
+            )  # fmt: skip
+            PH[b, : xq.shape[0], :n] = ph[:, :n]
+            rho_exit[b] = material_value(L, s_b, v_b[0], k_b)
+            material_stiffness(Kd[b], EI_q, ddph, wq, n)
+        Ls[b] = L
+        Us[b] = U
+        if tips.mass_kg[b] > 0.0:  # the tip mass: the kinematics of the material point xi = 1 (doc 9.1)
+            boom_points(
+                L, U, a, adot, o, n, attach_b, Cb, np.ones(1), np.ones(1), np.ones(1), tips.phi, tips.dphi,
+                tips.ddphi, tips.G, foreshortening, G_cap, Ws[b], P[b], PD[b], PDD[b], PDDU[b], AX[b],
+            )  # fmt: skip
+            Ws[b, G_cap] = tips.mass_kg[b]
+            PH[b, G_cap, :n] = tips.phi[0, :n]
+    return Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, Kd, rho_exit
 
-    # system CM and its rates (doc 2.8-2.10); stowed mass at sigma: rho (L_total - L) uniform, the material's
-    # total mass less the deployed part's exact integral with a distribution (10.3). AtW[b] = sum_g W_g A_g, the
-    # mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z: phi).
+
+@njit(inline="always")
+def system_cm(arrays, Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, rho_exit, n_max):
+    """The system CM from O_0 and its rates (doc 2.8-2.10, zero with ``cm_shift`` off), the coefficient of each
+    boom's dU/dt in r_c'', the stowed masses at the attachment points (rho (L_total - L) uniform, the material's
+    total mass less the deployed part's exact integral with a distribution, 10.3) and ``AtW[b] = sum_g W_g A_g``, the
+    mass-weighted partial velocities of boom b (hub axes), from their boom-axes sums (e_x: Ax, e_y / e_z: phi)."""
+    booms, mat = arrays.booms, arrays.materials
+    cm = 1.0 if arrays.switches.cm_shift else 0.0
+    M_tot = arrays.hub.total_mass_kg
+    nb = booms.n_modes.shape[0]
+    Gp = Ws.shape[1]
+    nK = max(n_max, 1)
     r_c = np.zeros(3)
     rd_c = np.zeros(3)
     rdd_c = np.zeros(3)
@@ -503,12 +609,13 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     sWAx = np.zeros(2 * n_max)
     sWph = np.zeros(nK)
     for b in range(nb):
-        n = n_modes[b]
-        Cb = C[b]
-        if dist_n[b] == 0:
-            m_stow[b] = rho[b] * (L_total[b] - Ls[b])
+        n = booms.n_modes[b]
+        Cb = booms.C_Bb[b]
+        if mat.n_stations[b] == 0:
+            m_stow[b] = booms.density_kgpm[b] * (booms.length_final_m[b] - Ls[b])
         else:
-            m_stow[b] = max(0.0, m_mat[b] - material_integral(Ls[b], dist_s[b], dist_v[b, 0], dist_n[b]))
+            deployed = material_integral(Ls[b], mat.sigma_m[b], mat.values[b, 0], mat.n_stations[b])
+            m_stow[b] = max(0.0, mat.mass_kg[b] - deployed)
         sWAx[:] = 0.0
         sWph[:] = 0.0
         for g in range(Gp):
@@ -523,7 +630,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             for k in range(n):
                 sWph[k] += W * PH[b, g, k]
         for i in range(3):
-            r_c[i] += m_stow[b] * sigma[b, i]
+            r_c[i] += m_stow[b] * booms.attach_B[b, i]
             rdd_c[i] += rho_exit[b] * Us[b] * Us[b] * Cb[i, 0]  # momentum flux of emerging material
             rdd_cU[b, i] *= cm / M_tot
             for m in range(2 * n):
@@ -532,27 +639,31 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
     r_c *= cm / M_tot
     rd_c *= cm / M_tot
     rdd_c *= cm / M_tot
+    return r_c, rd_c, rdd_c, rdd_cU, AtW, m_stow
 
-    M = np.zeros((n_u, n_u))
-    f = np.zeros(n_u)
-    fU = np.zeros((n_u, nb))
-    H = np.zeros(3)
 
-    # hub: rotation about its own CM, gravity-gradient torque 3 (mu/R^3) o x I o (doc 4.3)
+@njit(inline="always")
+def add_hub(M, f, H, t, w, I_h, o_hat, ng2, iv):
+    """The hub's rotation about its own CM (doc 4.3): its inertia, gyroscopic and gravity-gradient torque
+    ``3 (mu/R^3) o x I o``, angular momentum, and the commanded hub torque (4.8, hub axes, linear on the interval's
+    piece)."""
     Iw = I_h @ w
     Io = I_h @ o_hat
     c1 = cross(w, Iw)
     c2 = cross(o_hat, Io)
     for i in range(3):
         H[i] += Iw[i]
-        # the commanded hub torque (doc 4.8), hub axes, linear on the current piece: tq = [t_ref, tau_ref, slope]
-        f[i] += -c1[i] + 3.0 * ng2 * c2[i] + tq[1 + i] + tq[4 + i] * (t - tq[0])
+        f[i] += -c1[i] + 3.0 * ng2 * c2[i] + iv.tau_ref_B[i] + iv.slope_B[i] * (t - iv.t_ref_s)
         for j in range(3):
             M[i, j] += I_h[i, j]
-    # point masses fixed in B: hub CM at -r_c, stowed masses at sigma - r_c.
-    # Terms in the CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2).
+
+
+@njit(inline="always")
+def add_fixed_points(M, f, H, w, o_hat, ng2, r_c, rd_c, m_h, m_stow, attach):
+    """The point masses fixed in B (doc 4.3): the hub CM at -r_c and the stowed masses at r_Ob - r_c. Terms in the
+    CM rates cancel in the omega rows since sum(m r') = 0 (doc 4.2)."""
     r = np.empty(3)
-    for pm in range(nb + 1):
+    for pm in range(m_stow.shape[0] + 1):
         if pm == 0:
             m = m_h
             for i in range(3):
@@ -560,7 +671,7 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
         else:
             m = m_stow[pm - 1]
             for i in range(3):
-                r[i] = sigma[pm - 1, i] - r_c[i]
+                r[i] = attach[pm - 1, i] - r_c[i]
         if m == 0.0:
             continue
         r0, r1, r2 = r[0], r[1], r[2]
@@ -585,174 +696,244 @@ def assemble(t, y, n_modes, q_off, rho, EI, L_total, sigma, C, prof_t, prof_L, p
             for j in range(3):
                 M[i, j] += m * ((rr if i == j else 0.0) - r[i] * r[j])
 
-    # per-boom sums over the points of the elastic rows (4.6), boom axes: with the partial velocity of modal rate m
-    # A_m = (Ax_m, phi_k, 0) for v (m = k) and (Ax_m, 0, phi_k) for w (m = n + k), every sum over A_m splits into
-    # an axial part (over Ax) and a transverse part (over phi); the axial parts vanish without foreshortening.
-    Sx = np.zeros((3, 2 * n_max))  # sum W x_b,j Ax_m
-    Sph = np.zeros((3, nK))  # sum W x_b,j phi_k
-    Fx = np.zeros(2 * n_max)  # sum W e_b,x Ax_m
-    Fph = np.zeros((2, nK))  # sum W e_b,(y, z) phi_k
-    Ux = np.zeros(2 * n_max)
-    Uph = np.zeros((2, nK))
-    Mxx = np.zeros((2 * n_max, 2 * n_max))  # sum W Ax_m Ax_l (upper triangle)
-    Mpp = np.zeros((nK, nK))  # sum W phi_k phi_l (upper triangle)
-    for b in range(nb):
-        n = n_modes[b]
-        o = 3 + q_off[b]
-        Cb = C[b]
-        # momentum given to the emerging material (doc 4.4): (sigma - r_c) x rho U^2 e_x
-        th = rho_exit[b] * Us[b] * Us[b]
-        x0, x1, x2 = sigma[b, 0] - r_c[0], sigma[b, 1] - r_c[1], sigma[b, 2] - r_c[2]
-        f[0] -= th * (x1 * Cb[2, 0] - x2 * Cb[1, 0])
-        f[1] -= th * (x2 * Cb[0, 0] - x0 * Cb[2, 0])
-        f[2] -= th * (x0 * Cb[1, 0] - x1 * Cb[0, 0])
-        Sx[:] = 0.0
-        Sph[:] = 0.0
-        Fx[:] = 0.0
-        Fph[:] = 0.0
-        Ux[:] = 0.0
-        Uph[:] = 0.0
-        Mxx[:] = 0.0
-        Mpp[:] = 0.0
-        w0, w1, w2 = w[0], w[1], w[2]
-        cr0 = w1 * rd_c[2] - w2 * rd_c[1]
-        cr1 = w2 * rd_c[0] - w0 * rd_c[2]
-        cr2 = w0 * rd_c[1] - w1 * rd_c[0]
-        for g in range(Gp):
-            W = Ws[b, g]
-            if W == 0.0:  # an unused point of the rule (another boom's rule is longer) or no tip mass
-                continue
-            x0 = P[b, g, 0] - r_c[0]
-            x1 = P[b, g, 1] - r_c[1]
-            x2 = P[b, g, 2] - r_c[2]
-            v0, v1, v2 = PD[b, g, 0], PD[b, g, 1], PD[b, g, 2]
-            # omega x r'
-            o0 = w1 * x2 - w2 * x1
-            o1 = w2 * x0 - w0 * x2
-            o2 = w0 * x1 - w1 * x0
-            # (4.5) acceleration without CM-rate terms: w x (w x r') + 2 w x pdot + pddot_rest
-            h0 = w1 * o2 - w2 * o1 + 2.0 * (w1 * v2 - w2 * v1) + PDD[b, g, 0]
-            h1 = w2 * o0 - w0 * o2 + 2.0 * (w2 * v0 - w0 * v2) + PDD[b, g, 1]
-            h2 = w0 * o1 - w1 * o0 + 2.0 * (w0 * v1 - w1 * v0) + PDD[b, g, 2]
-            ro = x0 * o_hat[0] + x1 * o_hat[1] + x2 * o_hat[2]
-            g0 = ng2 * (3.0 * ro * o_hat[0] - x0)
-            g1 = ng2 * (3.0 * ro * o_hat[1] - x1)
-            g2 = ng2 * (3.0 * ro * o_hat[2] - x2)
-            e0, e1, e2 = h0 - g0, h1 - g1, h2 - g2
-            f[0] -= W * (x1 * e2 - x2 * e1)
-            f[1] -= W * (x2 * e0 - x0 * e2)
-            f[2] -= W * (x0 * e1 - x1 * e0)
-            u0, u1, u2 = PDDU[b, g, 0], PDDU[b, g, 1], PDDU[b, g, 2]
-            fU[0, b] -= W * (x1 * u2 - x2 * u1)
-            fU[1, b] -= W * (x2 * u0 - x0 * u2)
-            fU[2, b] -= W * (x0 * u1 - x1 * u0)
-            # angular momentum about the CM: r' x (w x r' + pdot - rdot_c)
-            s0, s1, s2 = o0 + v0 - rd_c[0], o1 + v1 - rd_c[1], o2 + v2 - rd_c[2]
-            H[0] += W * (x1 * s2 - x2 * s1)
-            H[1] += W * (x2 * s0 - x0 * s2)
-            H[2] += W * (x0 * s1 - x1 * s0)
-            rr = x0 * x0 + x1 * x1 + x2 * x2
-            M[0, 0] += W * (rr - x0 * x0)
-            M[1, 1] += W * (rr - x1 * x1)
-            M[2, 2] += W * (rr - x2 * x2)
-            M[0, 1] -= W * x0 * x1
-            M[1, 0] -= W * x0 * x1
-            M[0, 2] -= W * x0 * x2
-            M[2, 0] -= W * x0 * x2
-            M[1, 2] -= W * x1 * x2
-            M[2, 1] -= W * x1 * x2
-            if n == 0:
-                continue
-            # (4.6) full acceleration for the elastic rows adds -2 w x rdot_c - rddot_c
-            e0 -= 2.0 * cr0 + rdd_c[0]
-            e1 -= 2.0 * cr1 + rdd_c[1]
-            e2 -= 2.0 * cr2 + rdd_c[2]
-            # r', the acceleration and its dU/dt coefficient in boom axes, times W
-            xb0 = W * (Cb[0, 0] * x0 + Cb[1, 0] * x1 + Cb[2, 0] * x2)
-            xb1 = W * (Cb[0, 1] * x0 + Cb[1, 1] * x1 + Cb[2, 1] * x2)
-            xb2 = W * (Cb[0, 2] * x0 + Cb[1, 2] * x1 + Cb[2, 2] * x2)
-            eb0 = W * (Cb[0, 0] * e0 + Cb[1, 0] * e1 + Cb[2, 0] * e2)
-            eb1 = W * (Cb[0, 1] * e0 + Cb[1, 1] * e1 + Cb[2, 1] * e2)
-            eb2 = W * (Cb[0, 2] * e0 + Cb[1, 2] * e1 + Cb[2, 2] * e2)
-            ub0 = W * (Cb[0, 0] * u0 + Cb[1, 0] * u1 + Cb[2, 0] * u2)
-            ub1 = W * (Cb[0, 1] * u0 + Cb[1, 1] * u1 + Cb[2, 1] * u2)
-            ub2 = W * (Cb[0, 2] * u0 + Cb[1, 2] * u1 + Cb[2, 2] * u2)
-            for k in range(n):
-                ph = PH[b, g, k]
-                Sph[0, k] += xb0 * ph
-                Sph[1, k] += xb1 * ph
-                Sph[2, k] += xb2 * ph
-                Fph[0, k] += eb1 * ph
-                Fph[1, k] += eb2 * ph
-                Uph[0, k] += ub1 * ph
-                Uph[1, k] += ub2 * ph
-                Wph = W * ph
-                for kk in range(k, n):
-                    Mpp[k, kk] += Wph * PH[b, g, kk]
-            if foreshortening:
-                for m in range(2 * n):
-                    ax = AX[b, g, m]
-                    Sx[0, m] += xb0 * ax
-                    Sx[1, m] += xb1 * ax
-                    Sx[2, m] += xb2 * ax
-                    Fx[m] += eb0 * ax
-                    Ux[m] += ub0 * ax
-                    Wax = W * ax
-                    for l in range(m, 2 * n):
-                        Mxx[m, l] += Wax * AX[b, g, l]
-        for m in range(2 * n):
-            d = m // n
-            k = m - d * n
-            # sum W r' x A_m in boom axes (the hub-axes cross product is C_b times it: C_b is a rotation)
-            if d == 0:  # A_m = (Ax, phi, 0)
-                c0, c1, c2 = -Sph[2, k], Sx[2, m], Sph[0, k] - Sx[1, m]
-            else:  # A_m = (Ax, 0, phi)
-                c0, c1, c2 = Sph[1, k], Sx[2, m] - Sph[0, k], -Sx[1, m]
-            for i in range(3):
-                ci = Cb[i, 0] * c0 + Cb[i, 1] * c1 + Cb[i, 2] * c2
-                M[i, o + m] += ci
-                M[o + m, i] += ci
-            f[o + m] -= Fx[m] + Fph[d, k]
-            fU[o + m, b] -= Ux[m] + Uph[d, k]
-            for l in range(m, 2 * n):
-                val = Mxx[m, l]
-                if l // n == d:
-                    val += Mpp[k, l - d * n]
-                M[o + m, o + l] += val
-                if l != m:
-                    M[o + l, o + m] += val
-        if tip_J[b] > 0.0:  # the tip body's transverse moment on the tip slope (doc 9.3)
-            x_t, v_t, a_t, aU_t, A_t = tip_slope(
-                t, t_piece, a, adot, b, n_modes, q_off, C, prof_t, prof_L, prof_n, tip_dphi, foreshortening
-            )
-            add_tip_inertia(M, f, fU, H, b, o, tip_J[b], w, o_hat, ng2, x_t, v_t, a_t, aU_t, A_t)
+
+@njit(inline="always")
+def add_emerging_material(f, b, booms, r_c, rho_exit_b, U_b):
+    """The momentum given per unit time to the material leaving boom b's stowage (doc 4.4):
+    ``(r_Ob - r_c) x rho U^2 e_x`` in the omega rows."""
+    Cb = booms.C_Bb[b]
+    th = rho_exit_b * U_b * U_b
+    x0, x1, x2 = booms.attach_B[b, 0] - r_c[0], booms.attach_B[b, 1] - r_c[1], booms.attach_B[b, 2] - r_c[2]
+    f[0] -= th * (x1 * Cb[2, 0] - x2 * Cb[1, 0])
+    f[1] -= th * (x2 * Cb[0, 0] - x0 * Cb[2, 0])
+    f[2] -= th * (x0 * Cb[1, 0] - x1 * Cb[0, 0])
+
+
+class BoomSums(NamedTuple):
+    """Scratch sums over one boom's points in boom axes (:func:`add_boom_points`), allocated once per call."""
+
+    Sx: NDArray[np.float64]  # (3, 2 n_max): sum W x_b,j Ax_m
+    Sph: NDArray[np.float64]  # (3, nK): sum W x_b,j phi_k
+    Fx: NDArray[np.float64]  # (2 n_max,): sum W e_b,x Ax_m
+    Fph: NDArray[np.float64]  # (2, nK): sum W e_b,(y, z) phi_k
+    Ux: NDArray[np.float64]  # (2 n_max,)
+    Uph: NDArray[np.float64]  # (2, nK)
+    Mxx: NDArray[np.float64]  # (2 n_max, 2 n_max): sum W Ax_m Ax_l (upper triangle)
+    Mpp: NDArray[np.float64]  # (nK, nK): sum W phi_k phi_l (upper triangle)
+
+
+@njit(inline="always")
+def add_boom_points(M, f, fU, H, b, booms, foreshortening, w, o_hat, ng2, r_c, rd_c, rdd_c,
+                    Ws, P, PD, PDD, PDDU, AX, PH, sums):  # fmt: skip
+    """The Kane terms of boom b's mass points: the omega rows (4.5), the angular momentum (4.1) and the elastic rows
+    (4.6) with the mass matrix's blocks. With the partial velocity of modal rate m ``A_m = (Ax_m, phi_k, 0)`` for v
+    (m = k) and ``(Ax_m, 0, phi_k)`` for w (m = n + k) in boom axes, every sum over A_m splits into an axial part
+    (over Ax) and a transverse part (over phi); the axial parts vanish without foreshortening."""
+    n = booms.n_modes[b]
+    o = 3 + booms.q_off[b]
+    Cb = booms.C_Bb[b]
+    Sx, Sph, Fx, Fph, Ux, Uph, Mxx, Mpp = sums
+    Sx[:] = 0.0
+    Sph[:] = 0.0
+    Fx[:] = 0.0
+    Fph[:] = 0.0
+    Ux[:] = 0.0
+    Uph[:] = 0.0
+    Mxx[:] = 0.0
+    Mpp[:] = 0.0
+    w0, w1, w2 = w[0], w[1], w[2]
+    cr0 = w1 * rd_c[2] - w2 * rd_c[1]
+    cr1 = w2 * rd_c[0] - w0 * rd_c[2]
+    cr2 = w0 * rd_c[1] - w1 * rd_c[0]
+    for g in range(Ws.shape[1]):
+        W = Ws[b, g]
+        if W == 0.0:  # an unused point of the rule (another boom's rule is longer) or no tip mass
+            continue
+        x0 = P[b, g, 0] - r_c[0]
+        x1 = P[b, g, 1] - r_c[1]
+        x2 = P[b, g, 2] - r_c[2]
+        v0, v1, v2 = PD[b, g, 0], PD[b, g, 1], PD[b, g, 2]
+        # omega x r'
+        o0 = w1 * x2 - w2 * x1
+        o1 = w2 * x0 - w0 * x2
+        o2 = w0 * x1 - w1 * x0
+        # (4.5) acceleration without CM-rate terms: w x (w x r') + 2 w x pdot + pddot_rest
+        h0 = w1 * o2 - w2 * o1 + 2.0 * (w1 * v2 - w2 * v1) + PDD[b, g, 0]
+        h1 = w2 * o0 - w0 * o2 + 2.0 * (w2 * v0 - w0 * v2) + PDD[b, g, 1]
+        h2 = w0 * o1 - w1 * o0 + 2.0 * (w0 * v1 - w1 * v0) + PDD[b, g, 2]
+        ro = x0 * o_hat[0] + x1 * o_hat[1] + x2 * o_hat[2]
+        g0 = ng2 * (3.0 * ro * o_hat[0] - x0)
+        g1 = ng2 * (3.0 * ro * o_hat[1] - x1)
+        g2 = ng2 * (3.0 * ro * o_hat[2] - x2)
+        e0, e1, e2 = h0 - g0, h1 - g1, h2 - g2
+        f[0] -= W * (x1 * e2 - x2 * e1)
+        f[1] -= W * (x2 * e0 - x0 * e2)
+        f[2] -= W * (x0 * e1 - x1 * e0)
+        u0, u1, u2 = PDDU[b, g, 0], PDDU[b, g, 1], PDDU[b, g, 2]
+        fU[0, b] -= W * (x1 * u2 - x2 * u1)
+        fU[1, b] -= W * (x2 * u0 - x0 * u2)
+        fU[2, b] -= W * (x0 * u1 - x1 * u0)
+        # angular momentum about the CM: r' x (w x r' + pdot - rdot_c)
+        s0, s1, s2 = o0 + v0 - rd_c[0], o1 + v1 - rd_c[1], o2 + v2 - rd_c[2]
+        H[0] += W * (x1 * s2 - x2 * s1)
+        H[1] += W * (x2 * s0 - x0 * s2)
+        H[2] += W * (x0 * s1 - x1 * s0)
+        rr = x0 * x0 + x1 * x1 + x2 * x2
+        M[0, 0] += W * (rr - x0 * x0)
+        M[1, 1] += W * (rr - x1 * x1)
+        M[2, 2] += W * (rr - x2 * x2)
+        M[0, 1] -= W * x0 * x1
+        M[1, 0] -= W * x0 * x1
+        M[0, 2] -= W * x0 * x2
+        M[2, 0] -= W * x0 * x2
+        M[1, 2] -= W * x1 * x2
+        M[2, 1] -= W * x1 * x2
         if n == 0:
             continue
-        # CM-shift coupling between booms (doc 4.7) and strain energy (3.2)
-        for m in range(2 * n):
-            for bj in range(nb):
-                oj = 3 + q_off[bj]
+        # (4.6) full acceleration for the elastic rows adds -2 w x rdot_c - rddot_c
+        e0 -= 2.0 * cr0 + rdd_c[0]
+        e1 -= 2.0 * cr1 + rdd_c[1]
+        e2 -= 2.0 * cr2 + rdd_c[2]
+        # r', the acceleration and its dU/dt coefficient in boom axes, times W
+        xb0 = W * (Cb[0, 0] * x0 + Cb[1, 0] * x1 + Cb[2, 0] * x2)
+        xb1 = W * (Cb[0, 1] * x0 + Cb[1, 1] * x1 + Cb[2, 1] * x2)
+        xb2 = W * (Cb[0, 2] * x0 + Cb[1, 2] * x1 + Cb[2, 2] * x2)
+        eb0 = W * (Cb[0, 0] * e0 + Cb[1, 0] * e1 + Cb[2, 0] * e2)
+        eb1 = W * (Cb[0, 1] * e0 + Cb[1, 1] * e1 + Cb[2, 1] * e2)
+        eb2 = W * (Cb[0, 2] * e0 + Cb[1, 2] * e1 + Cb[2, 2] * e2)
+        ub0 = W * (Cb[0, 0] * u0 + Cb[1, 0] * u1 + Cb[2, 0] * u2)
+        ub1 = W * (Cb[0, 1] * u0 + Cb[1, 1] * u1 + Cb[2, 1] * u2)
+        ub2 = W * (Cb[0, 2] * u0 + Cb[1, 2] * u1 + Cb[2, 2] * u2)
+        for k in range(n):
+            ph = PH[b, g, k]
+            Sph[0, k] += xb0 * ph
+            Sph[1, k] += xb1 * ph
+            Sph[2, k] += xb2 * ph
+            Fph[0, k] += eb1 * ph
+            Fph[1, k] += eb2 * ph
+            Uph[0, k] += ub1 * ph
+            Uph[1, k] += ub2 * ph
+            Wph = W * ph
+            for kk in range(k, n):
+                Mpp[k, kk] += Wph * PH[b, g, kk]
+        if foreshortening:
+            for m in range(2 * n):
+                ax = AX[b, g, m]
+                Sx[0, m] += xb0 * ax
+                Sx[1, m] += xb1 * ax
+                Sx[2, m] += xb2 * ax
+                Fx[m] += eb0 * ax
+                Ux[m] += ub0 * ax
+                Wax = W * ax
+                for l in range(m, 2 * n):
+                    Mxx[m, l] += Wax * AX[b, g, l]
+    for m in range(2 * n):
+        d = m // n
+        k = m - d * n
+        # sum W r' x A_m in boom axes (the hub-axes cross product is C_b times it: C_b is a rotation)
+        if d == 0:  # A_m = (Ax, phi, 0)
+            c0, c1, c2 = -Sph[2, k], Sx[2, m], Sph[0, k] - Sx[1, m]
+        else:  # A_m = (Ax, 0, phi)
+            c0, c1, c2 = Sph[1, k], Sx[2, m] - Sph[0, k], -Sx[1, m]
+        for i in range(3):
+            ci = Cb[i, 0] * c0 + Cb[i, 1] * c1 + Cb[i, 2] * c2
+            M[i, o + m] += ci
+            M[o + m, i] += ci
+        f[o + m] -= Fx[m] + Fph[d, k]
+        fU[o + m, b] -= Ux[m] + Uph[d, k]
+        for l in range(m, 2 * n):
+            val = Mxx[m, l]
+            if l // n == d:
+                val += Mpp[k, l - d * n]
+            M[o + m, o + l] += val
+            if l != m:
+                M[o + l, o + m] += val
+
+
+@njit(inline="always")
+def add_cm_coupling(M, fU, b, booms, AtW, rdd_cU, cm, M_tot):
+    """The CM-shift coupling of boom b's elastic rows with every boom's modal and deployment accelerations (doc
+    4.7): ``-Abar_b^T Abar_j M`` through ``AtW``, and the dU/dt coefficient of r_c''."""
+    n = booms.n_modes[b]
+    o = 3 + booms.q_off[b]
+    for m in range(2 * n):
+        for bj in range(booms.n_modes.shape[0]):
+            oj = 3 + booms.q_off[bj]
+            s = 0.0
+            for i in range(3):
+                s += AtW[b, i, m] * rdd_cU[bj, i]
+            fU[o + m, bj] += s
+            for l in range(2 * booms.n_modes[bj]):
                 s = 0.0
                 for i in range(3):
-                    s += AtW[b, i, m] * rdd_cU[bj, i]
-                fU[o + m, bj] += s
-                for l in range(2 * n_modes[bj]):
-                    s = 0.0
-                    for i in range(3):
-                        s += AtW[b, i, m] * AtW[bj, i, l]
-                    M[o + m, oj + l] -= s * cm / M_tot
-        L3 = Ls[b] ** 3
-        for d in range(2):
-            for k in range(n):
-                s = 0.0
-                if dist_n[b] == 0:
-                    for l in range(n):
-                        s += K[k, l] * a[q_off[b] + d * n + l]
-                    f[o + d * n + k] -= EI[b, d] * s / L3
-                else:
-                    for l in range(n):
-                        s += Kd[b, d, k, l] * a[q_off[b] + d * n + l]
-                    f[o + d * n + k] -= s / L3
+                    s += AtW[b, i, m] * AtW[bj, i, l]
+                M[o + m, oj + l] -= s * cm / M_tot
+
+
+@njit(inline="always")
+def add_strain_energy(f, b, booms, K, Kd_b, uniform, L, a):
+    """Boom b's elastic force ``-EI_d K a_d / L^3`` (doc 3.2; with a distribution ``-K_d(t) a_d / L^3``, 10.4)."""
+    n = booms.n_modes[b]
+    o = 3 + booms.q_off[b]
+    L3 = L**3
+    for d in range(2):
+        for k in range(n):
+            s = 0.0
+            if uniform:
+                for l in range(n):
+                    s += K[k, l] * a[booms.q_off[b] + d * n + l]
+                f[o + d * n + k] -= booms.EI_Nm2[b, d] * s / L3
+            else:
+                for l in range(n):
+                    s += Kd_b[d, k, l] * a[booms.q_off[b] + d * n + l]
+                f[o + d * n + k] -= s / L3
+
+
+@njit(cache=True)
+def assemble(t, y, arrays):
+    """Kane's equations ``M du/dt = f + fU dU/dt`` (doc section 4) at (t, y) of :class:`ModelArrays`; returns
+    (M, f, fU, H_B, r_c): the sections of the derivation in their order, summed boom by boom."""
+    booms, hub, tips = arrays.booms, arrays.hub, arrays.tips
+    foreshortening = arrays.switches.foreshortening
+    t_piece = arrays.interval.t_piece_s
+    nb = booms.n_modes.shape[0]
+    n_q = 0
+    n_max = 0
+    for b in range(nb):
+        n_q += 2 * booms.n_modes[b]
+        n_max = max(n_max, booms.n_modes[b])
+    nK = max(n_max, 1)
+    n_u = 3 + n_q
+    w = y[4:7].copy()
+    a = y[7 : 7 + n_q]
+    adot = y[7 + n_q : 7 + 2 * n_q]
+    ng2, o_hat = tidal_field(t, arrays.orbit, dcm_from_quat(y[0:4]))
+    G_cap = rule_points(t, booms, arrays.basis, arrays.materials, t_piece)
+    Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, Kd, rho_exit = boom_kinematics(t, a, adot, arrays, G_cap, n_max)
+    r_c, rd_c, rdd_c, rdd_cU, AtW, m_stow = system_cm(arrays, Ws, P, PD, PDD, PDDU, AX, PH, Ls, Us, rho_exit, n_max)
+
+    M = np.zeros((n_u, n_u))
+    f = np.zeros(n_u)
+    fU = np.zeros((n_u, nb))
+    H = np.zeros(3)
+    add_hub(M, f, H, t, w, hub.inertia_B, o_hat, ng2, arrays.interval)
+    add_fixed_points(M, f, H, w, o_hat, ng2, r_c, rd_c, hub.mass_kg, m_stow, booms.attach_B)
+    m2 = 2 * n_max
+    sums = BoomSums(np.zeros((3, m2)), np.zeros((3, nK)), np.zeros(m2), np.zeros((2, nK)), np.zeros(m2),
+                    np.zeros((2, nK)), np.zeros((m2, m2)), np.zeros((nK, nK)))  # fmt: skip
+    cm = 1.0 if arrays.switches.cm_shift else 0.0
+    for b in range(nb):
+        add_emerging_material(f, b, booms, r_c, rho_exit[b], Us[b])
+        add_boom_points(M, f, fU, H, b, booms, foreshortening, w, o_hat, ng2, r_c, rd_c, rdd_c,
+                        Ws, P, PD, PDD, PDDU, AX, PH, sums)  # fmt: skip
+        if tips.J_t_kgm2[b] > 0.0:  # the tip body's transverse moment on the tip slope (doc 9.3)
+            x_t, v_t, a_t, aU_t, A_t = tip_slope(t, t_piece, a, adot, b, booms, tips.dphi, foreshortening)
+            o = 3 + booms.q_off[b]
+            add_tip_inertia(M, f, fU, H, b, o, tips.J_t_kgm2[b], w, o_hat, ng2, x_t, v_t, a_t, aU_t, A_t)
+        if booms.n_modes[b] == 0:
+            continue
+        add_cm_coupling(M, fU, b, booms, AtW, rdd_cU, cm, hub.total_mass_kg)
+        add_strain_energy(f, b, booms, arrays.basis.K, Kd[b], arrays.materials.n_stations[b] == 0, Ls[b], a)
     return M, f, fU, H, r_c
 
 
@@ -772,3 +953,45 @@ def state_derivative(y, udot):
     out[7 : 7 + n_q] = y[7 + n_q :]
     out[7 + n_q :] = udot[3:]
     return out
+
+
+@njit(cache=True)
+def model_rhs(t, y, args):
+    """The reference model's state derivative (doc 5.1) at (t, y) of :class:`ModelArrays` (``ReferenceModel.arrays``).
+
+    ``M udot = f`` is solved by :func:`linalg.spd_solve` instead of LAPACK, which lets numba cache the compiled
+    integrators that call this function; LSODA calls it too (``ReferenceModel.rhs``), so every method integrates the
+    same function."""
+    M, f, fU, H, r_c = assemble(t, y, args)
+    return state_derivative(y, spd_solve(M, f))
+
+
+def as_tuples(arrays: ModelArrays) -> tuple:
+    """The records' fields as plain nested tuples, for calls from Python: numba types a plain tuple of arrays in C
+    and a NamedTuple in Python, 3 us against 8 us per call (measured for these records), which LSODA and the driven
+    hub pay on every right-hand-side call. :func:`rhs_of_tuples` and :func:`assemble_of_tuples` name them again."""
+    return tuple(tuple(record) for record in arrays)
+
+
+@njit(cache=True)
+def from_tuples(fields):
+    """The :class:`ModelArrays` of :func:`as_tuples`'s fields (compiled: the records are built in registers)."""
+    return ModelArrays(Orbit(*fields[0]), Hub(*fields[1]), Switches(*fields[2]), Booms(*fields[3]),
+                       Basis(*fields[4]), Tips(*fields[5]), Materials(*fields[6]), Interval(*fields[7]))  # fmt: skip
+
+
+@njit(cache=True)
+def rhs_of_tuples(t, y, fields):
+    """:func:`model_rhs` called from Python with :func:`as_tuples`'s fields."""
+    return model_rhs(t, y, from_tuples(fields))
+
+
+@njit(cache=True)
+def assemble_of_tuples(t, y, fields):
+    """:func:`assemble` called from Python with :func:`as_tuples`'s fields."""
+    return assemble(t, y, from_tuples(fields))
+
+
+#: the other modules compiled into this module's cached functions, which numba's cache does not track (jit_cache.py)
+COMPILED_IN = (linalg,)
+flush_if_changed(globals(), "kernel", COMPILED_IN)

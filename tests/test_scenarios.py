@@ -39,7 +39,6 @@ def with_models(sc: Scenario) -> Scenario:
     import reference_model
 
     for spec in (reference_model.SPEC, exudyn_model.SPEC):
-        spec.parse_options(sc.model_table(spec.name))
         spec.check_scenario(sc, spec.options(sc))
     return sc
 
@@ -394,7 +393,7 @@ def test_bending_cycles_bounded():
     """Stiff short booms: EI = 1e9 on the 5 m spinning booms is 1e7 cycles of mode 4 in 0.1 orbit (the reference
     model hung on 20 s of it), refused naming the stiffness; the same booms made rigid, or EI = 1e3, are accepted.
     The cycle count is exact for a constant-rate deployment: checked against a fine trapezoidal integration."""
-    from reference_model.options import bending_cycles
+    from reference_model.method import bending_cycles
     from scenarios.shapes import CANTILEVER_BETAS
 
     with pytest.raises(ScenarioError, match=r"booms\[1\]\.bending_stiffness_Nm2: mode 4 .* oscillates"):
