@@ -78,15 +78,16 @@ def test_both_models_start_from_the_same_tip_deflection_for_the_mode_key():
     Exudyn mesh places its nodes on the shape (arc length kept). Tolerance 1e-9 m, round-off."""
     pytest.importorskip("exudyn")
     from exudyn_model.initial import initial_state as exu_initial_state
-    from exudyn_model.options import options_of
+    from exudyn_model.options import options_of as exudyn_options
+    from reference_model.options import options_of as reference_options
 
     sc = scenarios.load(
         "gg_tip_planar_antisymmetric", ["booms.*.tip_v_initial_fraction=0.0", "booms.*.mode1_v_initial_fraction=0.05"]
     )
-    model = ReferenceModel(sc, options_of(sc))
+    model = ReferenceModel(sc, reference_options(sc))
     y = ref_initial_state(model)
     ref_tips = [float(model.basis.tip @ y[7 + b.q_slice.start : 7 + b.q_slice.start + b.n]) for b in model.booms]
-    state = exu_initial_state(sc, options_of(sc).elements_per_boom)
+    state = exu_initial_state(sc, exudyn_options(sc).elements_per_boom)
     exu_tips = []
     for mesh in state.meshes:
         spec = sc.booms[mesh.index]
