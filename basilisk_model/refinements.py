@@ -1,4 +1,4 @@
-"""The Basilisk model's convergence parameters (``ModelSpec.refinements``, used by ``xval converge``)."""
+"""The Basilisk model's convergence parameters (``StudyHooks.refinements``, used by ``xval converge``)."""
 
 from __future__ import annotations
 

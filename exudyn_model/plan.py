@@ -180,7 +180,7 @@ class ExudynPlan:
 
 
 def estimate_cost_s(scenario: Scenario, options: ExudynOptions | None = None) -> float:
-    """Rough wall time of a run (``ModelSpec.cost_estimate_s``, scheduling only), from the step rule, which is known
+    """Rough wall time of a run (``RunHints.cost_estimate_s``, scheduling only), from the step rule, which is known
     before the run, and the fully deployed mesh. ``options``: the scenario's parsed options (None: parsed here).
     The steps are counted by bisection of the output intervals, evaluating the rule only where the step changes
     (the deployment phases): a 1371-row run takes ~0.1 s, in the client, before any run starts."""

@@ -22,7 +22,7 @@ COST_PER_CYCLE_COORDINATE_S = 5.0e-5
 
 
 def estimate_cost_s(scenario: Scenario, options: ReferenceOptions | None = None) -> float:
-    """Rough wall time of a run (``ModelSpec.cost_estimate_s``, scheduling only): the right-hand-side calls follow
+    """Rough wall time of a run (``RunHints.cost_estimate_s``, scheduling only): the right-hand-side calls follow
     the highest mode's cycles (docs/reference-model.md 5.3) and each call's cost the number of modal coordinates."""
     opts = options if options is not None else options_of(scenario)
     T = scenario.output.duration_s

@@ -130,7 +130,7 @@ def test_unknown_and_broken_models_are_named(monkeypatch, capsys, tmp_path):
 
 
 def test_convergence_studies_come_from_the_models():
-    """xval converge asks each model for its own refinements (ModelSpec.refinements): the reference model's
+    """xval converge asks each model for its own refinements (StudyHooks.refinements): the reference model's
     modes 1-4 with Exudyn at its finest (double elements, half step), then Exudyn's elements and steps with the
     reference model at 4 modes."""
     import scenarios
