@@ -148,6 +148,11 @@ class ModelFailure(RuntimeError):
         self.partial = partial
 
 
+#: parsed options by (model, parse function, table): the one parse of each table (ModelSpec.options)
+_PARSED: dict[tuple[str, int, str], Any] = {}
+_PARSED_MAX = 4096
+
+
 @dataclass(frozen=True)
 class RunHints:
     """How the suite's runner may schedule and store a model's runs; none of them changes a result."""
@@ -209,8 +214,19 @@ class ModelSpec:
         return caps
 
     def options(self, scenario: Scenario) -> Any:
-        """The scenario's ``[NAME]`` table parsed (``ValueError`` naming the key): the one parse of a run."""
-        return self.parse_options(scenario.model_table(self.name))
+        """The scenario's ``[NAME]`` table parsed (``ValueError`` naming the key). A table is parsed once per process:
+        the parsed options of a table already seen are returned again (``parse_options`` is a pure function of the
+        table, and options objects are not changed by their users), so the checks before a run, the identity, the
+        cost estimate and the run itself share one parse."""
+        import json
+
+        table = scenario.model_table(self.name)
+        key = (self.name, id(self.parse_options), json.dumps(table, sort_keys=True, default=str))
+        if key not in _PARSED:
+            if len(_PARSED) >= _PARSED_MAX:
+                _PARSED.clear()
+            _PARSED[key] = self.parse_options(table)
+        return _PARSED[key]
 
     def capabilities_with(self, options: Any) -> frozenset[str]:
         """What the model represents with these options."""

@@ -418,3 +418,39 @@ def test_a_body_rate_bias_of_a_tenth_of_the_orbital_rate_fails():
         result = compare_frames(sc, a, b, Path(tempfile.mkdtemp()), recording=False, plots=False)
         rate = next(c for c in result.checks if c["channel"] == "omega_x_radps")
         assert result.verdict == expected and result.metrics["omega_x_radps"]["scale"] == 1e-6, (bias, rate)
+
+
+def test_a_run_parses_each_model_table_once(tmp_path, monkeypatch, capsys):
+    """The contract's options are parsed once per model and table: `xval certify` (its input check, the coverage of
+    declared capabilities, the resume check, the identity, the cost estimate and the run) and a second `xval validate`
+    into the same folder call the model's parse_options once for the one table they share (ModelSpec.options), and
+    the model's simulate receives those parsed options."""
+    import dataclasses
+
+    from comparisons.core import registry
+    from scenarios import model_interface
+
+    real = registry.get("reference")
+    calls, received = [], []
+
+    def parse(table):
+        calls.append(dict(table))
+        return real.parse_options(table)
+
+    def simulate(scenario, options=None, *, progress=False):
+        received.append(options)
+        df = real.simulate(scenario, options, progress=progress)
+        df.attrs["model"] = "counted"
+        return df
+
+    monkeypatch.setattr(registry, "_RUNTIME", dict(registry._RUNTIME))
+    monkeypatch.setattr(model_interface, "_PARSED", {})
+    registry.register(dataclasses.replace(real, name="counted", parse_options=parse, simulate=simulate))
+    suite_file = tmp_path / "s.toml"
+    suite_file.write_text('scenarios = ["gg_pitch_impulse_fixed_rigid"]\n')
+    args = ["--out", str(tmp_path / "c"), "--quiet", "--no-plots", "--set", "output.duration_s=200"]
+    assert main(["certify", "counted", "--suite", str(suite_file), *args]) in (0, 1)
+    validate = ["validate", "gg_pitch_impulse_fixed_rigid", "--models", "reference,counted", "--no-recording"]
+    assert main([*validate, *args[2:], "--out", str(tmp_path / "v")]) == 0
+    assert calls == [{}], calls
+    assert received and all(r is received[0] and r is not None for r in received)
