@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Headless Chromium for the browser tests (tests/test_browser.py): Debian's package, installed once.
+# Headless Chromium for the browser tests (tests/comparisons/test_browser.py): Debian's package, installed once.
 # Idempotent and quiet: does nothing when a chromium binary is already on PATH.
 set -euo pipefail
 if command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1; then

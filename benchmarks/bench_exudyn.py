@@ -2,7 +2,7 @@
 in the same run (not a test).
 
 Cases: (a) gg_pitch_impulse_fixed_flexible (two 100 m booms), (b) gg_pitch_impulse_deploying_flexible, at the
-mesh the convergence study (tests/test_exudyn_convergence.py, docs/exudyn-model.md) calls converged. Every model
+mesh the convergence study (tests/exudyn/test_exudyn_convergence.py, docs/exudyn-model.md) calls converged. Every model
 run is a fresh Python process (the same harness for all), runs alternate between the implementations, and the best
 of ``--repeat`` is reported: the machine is shared, so the figures that carry are the ratios of the same run. CPU
 time of the process is printed next to the wall time (less sensitive to other load on the machine). Each timed

@@ -8,7 +8,7 @@ run, the ratio, and the machine).
 The benchmarks (each also usable alone): ``bench_reference_methods.py`` (the reference model's compiled Radau IIA
 against LSODA), ``bench_reference_kernel.py`` (the reference model's right-hand side and runs against its previous
 implementation), ``bench_exudyn.py`` (the Exudyn model against its previous implementation and against the
-reference model), ``bench_validate.py`` (a suite serially and on Dask). ``tests/test_readme.py`` holds the README's
+reference model), ``bench_validate.py`` (a suite serially and on Dask). ``tests/repo/test_readme.py`` holds the README's
 table to :func:`render` of the stored results.
 """
 

@@ -230,7 +230,7 @@ def estimated_cost_s(model: str, scenario: Scenario, options: Any) -> float:
 def longest_first(tasks: list[Task]) -> list[Task]:
     """The tasks ordered by estimated cost, longest first (stable): with the longest runs started first the last
     task to start is a short one, so the workers finish together (longest-processing-time scheduling). Only the
-    order of the runs changes; each result is the same (tests/test_comparisons.py)."""
+    order of the runs changes; each result is the same (tests/comparisons/test_comparisons.py)."""
     costs = [estimated_cost_s(model, sc, options) for model, sc, options in tasks]
     order = sorted(range(len(tasks)), key=lambda k: -costs[k])
     return [tasks[k] for k in order]

@@ -39,7 +39,7 @@ __all__ = [
 #: what the cable path represents. Exudyn's ObjectANCFCable has one isotropic bending stiffness: EI_v != EI_w is
 #: refused (ExudynModelError) and the cable node's slope carries no twist, so a flexible boom's tip body must be
 #: axisymmetric (refused otherwise); a rigid boom's tip body is part of the hub body with its whole inertia C J C^T,
-#: so J_y != J_z is declared there (tests/test_capability_scenarios.py against the closed form)
+#: so J_y != J_z is declared there (tests/cross_model/test_capability_scenarios.py against the closed form)
 CABLE_CAPABILITIES = frozenset(CAPABILITIES) - {"anisotropic_bending", "asymmetric_tip_inertia_on_flexible_booms"}
 #: what the beam3d path represents (exudyn.element = "beam3d", ObjectBeamGeometricallyExact, exudyn_model/beam3d.py):
 #: EI_v != EI_w on fixed-length uniform booms with gravity off, no tip bodies, no hub drive or torque (docs/exudyn-

@@ -6,7 +6,8 @@ undeformed element, so an element of length ``l`` interpolates
     r(xi) = S1 r0 + l S2 r0' + S3 r1 + l S4 r1',   xi in [0, 1]
 
 (the cubic Hermite form of ``ObjectANCFCable``). :func:`hermite` gives ``[S1, l S2, S3, l S4]``, its derivatives
-those with respect to xi; with ``length = 1`` they are the plain polynomials ``N``. ``tests/test_exudyn_hermite.py``
+those with respect to xi; with ``length = 1`` they are the plain polynomials ``N``.
+``tests/exudyn/test_exudyn_hermite.py``
 checks nodality, partition of unity and the derivatives.
 """
 

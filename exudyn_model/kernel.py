@@ -3,7 +3,8 @@
 The consistent tidal element loads, the hub's point-mass and inertia loads (``gravity.point_loads``,
 ``gravity.inertia_torque``), the growing root element's sliding-material inertia and the flexible booms' mechanism
 thrust (``mechanism.py``), written as plain loops over booms, elements and Gauss points, so the pre-step function
-costs a few microseconds of arithmetic instead of ~100 numpy calls (docs/performance.md). tests/test_exudyn_loads.py
+costs a few microseconds of arithmetic instead of ~100 numpy calls (docs/performance.md).
+tests/exudyn/test_exudyn_loads.py
 checks it against ``gravity.py`` and the plain numpy definitions of tests/oracles/exudyn_loads.py.
 """
 

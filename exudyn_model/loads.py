@@ -9,7 +9,7 @@ root element's sliding material) and ``hub.py``:
 * what depends on the state (hub pose, node coordinates) is one call of the numba kernel ``kernel.step_loads`` for
   all booms, elements and Gauss points (:class:`StateLoads`); rigid booms' tidal loads are added in Python.
 
-docs/performance.md has the profile that motivated it; tests/test_exudyn_loads.py checks it against the scalar
+docs/performance.md has the profile that motivated it; tests/exudyn/test_exudyn_loads.py checks it against the scalar
 formulas of ``gravity.py`` and the oracles of tests/oracles/exudyn_loads.py.
 """
 

@@ -16,12 +16,12 @@ at the exit. Each ObjectANCFCable element has one mass per length and one bendin
 
 Its momentum, tidal loads and (root element) sliding-material inertia integrate the same density at the element's
 quadrature points (:func:`element_quadrature`). The model's density field is then the material's own, advected
-with it: a split only re-partitions it, so P and H are kept (tests/test_exudyn_distribution.py).
+with it: a split only re-partitions it, so P and H are kept (tests/exudyn/test_exudyn_distribution.py).
 
 Steps of a property (a station given twice) are made element boundaries (:func:`material_nodes`): the mesh's
 material nodes sit at the multiples of the material element length l_e (as for a uniform boom) and at the steps,
 a multiple closer than ``STEP_MERGE_FRACTION`` l_e to a step replaced by it. An element then never holds a step, and
-its properties are the exact ones for piecewise-constant properties (tests/test_exudyn_distribution.py measures
+its properties are the exact ones for piecewise-constant properties (tests/exudyn/test_exudyn_distribution.py measures
 what a step inside an element costs: first-order convergence instead of fourth).
 
 For a uniform boom (``BoomSpec.distribution is None``) every function returns the scenario's values unchanged, so

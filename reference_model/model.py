@@ -158,7 +158,8 @@ class ReferenceModel:
         tip body about the boom axis with the hub) and, on a rigid boom whose tip body has J_y != J_z, the rest of
         its transverse inertia (J_y - J_z) e_y e_y^T (doc 9.4: that body is fixed to the hub, and its J_z is carried
         by the tip tangent, :meth:`_tips`). Without a tip body of J_y != J_z on a rigid boom the second term is absent
-        and the sum is the hub inertia plus the axial moments alone, term for term (tests/test_tip_masses.py)."""
+        and the sum is the hub inertia plus the axial moments alone, term for term
+        (tests/cross_model/test_tip_masses.py)."""
         J = np.array(self.scenario.hub.inertia, dtype=float)
         for b in self.booms:
             ex = b.C_Bb[:, 0]

@@ -291,7 +291,8 @@ class DrivenHub:
 
     def divergence_reason(self, y: NDArray[np.float64], limits: NDArray[np.float64]) -> str:
         """A modal deflection beyond the limit, naming no boom: the driven hub's failure message as users know it
-        (tests/test_driven_hub.py matches it); the free hub's names the boom (``failures.divergence_reason``)."""
+        (tests/cross_model/test_driven_hub.py matches it); the free hub's names the boom
+        (``failures.divergence_reason``)."""
         limit = f"{DEFLECTION_LIMIT_FRACTION:.0%}"
         return f"a modal deflection exceeded {limit} of its boom's length (the solution diverged)"
 

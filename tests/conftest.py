@@ -13,7 +13,7 @@ from scipy.optimize import least_squares
 
 # The CLI's --workers defaults to one Dask worker per core; under pytest-xdist that would start a cluster per test
 # on cores the test workers already use, so commands under test run serially unless a test passes --workers (the
-# default itself is tested in tests/test_prefetch.py with the variable removed).
+# default itself is tested in tests/comparisons/test_prefetch.py with the variable removed).
 os.environ.setdefault("XVAL_WORKERS", "0")
 
 

@@ -1,6 +1,6 @@
 """The documented range of every numeric key of a scenario (:data:`RANGES`), the bounds on what a scenario implies
 as a whole (:data:`IMPLIED_BOUNDS`) and their Markdown, the range tables of ``docs/scenarios.md``
-(:func:`range_table_markdown`; ``tests/test_scenarios.py`` holds the page equal to it)."""
+(:func:`range_table_markdown`; ``tests/scenarios/test_scenarios.py`` holds the page equal to it)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ _DEG = "deg"
 _ANGLE_TURN = "one turn either way; larger values only repeat the attitude"
 
 #: Every numeric key (``booms[*]`` for every boom, ``*`` for any channel); each element for list-valued keys.
-#: The single source of the range table in docs/scenarios.md (tests/test_scenarios.py compares the two).
+#: The single source of the range table in docs/scenarios.md (tests/scenarios/test_scenarios.py compares the two).
 RANGES: dict[str, Range] = {
     "orbit.mu_m3ps2": Range(1.0, 1e21, "m^3/s^2", "a small asteroid (Bennu: 4.9) up to the Sun (1.33e20)"),
     "orbit.earth_radius_m": Range(100.0, 1e9, "m", "central-body radius: a 100 m asteroid up to the Sun (6.96e8 m)"),

@@ -1,6 +1,7 @@
 """The Exudyn model's per-step loads written out as plain numpy definitions: the oracles its compiled kernel
 (``exudyn_model.kernel.step_loads``) and its vectorised momentum sums are checked against
-(tests/test_exudyn_loads.py, tests/test_exudyn_distribution.py, tests/test_exudyn_root_kinematics.py)."""
+(tests/exudyn/test_exudyn_loads.py, tests/exudyn/test_exudyn_distribution.py,
+tests/exudyn/test_exudyn_root_kinematics.py)."""
 
 from __future__ import annotations
 

@@ -73,7 +73,7 @@ CLAIMS: list[Claim] = [
           "Roll about the along-track axis stays near 31 deg (yaw 32 deg) and the hub in its well; the rigid twin "
           "tumbles within half an orbit from psi'(0) = 1.9 theta' (docs/paper-reproduction.md, 'Readings'). In "
           "the literal readings (roll about the local vertical) roll peaks near 75 deg and swings back, tumbling "
-          "from 1.029 theta' (tests/test_motion.py)."),
+          "from 1.029 theta' (tests/comparisons/test_motion.py)."),
     Claim("4c", "Fig. 4", "A roll impulse psi'(0) = theta' gives large amplitudes in both yaw and pitch",
           "smaller of peak |yaw|, peak |pitch| [deg], 100 m flexible",
           coupled_peak_deg("gg_roll_impulse_fixed_flexible"),

@@ -2,7 +2,7 @@
 
 It measures the judge, not the physics: with ``bug = "none"`` it is the reference model's own answer, so every
 difference ``certify`` sees comes from the planted bug. Each bug is an error a real model of this problem could make
-(``tests/test_detection_power.py`` certifies each one and generates ``docs/detection-power.md``):
+(``tests/comparisons/test_detection_power.py`` certifies each one and generates ``docs/detection-power.md``):
 
 * physics: the gravity-gradient torque's sign flipped (a rigid-body integration of its own, for rigid fixed-length
   booms: the reference model has no such switch), the orbital rate 10 % or 1 % high (mu scaled by 1.1^2 or 1.01^2,

@@ -386,6 +386,6 @@ def test_schema_and_metadata():
 def test_import_is_light():
     """Importing basilisk_model does not import Basilisk (heavy imports happen inside simulate)."""
     code = "import sys, basilisk_model; print('Basilisk' in sys.modules)"
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root)
     assert out.stdout.strip() == "False"

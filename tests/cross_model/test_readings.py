@@ -231,7 +231,9 @@ def test_readings_flag_writes_the_table_without_a_stored_run(tmp_path, monkeypat
     study = {"model": "reference", "combinations": [combo]}
     seen = {}
     monkeypatch.setattr(readings, "readings_study", lambda cache: seen.setdefault("cache", cache) and study)
-    monkeypatch.setattr(readings, "readings_jobs", lambda: [])  # nothing to run ahead on Dask (tests/test_prefetch.py)
+    monkeypatch.setattr(
+        readings, "readings_jobs", lambda: []
+    )  # nothing to run ahead on Dask (tests/comparisons/test_prefetch.py)
     doc = tmp_path / "doc.md"
     doc.write_text(f"before\n{readings.READINGS_BEGIN}\nold\n{readings.READINGS_END}\nafter\n")
     run = tmp_path / "run"

@@ -38,7 +38,7 @@ RIGID_BOOM_CAPABILITIES = frozenset(
      "gravity_off"}
 )  # fmt: skip
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

@@ -30,7 +30,8 @@ def spin_no_projection():
 def test_angular_momentum_conserved_without_the_projection(spin_no_projection):
     """Gravity off, the spinning four-boom deployment over 150 s (splits, and the stop of booms 2 and 4 at 50 s):
     without the projection H is conserved to 5e-5 of |H| (measured 8.6e-6 over 300 s; the projected run's gate on
-    the same case is 1.3e-5 over 300 s, tests/test_exudyn_deployment.py), and each recorded event changes H by less
+    the same case is 1.3e-5 over 300 s, tests/exudyn/test_exudyn_deployment.py), and each recorded event changes H by
+    less
     than 1e-5 of |H| (measured at most 1.9e-6, at the 50 s stop; a split measured 0 to round-off): the projection
     hides no more than that per event."""
     df = spin_no_projection

@@ -25,7 +25,7 @@ def test_ladder_takes_each_study_one_step_coarser():
 
 
 def test_converged_study_judges_every_channel(tmp_path):
-    """A rigid-boom case (the two models agree to ~1e-6 of the peak; tests/test_exudyn_libration.py): every
+    """A rigid-boom case (the two models agree to ~1e-6 of the peak; tests/exudyn/test_exudyn_libration.py): every
     channel's cross-model distance is within 0.02 and both models' own changes are finite, so every row passes;
     the table names the scenario and the JSON holds the rows."""
     from comparisons.studies.converged import converged_study

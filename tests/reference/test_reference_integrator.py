@@ -272,7 +272,7 @@ def test_cache_compiled_against_a_changed_module_is_flushed(tmp_path):
     (pkg / "dep.py").write_text(_GUARD_DEP.format(value="1.0"))
     (pkg / "user.py").write_text(_GUARD_USER.format(guard='flush_if_changed(globals(), "user", [dep])'))
     (pkg / "unguarded.py").write_text(_GUARD_USER.format(guard=""))
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     env = dict(
         os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=os.pathsep.join([str(tmp_path), str(root)])
     )
@@ -337,7 +337,7 @@ def test_reduced_newton_solve_solves_the_full_system(n_q):
 def test_method_refuses_hostile_values_naming_the_key(value):
     """``reference.method`` takes one of its documented names only: a number, NaN, a name with shell characters, the
     wrong case or a list is refused before t = 0, the error naming the key (the CLI's check of the model tables
-    turns it into exit 2: tests/test_converged.py)."""
+    turns it into exit 2: tests/comparisons/test_converged.py)."""
     sc = scenarios.load("spin_deploy_flexible", [f"reference.method={value}"])
     with pytest.raises(scenarios.ScenarioError, match=r"reference\.method"):
         simulate(sc)

@@ -31,7 +31,7 @@ BOOM_RHO, BOOM_L, HUB_M = 1.0, 5.0, 100.0
 def _rigid(torque: dict, **top) -> dict:
     data = {
         "name": "torque_closed_form",
-        "source": "tests/test_hub_torque.py: a rigid body torqued about a principal axis",
+        "source": "tests/cross_model/test_hub_torque.py: a rigid body torqued about a principal axis",
         "orbit": {"gravity": False},
         "hub": {"mass_kg": HUB_M, "inertia_kgm2": [[HUB_J[0], 0, 0], [0, HUB_J[1], 0], [0, 0, HUB_J[2]]]},
         "booms": [
@@ -150,7 +150,7 @@ def test_hostile_tables_are_refused_naming_the_key(torque, top, key):
 
 def test_a_bad_torque_table_exits_2_from_the_cli(capsys, tmp_path):
     """`xval show` on a file whose [hub_torque] has unequal lengths exits 2 with one `error:` line naming the key,
-    no traceback (the pattern of tests/test_cli_inputs.py)."""
+    no traceback (the pattern of tests/comparisons/test_cli_inputs.py)."""
     from comparisons.cli import main
 
     text = library_paths()["torque_spinup_deploying_booms"].read_text()

@@ -25,7 +25,7 @@ from comparisons.studies.sweep import (
 )
 from scenarios import ScenarioError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SMALL = """
 base = "analytic_pitch_libration"
 models = ["reference"]
@@ -199,7 +199,7 @@ def test_refinement_follows_the_tumbling_boundary_not_the_60_deg_crossing(tmp_pa
     60 deg), only 1.1 tumbles (roll out of its well), so the tumbling flag brackets a boundary between them and
     the large-excursion flag does not. Bisected to 0.05 theta', it lies where the rigid-body physics puts it:
     above the one-axis separatrix estimate n sqrt((I_z - I_y)/I_x) = 0.994 theta' minus the bracket (the coupled
-    case of psi'(0) = theta' stays bounded for two orbits, tests/test_motion.py) and below 1.1."""
+    case of psi'(0) = theta' stays bounded for two orbits, tests/comparisons/test_motion.py) and below 1.1."""
     text = """
 base = "gg_roll_impulse_fixed_rigid"
 set = ["output.duration_orbits=1.0", "output.step_s=20.0", 'attitude.convention="roll_x0_yaw_y_pitch_z"',

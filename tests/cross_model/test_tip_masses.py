@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles.linearised import linear_frequencies  # the same linearisation, each frequency once
 from scipy.optimize import brentq
-from test_reference_analytic import linear_frequencies  # the same linearisation, each frequency once
 
 import scenarios
 from reference_model import simulate as reference_simulate
@@ -87,7 +87,7 @@ def test_closed_form_frequency_equation_matches_boundary_conditions():
 @pytest.mark.parametrize("mu,j", TIP_CASES)
 def test_reference_tip_mass_frequencies(mu: float, j: float):
     """Reference model, clamped root (hub 1e9 kg, 1e12 kg m^2), gravity off: the linearised frequencies (central-
-    difference Jacobian, as tests/test_reference_analytic.py) against the closed-form equation.
+    difference Jacobian, as tests/reference/test_reference_analytic.py) against the closed-form equation.
 
     The polynomial basis xi^2..xi^9 can meet the tip's natural conditions: measured 8e-9 .. 8e-7 relative for the
     first two frequencies; tolerance 3e-6 (the difference Jacobian's floor: its v and w copies of one frequency differ
@@ -115,7 +115,8 @@ def test_reference_tip_mass_frequencies(mu: float, j: float):
 @pytest.mark.exudyn
 @pytest.mark.parametrize("mu,j", TIP_CASES)
 def test_exudyn_tip_mass_frequencies(mu: float, j: float):
-    """Exudyn model, hub held to ground (tests/test_exudyn_clamp.py), tip body as the mass matrix on the tip node:
+    """Exudyn model, hub held to ground (tests/exudyn/test_exudyn_clamp.py), tip body as the mass matrix on the tip
+    node:
     eigenvalues of the constrained system against the closed-form equation, each frequency twice (y_i and z_i).
 
     8 cubic elements: measured 7e-8 / 2e-7 (first) and 4.0e-5 / 1.6e-5 (second) relative, falling to 3e-9 and
@@ -139,7 +140,7 @@ def test_exudyn_tip_mass_frequencies(mu: float, j: float):
     system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
     mbs = system.mbs
     mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
-    for c in (0, 1, 2, 4, 5, 6):  # hub position and Euler parameters 1..3 held, as tests/test_exudyn_clamp.py
+    for c in (0, 1, 2, 4, 5, 6):  # hub position and Euler parameters 1..3 held, as tests/exudyn/test_exudyn_clamp.py
         mc = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=system.nH, coordinate=c))
         mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[mG, mc]))
     mbs.Assemble()
@@ -165,7 +166,7 @@ def test_reference_angular_momentum_with_tip_bodies(general_configuration: tuple
     """Reference model, gravity off, the general configuration (tests/conftest.py: offsets, skew booms, a tumbling
     hub, initial deflections, one boom deploying 4 -> 12 m, one stopping at 8 m, a rigid boom sliding out) with a
     tip body on every boom, the rigid one included: H about the CM is constant. Measured 6.5e-9 relative at rtol
-    1e-10 and 2 modes (1e-9 .. 1e-8 without tips, tests/test_reference_analytic.py); tolerance 3e-8."""
+    1e-10 and 2 modes (1e-9 .. 1e-8 without tips, tests/reference/test_reference_analytic.py); tolerance 3e-8."""
     sc = scenarios.load(
         "spin_deploy_flexible",
         [*general_configuration, *TIPS, "reference.rtol=1e-10", "reference.modes_per_direction=2"],
@@ -178,7 +179,7 @@ def test_reference_angular_momentum_with_tip_bodies(general_configuration: tuple
 def test_exudyn_angular_momentum_with_tip_bodies(general_configuration: tuple[str, ...]):
     """Exudyn model, the same problem with its default step rules: H about the CM constant and the CM at the orbit
     point. Measured 5.3e-6 relative and 5.5e-5 m over 150 s (without tips, 6.0e-5 and 6.3e-5 m at coarser steps,
-    tests/test_exudyn_deployment.py); tolerances 2e-5 and 1.5e-4 m. Between splits this is the integrator's
+    tests/exudyn/test_exudyn_deployment.py); tolerances 2e-5 and 1.5e-4 m. Between splits this is the integrator's
     conservation; at the splits of boom 1 the momentum projection (restore_momentum) imposes it, with the tip
     node's momentum in its bookkeeping."""
     pytest.importorskip("exudyn")
@@ -341,7 +342,7 @@ def test_schema_tip_body_keys_and_capabilities():
     """Schema: defaults, the triangle inequality, the ranges, and the capabilities a tip body requires (J_y != J_z:
     ``asymmetric_tip_inertia``, on a flexible boom also ``asymmetric_tip_inertia_on_flexible_booms``); the Basilisk
     and example models do not declare ``tip_masses``, the two full models declare ``asymmetric_tip_inertia`` (rigid
-    booms: tests/test_capability_scenarios.py) but not its flexible case."""
+    booms: tests/cross_model/test_capability_scenarios.py) but not its flexible case."""
     from scenarios.model_interface import CAPABILITIES
 
     base = scenarios.load("spin_deploy_flexible")

@@ -462,7 +462,7 @@ def test_override_errors_are_named():
 def _generated_block(doc: str, marker: str) -> str:
     from pathlib import Path
 
-    text = (Path(__file__).parents[1] / "docs" / doc).read_text()
+    text = (Path(__file__).parents[2] / "docs" / doc).read_text()
     start = text.index("-->\n", text.index(f"<!-- {marker}:begin")) + 4
     return text[start : text.index(f"<!-- {marker}:end -->")].strip()
 
@@ -653,7 +653,7 @@ def test_ranges_admit_the_library_sweeps_and_suites():
     for s in suite_names():
         for entry in suite(s):
             entry.load()
-    for spec_path in sorted((Path(__file__).parents[1] / "scenarios" / "sweeps").glob("*.toml")):
+    for spec_path in sorted((Path(__file__).parents[2] / "scenarios" / "sweeps").glob("*.toml")):
         spec = tomllib.loads(spec_path.read_text())
         # a [grid] of values, or a [sample] of [low, high] ranges (every corner of the box is checked)
         axes = spec.get("grid") or spec.get("sample", {}).get("ranges", {})

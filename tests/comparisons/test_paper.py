@@ -119,7 +119,8 @@ def test_paper_suite_validates_at_coarse_setting(tmp_path):
     This is the CI check of the whole paper suite: the deployment phase with its splits, the roll-impulse
     transients and the spinning cases' de-spin are all inside the window. The criteria are each scenario's own
     (their reasons are in the TOMLs); nothing is relaxed for the coarse run. The verdicts are what is judged, so
-    the PNG plots are not drawn (``--no-plots``; tests/test_comparisons.py shows they do not change a verdict)."""
+    the PNG plots are not drawn (``--no-plots``; tests/comparisons/test_comparisons.py shows they do not change a
+    verdict)."""
     pytest.importorskip("exudyn")
     import json
 

@@ -147,7 +147,7 @@ def test_truth_solver_reproduces_uniform_closed_form():
 # ---------------------------------------------------------------------------------------------------------- Exudyn
 def held_hub_system(sc: Scenario):
     """The Exudyn model of ``sc`` at rest with its hub held (position and Euler parameters 1..3 fixed to ground, as
-    tests/test_exudyn_clamp.py): (state, system), not yet assembled."""
+    tests/exudyn/test_exudyn_clamp.py): (state, system), not yet assembled."""
     import exudyn.itemInterface as ii
 
     plan = ExudynPlan.of(sc, options_of(sc))
@@ -166,7 +166,7 @@ def held_hub_system(sc: Scenario):
 
 
 def exudyn_frequencies(sc: Scenario) -> np.ndarray:
-    """Bending frequencies [rad/s] of the Exudyn model's boom on its hub held fixed (tests/test_exudyn_clamp.py):
+    """Bending frequencies [rad/s] of the Exudyn model's boom on its hub held fixed (tests/exudyn/test_exudyn_clamp.py):
     the constrained eigenvalues, each frequency twice (bending in y_i and z_i), null modes dropped."""
     _, system = held_hub_system(sc)
     mbs = system.mbs
@@ -490,7 +490,7 @@ def test_compiled_loads_equal_the_scalar_formulas_with_distributions():
     (``mesh.root_inertia_force`` with that quadrature) and the mechanism's thrust -rho(L) U^2 e with the density at
     the exit; and the segment table's hub mass properties and stowed masses against ``hub.hub_mass_properties`` for a
     tapered rigid boom too. A perturbed state with the orbit at 6 000 km; round-off: 1e-9 relative for the tidal
-    field (a difference of terms 1e5 times larger, as tests/test_exudyn_loads.py), 1e-12 for the rest."""
+    field (a difference of terms 1e5 times larger, as tests/exudyn/test_exudyn_loads.py), 1e-12 for the rest."""
     from oracles.exudyn_loads import root_inertia_force
 
     from exudyn_model.gravity import rigid_line_loads, tidal_acceleration

@@ -93,7 +93,7 @@ def test_anisotropic_bending_is_rejected():
 
 def test_exudyn_options_validated():
     """The model validates its own [exudyn] table (exudyn_model.options.parse_options; the message names the key),
-    and the comparisons refuse the run before it starts (exit 2, tests/test_cli_inputs.py)."""
+    and the comparisons refuse the run before it starts (exit 2, tests/comparisons/test_cli_inputs.py)."""
     from exudyn_model.options import options_of
 
     for override, key in (

@@ -333,5 +333,5 @@ def test_bad_input_writes_nothing(tmp_path: Path) -> None:
 def test_rerun_not_imported_at_module_import() -> None:
     """comparisons.outputs.recording imports rerun only inside its functions (rerun-sdk is an optional, heavy extra)."""
     code = "import sys, comparisons.outputs.recording; sys.exit('rerun' in sys.modules)"
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2]))
     assert subprocess.run([sys.executable, "-c", code], env=env, timeout=60).returncode == 0

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from conftest import tool
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_import_contracts_hold():

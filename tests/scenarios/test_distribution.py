@@ -1,7 +1,7 @@
 """Boom properties along the material (``scenarios/distribution.py``): reading, evaluation, exact integrals.
 
-The models' variable-property physics is tested in their own files (tests/test_reference_distribution.py,
-tests/test_exudyn_distribution.py); here the problem statement: what a ``[booms.distribution]`` or
+The models' variable-property physics is tested in their own files (tests/reference/test_reference_distribution.py,
+tests/exudyn/test_exudyn_distribution.py); here the problem statement: what a ``[booms.distribution]`` or
 ``[booms.taper]`` table means, and that bad tables are refused naming the key.
 """
 

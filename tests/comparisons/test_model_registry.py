@@ -21,7 +21,7 @@ import pytest
 from comparisons.cli import main
 from comparisons.core import registry
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "rigid_gg_model"
 SHORT = ["--set", "output.duration_orbits=0.3"]
 

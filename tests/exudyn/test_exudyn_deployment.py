@@ -45,7 +45,7 @@ def test_split_preserves_shape_and_velocity_field():
 
     A cubic over [0, l] is two cubics over [0, l - l_e] and [l - l_e, l], so the split is exact: tolerance 1e-12
     (round-off) on random, strongly curved nodal data. Without growth (U = 0) the new node's rates are the
-    interpolated ones; with growth they are the material rates (tests/test_exudyn_root_kinematics.py).
+    interpolated ones; with growth they are the material rates (tests/exudyn/test_exudyn_root_kinematics.py).
     """
     rng = np.random.default_rng(1)
     spec = scenarios.load("gg_pitch_impulse_deploying_flexible").booms[0]

@@ -31,7 +31,7 @@ def plant(tmp_path, monkeypatch):
     rewrites it (sign, version)."""
     folder = tmp_path / "site"
     monkeypatch.syspath_prepend(str(folder))
-    monkeypatch.syspath_prepend(str(Path(__file__).parent / "planted"))
+    monkeypatch.syspath_prepend(str(Path(__file__).parents[1] / "planted"))
     monkeypatch.setattr(registry, "_RUNTIME", dict(registry._RUNTIME))
     import editable
 
