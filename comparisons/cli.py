@@ -158,9 +158,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     import math
 
     from comparisons.core.align import AlignmentError, align, check_of_scenario
-    from comparisons.core.external import load_column_map, read_external, read_schema_trajectory
     from comparisons.core.identity import trajectory_digest
+    from comparisons.core.schema_files import read_schema_trajectory
     from comparisons.core.verdict import PASS
+    from comparisons.external import load_column_map, read_external
     from comparisons.judge import compare_frames
     from comparisons.outputs.report import write_reports
     from comparisons.rundir import save_result
@@ -197,7 +198,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _scenario_of_file(files: dict, maps: dict, overrides: Sequence[str]):
     """The scenario a stored trajectory records (the first file in the schema): its library name and the overrides
     it was run with (never a path: a scenario file is given with --scenario), then the command's --set."""
-    from comparisons.core.external import stored_attrs
+    from comparisons.core.schema_files import stored_attrs
     from scenarios import load_library
 
     key = next((k for k in ("a", "b") if maps[k] is None), None)
@@ -340,7 +341,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     from comparisons.studies.certify import CONFORMS, certify, resolve_suites
 
     if args.trajectories or args.map:
-        from comparisons.core.external import load_column_map
+        from comparisons.external import load_column_map
 
         if args.map and load_column_map(Path(args.map)).model != args.model:
             raise InputError(f"--map {args.map}: its model is {load_column_map(Path(args.map)).model!r}, not "
@@ -403,7 +404,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 def _register_external(args: argparse.Namespace) -> None:
     """``--trajectories FOLDER --map MAP``: register the external tool's folder as a model for this run."""
     from comparisons.core import registry
-    from comparisons.core.external import ExternalModelSpec, load_column_map
+    from comparisons.external import ExternalModelSpec, load_column_map
 
     if not (args.trajectories and args.map):
         raise InputError("--trajectories FOLDER and --map MAP.toml go together (external trajectories)")

@@ -103,3 +103,9 @@ def toml_depth(text: str) -> tuple[int, int]:
             depth = max(0, depth - 1)
         i += 1
     return deepest, where
+
+
+def duplicates(names: list[str]) -> list[str]:
+    """The names that appear more than once (each repeat), in order."""
+    seen: set[str] = set()
+    return [n for n in names if n in seen or seen.add(n)]  # type: ignore[func-returns-value]

@@ -16,7 +16,7 @@ import pytest
 import reference_model
 import scenarios
 from comparisons.cli import main
-from comparisons.core.external import ColumnMapError, parse_column_map, read_external
+from comparisons.external import ColumnMapError, parse_column_map, read_external
 from scenarios import trajectory
 
 NAME = "gg_pitch_impulse_fixed_rigid"
@@ -162,7 +162,7 @@ def test_angles_of_another_convention_are_mapped_back_to_round_off(tmp_path, con
 
     import pandas as pd
 
-    from comparisons.core.external import dcm_stack
+    from comparisons.external.read import dcm_stack
     from scenarios.frames import angles_from_dcm
 
     sc = scenarios.load(ROLLING, SHORT)
@@ -187,7 +187,7 @@ def test_angles_of_another_convention_are_mapped_back_to_round_off(tmp_path, con
 def test_the_dcm_stack_is_the_frames_dcm():
     """``external.dcm_stack`` (the vectorised C_BO of the conversion) equals ``scenarios.frames.dcm_body_from_orbital``
     sample by sample in every convention (to 1e-15: the same products in another order)."""
-    from comparisons.core.external import dcm_stack
+    from comparisons.external.read import dcm_stack
     from scenarios.frames import CONVENTIONS, dcm_body_from_orbital
 
     rng = np.random.default_rng(3)

@@ -222,7 +222,7 @@ def _long_parquet(tmp_path: Path, ref: Path) -> Path:
 
 def _converted(df: Any) -> Any:
     """Their CSV with the attitude written in the convention roll_x0_yaw_y_pitch_z (NAME's is roll_y0_yaw_x)."""
-    from comparisons.core.external import dcm_stack
+    from comparisons.external.read import dcm_stack
     from scenarios.frames import angles_from_dcm
 
     sc = scenarios.load(NAME, [SHORT])
@@ -381,7 +381,7 @@ def registered_on_dask(tmp_path: Path, capsys: Any) -> tuple[int, str]:
     import tomllib
 
     from comparisons.core import registry
-    from comparisons.core.external import ExternalModelSpec, parse_column_map
+    from comparisons.external import ExternalModelSpec, parse_column_map
     from comparisons.runner import validate_scenarios
 
     folder = tmp_path / "theirs"
