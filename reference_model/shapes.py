@@ -32,7 +32,8 @@ def _eigen(beta: float, xi: NDArray[np.float64], order: int) -> NDArray[np.float
     """d^order/dxi^order of cosh(bx) - cos(bx) - sigma (sinh(bx) - sin(bx)), overflow-safe.
 
     ``cosh - sigma sinh = ((1 - sigma) e^x + (1 + sigma) e^-x) / 2`` with
-    ``1 - sigma`` computed without cancellation.
+    ``1 - sigma`` computed without cancellation. (``sigma`` here is the clamped-free mode's coefficient,
+    Blevins' sigma_i, local to this function; elsewhere sigma is the material coordinate, docs/conventions.md.)
     """
     x = beta * xi
     denom = np.sinh(beta) + np.sin(beta)

@@ -63,15 +63,15 @@ DEFAULT_LIMITS: dict[str, Limit] = {
     "boom*_tip_*_m": Limit(
         "tip vibration is the most discretisation-sensitive output: 10 % of its peak", normalized=0.10
     ),
-    "boom*_length_m": Limit("the deployment is prescribed: both models must follow it to 1 mm", max_abs=1e-3),
+    "boom*_length_m": Limit("the deployment is prescribed: each model must follow it to 1 mm", max_abs=1e-3),
     "H_*_Nms": Limit("angular momentum is an invariant of neither model's choosing: 1 % of |H|", normalized=0.01),
     "large_excursion_time_s": Limit(
-        "both models agree whether |roll| or |yaw| passes the large-excursion angle, and when, within 5 % of an "
+        "the two models agree whether |roll| or |yaw| passes the large-excursion angle, and when, within 5 % of an "
         "orbit (685 s at 6000 km)",
         max_abs=685.0,
     ),
     "tumbling_time_s": Limit(
-        "both models agree whether the hub tumbles (leaves its potential well, comparisons.core.motion), and when, "
+        "the two models agree whether the hub tumbles (leaves its potential well, comparisons.core.motion), and when, "
         "within 5 % of an orbit (685 s at 6000 km)",
         max_abs=685.0,
     ),

@@ -6,12 +6,12 @@ import copy
 import dataclasses
 import json
 import os
-import stat
 import tomllib
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from scenarios.files import read_toml_file
 from scenarios.schema import Scenario, ScenarioError
 from scenarios.tables import show_value
 
@@ -23,38 +23,11 @@ MAX_FILE_BYTES = 1_000_000
 def read_toml(path: str | Path) -> dict[str, Any]:
     """Parse a scenario (or suite) TOML file; every failure is a ScenarioError naming the path.
 
-    Refused: a missing path, a directory or any non-regular file (a FIFO would block), a file not ending in
-    ``.toml``, a file above MAX_FILE_BYTES, an unreadable file, bytes that are not UTF-8, invalid TOML, integers
-    too long to convert and nesting too deep to parse.
+    Refused (``scenarios.files.read_toml_file``): a missing path, a directory or any non-regular file (a FIFO would
+    block), a file not ending in ``.toml``, a file above MAX_FILE_BYTES, an unreadable file, bytes that are not
+    UTF-8, nesting deeper than the parser may recurse, invalid TOML and integers too long to convert.
     """
-    path = Path(path)
-    try:
-        st = path.stat()
-    except (OSError, ValueError) as exc:  # ValueError: embedded NUL byte
-        raise ScenarioError(f"{path}: cannot read the scenario file ({exc})") from exc
-    if stat.S_ISDIR(st.st_mode):
-        raise ScenarioError(f"{path}: is a directory, not a scenario file")
-    if not stat.S_ISREG(st.st_mode):
-        raise ScenarioError(f"{path}: not a regular file")
-    if path.suffix != ".toml":
-        raise ScenarioError(f"{path}: a scenario file must end in .toml")
-    if st.st_size > MAX_FILE_BYTES:
-        raise ScenarioError(f"{path}: {st.st_size} bytes, larger than {MAX_FILE_BYTES} (not a scenario)")
-    try:
-        with path.open("rb") as fh:
-            blob = fh.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror or exc})") from exc
-    try:
-        text = blob.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8") from exc
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: invalid TOML: {exc}") from exc
-    except (ValueError, RecursionError) as exc:  # a 5000-digit integer; absurdly nested arrays
-        raise ScenarioError(f"{path}: invalid TOML: {str(exc)[:200]}") from exc
+    return read_toml_file(Path(path), "scenario file", MAX_FILE_BYTES, error=ScenarioError)
 
 
 def library_paths() -> dict[str, Path]:

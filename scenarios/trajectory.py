@@ -25,6 +25,11 @@ if TYPE_CHECKING:
 
     from scenarios.schema import Scenario
 
+#: the largest trajectory file read (Parquet or CSV; 2e6 samples of ~60 double columns, uncompressed) and the largest
+#: ``meta.json`` beside one (its attrs: a few kB)
+MAX_FILE_BYTES = 2 * 1024**3
+MAX_META_BYTES = 1024**2
+
 #: column -> (unit, description); frames as in docs/conventions.md
 BASE_COLUMNS: dict[str, tuple[str, str]] = {
     "t_s": ("s", "time since the start of the scenario"),
@@ -183,12 +188,17 @@ def write(df: pd.DataFrame, out_dir: Path) -> tuple[Path, Path]:
 
 
 def read(path: Path) -> pd.DataFrame:
-    """Read a trajectory parquet file; ``attrs`` come from the parquet metadata or a ``meta.json`` beside it."""
+    """Read a trajectory parquet file; ``attrs`` come from the parquet metadata or a ``meta.json`` beside it.
+    Both are checked to be regular files of bounded size before they are opened (ValueError naming the file)."""
     import pandas as pd
 
+    from scenarios.files import regular_file
+
     path = Path(path)
+    regular_file(path, "trajectory file", MAX_FILE_BYTES)
     df = pd.read_parquet(path)
     meta = path.with_name("meta.json")
     if not df.attrs and meta.exists():
+        regular_file(meta, "trajectory metadata file", MAX_META_BYTES)
         df.attrs.update(json.loads(meta.read_text()))
     return df

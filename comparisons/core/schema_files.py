@@ -19,6 +19,7 @@ from comparisons.core.inputs import (
     regular_file,
 )
 from scenarios import trajectory as schema
+from scenarios.trajectory import MAX_META_BYTES
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -28,10 +29,6 @@ if TYPE_CHECKING:
 
 def _unreadable(path: Path, exc: BaseException) -> InputError:
     return InputError(f"{path}: not a readable Parquet trajectory ({type(exc).__name__}: {quote(str(exc))})")
-
-
-#: the largest meta.json beside a schema trajectory (its attrs: a few kB)
-MAX_META_BYTES = 1024**2
 
 
 def stored_attrs(path: Path) -> dict[str, Any]:

@@ -32,7 +32,7 @@ NOT_APPLICABLE = "not applicable"
 VERDICTS = (ERROR, FAIL, INCOMPLETE, PASS, NOT_APPLICABLE)
 #: metrics that exist only for oscillatory channels (NaN otherwise: not a failure, "not evaluated")
 OSCILLATION_METRICS = ("frequency_rel", "phase_rad")
-#: the check that every compared channel of both models is finite inside the window
+#: the check that every compared channel of the pair is finite inside the window
 FINITE_CHECK = ("all channels", "non_finite_samples")
 #: checks on the motion as a whole (comparisons.core.motion), not on a channel's history
 MOTION_CHECKS = ("large_excursion_time_s", "tumbling_time_s")
@@ -100,7 +100,7 @@ def evaluate(
             f" ({len(bad)} model channels affected)"
         )
     else:
-        msg = f"every compared channel of both models is finite up to t = {aligned.window_end_s:.6g} s"
+        msg = f"every compared channel of the pair is finite up to t = {aligned.window_end_s:.6g} s"
     checks.append(
         Check(*FINITE_CHECK, float(n_bad), 0.0, FAILED if bad else PASSED, "a model that blew up must never pass", msg)
     )

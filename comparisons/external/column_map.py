@@ -26,7 +26,6 @@ scenario's grid (Parquet: from its metadata, before loading; CSV: a row cap); on
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,10 +34,7 @@ from typing import TYPE_CHECKING, Any
 from comparisons.core.errors import InputError
 from comparisons.core.inputs import (
     MAX_MAP_BYTES,
-    MAX_TOML_DEPTH,
     quote,
-    regular_file,
-    toml_depth,
 )
 from scenarios import trajectory as schema
 from scenarios.frames import CONVENTIONS
@@ -169,30 +165,12 @@ def parse_column_map(data: Mapping[str, Any], path: str = "") -> ColumnMap:
 
 
 def load_column_map(path: Path) -> ColumnMap:
-    """Read and validate a column map file: a regular file of at most MAX_MAP_BYTES, UTF-8, nested at most
-    MAX_TOML_DEPTH deep (checked before parsing: the parser recurses per level); errors name the file and key."""
+    """Read and validate a column map file: a regular TOML file of at most MAX_MAP_BYTES, UTF-8, nested at most
+    ``scenarios.files.MAX_TOML_DEPTH`` deep (checked before parsing); errors name the file and key."""
+    from scenarios.files import read_toml_file
+
     path = Path(path)
-    try:
-        regular_file(path, "column map file", MAX_MAP_BYTES)
-        blob = path.read_bytes()[: MAX_MAP_BYTES + 1]
-    except InputError as exc:
-        raise ColumnMapError(str(exc)) from None
-    except OSError as exc:
-        raise ColumnMapError(f"{path}: cannot read the column map ({exc.strerror or exc})") from exc
-    try:
-        text = blob.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ColumnMapError(f"{path}: not UTF-8 text (byte {exc.start}); TOML files are UTF-8") from None
-    depth, line = toml_depth(text)
-    if depth > MAX_TOML_DEPTH:
-        raise ColumnMapError(f"{path}: line {line}: arrays or tables nested {depth} deep, more than {MAX_TOML_DEPTH}")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ColumnMapError(f"{path}: not a readable TOML column map (TOMLDecodeError: {exc})") from None
-    except (ValueError, RecursionError) as exc:  # a 5000-digit integer; nesting the depth scan missed
-        what = f"{type(exc).__name__}: {quote(str(exc))}"
-        raise ColumnMapError(f"{path}: not a readable TOML column map ({what})") from None
+    data = read_toml_file(path, "column map file", MAX_MAP_BYTES, error=ColumnMapError, suffix=None)
     try:
         return parse_column_map(data, str(path))
     except ColumnMapError as exc:

@@ -65,5 +65,5 @@ def check_profile_rates(profile: DeploymentProfile, key: str) -> None:
         if not dt > 0.0 or (L[k + 1] - L[k]) > MAX_DEPLOY_RATE_MPS * dt * (1.0 + 1e-9):
             raise ScenarioError(
                 f"{key}: deploying {L[k + 1] - L[k]:g} m in {dt:g} s (from t = {t[k]:g} s) exceeds "
-                f"{MAX_DEPLOY_RATE_MPS:g} m/s or is too short to represent; both models need a finite deployment time"
+                f"{MAX_DEPLOY_RATE_MPS:g} m/s or is too short to represent; a model needs a finite deployment time"
             )

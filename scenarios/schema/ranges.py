@@ -47,13 +47,13 @@ RANGES: dict[str, Range] = {
     "booms[*].length_start_m": Range(1e-3, 1e4, "m", "a stowed millimetre up to 10 km booms"),
     "booms[*].length_final_m": Range(1e-3, 1e4, "m", "up to 10 km booms (the paper: 100 m)"),
     "booms[*].deploy_rate_mps": Range(
-        0.0, 10.0, "m/s", "real deployers run at 0.01-1 m/s; faster deployments (or ~0 s ones) break both models"
+        0.0, 10.0, "m/s", "real deployers run at 0.01-1 m/s; faster deployments (or ~0 s ones) break the models"
     ),
     "booms[*].deploy_start_s": Range(0.0, 1e9, "s", "within the longest duration (about 30 years)"),
     "booms[*].deploy_profile_t_s": Range(0.0, 1e9, "s", "per entry: within the longest duration; slopes <= 10 m/s"),
     "booms[*].deploy_profile_length_m": Range(1e-3, 1e4, "m", "per entry: as length_start_m / length_final_m"),
-    "booms[*].tip_v_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: both models are linear in them"),
-    "booms[*].tip_w_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: both models are linear in them"),
+    "booms[*].tip_v_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: linear bending holds"),
+    "booms[*].tip_w_initial_fraction": Range(-0.3, 0.3, "-", "small deflections: linear bending holds"),
     "booms[*].mode1_v_initial_fraction": Range(
         -0.15, 0.15, "-", "first-mode coordinate per length, phi_1 of unit mean square: tip 2 q L, as tip_v (+-0.3)"
     ),
@@ -142,13 +142,13 @@ IMPLIED_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
      "hub moment of a [hub_torque]]) / 2 pi",
      "each revolution costs an integrator tens to 250 steps (a spin rule of 250); 1e4 is ~2.5e6 steps"),
     ("perigee radius / boom reach", MIN_ORBIT_RADIUS_PER_BOOM_REACH, "(R + perigee altitude) / largest boom reach",
-     "both models neglect orbit-attitude coupling and expand gravity in size / radius"),
+     "the models neglect orbit-attitude coupling and expand gravity in size / radius"),
     ("deployment rate", MAX_DEPLOY_RATE_MPS, "every segment of a deployment profile (m/s)",
      "as deploy_rate_mps; also refuses profiles too short to represent in time"),
     ("hub drive rate in rad/s", MAX_RATE_RADPS, "max |theta'| of [hub_drive] (a Hermite table between its entries too)",
      "as the angular rate; the drive's revolutions count in the revolutions bound"),
     ("hub drive acceleration", MAX_DRIVE_ACCEL_RADPS2, "max |theta''| of [hub_drive] (rad/s^2)",
-     "10 rad/s reached in 0.1 s: beyond any hub drive; both models resolve the drive's time scale"),
+     "10 rad/s reached in 0.1 s: beyond any hub drive; a model must resolve the drive's time scale"),
     ("booms", MAX_BOOMS, f"the [[booms]] tables (at least {MIN_BOOMS})",
      "the paper's program took six booms and the library's most is 6 (six_boom_skewed_deploying); 16 leaves room "
      "for studies of cost growth; the models' cost grows with every boom (1000 booms: more than 5 min for a 60 s "

@@ -62,7 +62,7 @@ def _check_orbit_size(orbit: OrbitSpec, booms: tuple[BoomSpec, ...]) -> None:
     if reach > 0.0 and radius < MIN_ORBIT_RADIUS_PER_BOOM_REACH * reach:
         raise ScenarioError(
             f"orbit.perigee_altitude_m: perigee radius {radius:g} m is below {MIN_ORBIT_RADIUS_PER_BOOM_REACH:g} x "
-            f"the boom reach {reach:g} m (both models treat the spacecraft as small against its orbit)"
+            f"the boom reach {reach:g} m (every model treats the spacecraft as small against its orbit)"
         )
 
 

@@ -49,8 +49,8 @@ def test_a_directory_is_refused(capsys, tmp_path):
     """A folder named x.toml, and any folder, is refused naming it (it used to be IsADirectoryError)."""
     folder = tmp_path / "x.toml"
     folder.mkdir()
-    refused(capsys, "x.toml: is a directory", "show", str(folder))
-    refused(capsys, f"{tmp_path}: is a directory", "show", str(tmp_path))
+    refused(capsys, "x.toml: is a folder, not a scenario file", "show", str(folder))
+    refused(capsys, f"{tmp_path}: is a folder, not a scenario file", "show", str(tmp_path))
 
 
 def test_a_non_utf8_file_is_refused(capsys, tmp_path):
@@ -65,13 +65,13 @@ def test_other_suffix_missing_file_and_fifo_are_refused(capsys, tmp_path, scenar
     txt = tmp_path / "scenario.txt"
     txt.write_text(scenario_file.read_text())
     refused(capsys, "scenario.txt: a scenario file must end in .toml", "show", str(txt))
-    refused(capsys, "absent.toml: cannot read", "show", str(tmp_path / "absent.toml"))
+    refused(capsys, "absent.toml: no such scenario file", "show", str(tmp_path / "absent.toml"))
     refused(capsys, "unknown scenario 'no_such_case'", "show", "no_such_case")
     refused(capsys, "nul.toml: cannot read", "show", str(tmp_path / "x\x00nul.toml"))
     if hasattr(os, "mkfifo"):
         fifo = tmp_path / "pipe.toml"
         os.mkfifo(fifo)
-        refused(capsys, "pipe.toml: not a regular file", "show", str(fifo))
+        refused(capsys, "pipe.toml: is a FIFO (named pipe), not a scenario file", "show", str(fifo))
 
 
 def test_an_unreadable_file_is_refused(capsys, scenario_file, monkeypatch):
@@ -92,7 +92,7 @@ def test_an_oversized_file_and_invalid_toml_are_refused(capsys, tmp_path):
     """Scenario files are a few kB: one above 1 MB is refused before reading; invalid TOML names the file."""
     big = tmp_path / "big.toml"
     big.write_text("# " + "x" * 1_100_000 + "\n")
-    refused(capsys, "big.toml:", "show", str(big))
+    refused(capsys, "big.toml: 1100003 bytes, more than the 1000000 a scenario file may have", "show", str(big))
     bad = tmp_path / "bad.toml"
     bad.write_text("name = \n")
     refused(capsys, "bad.toml: invalid TOML", "show", str(bad))
