@@ -46,3 +46,21 @@ def test_performance_table_is_generated_from_the_stored_benchmark_results():
     results = json.loads(performance.RESULTS.read_text())
     assert block == performance.render(results)
     assert all(r["machine"] for r in results.values())
+
+
+def test_every_path_the_readme_names_exists():
+    """Each backticked repository path in the README (a module, a folder, a doc) exists: the layout section cannot
+    name a module that a refactor moved or removed."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    named = set(
+        re.findall(
+            r"`((?:scenarios|reference_model|exudyn_model|basilisk_model|comparisons|docs|tests|"
+            r"benchmarks|examples|baselines)/[\w./-]*)`",
+            text,
+        )
+    )
+    assert len(named) > 20, named
+    missing = sorted(p for p in named if not (ROOT / p.rstrip("/")).exists())
+    assert not missing, missing
