@@ -143,7 +143,8 @@ def basis(kind: str, n: int, points: int) -> ShapeBasis:
 
 
 #: Chebyshev coefficients per function on xi in [0, 1]: the eigen basis up to mode 8 (beta = 23.6) is resolved to
-#: round-off by 48 (measured: max error / max value <= 1.4e-14 for phi, phi', phi'' and G)
+#: round-off by 48 (measured: max error / max value <= 1.5e-14 for phi, phi', phi'' and 2.3e-13 for G, worst at the
+#: ends of [0, 1]; tests/reference/test_reference_shapes.py)
 CHEBYSHEV_DEGREE = 48
 
 
