@@ -123,26 +123,11 @@ def test_exudyn_tip_mass_frequencies(mu: float, j: float):
     2.5e-6 with 16 elements (the Hermite element's h^4); tolerances 1e-6 and 1e-4.
     """
     pytest.importorskip("exudyn")
-    import exudyn.itemInterface as ii
-
-    from exudyn_model.initial import initial_state as exudyn_initial_state
-    from exudyn_model.options import options_of
-    from exudyn_model.plan import ExudynPlan
-    from exudyn_model.system import ExudynSystem
+    from oracles.exudyn_held_hub import held_hub_system
 
     sc = _cantilever(mu, j, ("exudyn.elements_per_boom=8", "initial.roll_deg=20.0", "initial.yaw_deg=30.0"))
-    plan = ExudynPlan.of(sc, options_of(sc))
-    state = exudyn_initial_state(sc, plan.options.elements_per_boom)
-    state.hub.omega_BN_N[:] = 0.0
-    state.hub.v_BN_N[:] = 0.0
-    for m in state.meshes:
-        m.qd[:] = 0.0
-    system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
+    _, system = held_hub_system(sc)
     mbs = system.mbs
-    mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
-    for c in (0, 1, 2, 4, 5, 6):  # hub position and Euler parameters 1..3 held, as tests/exudyn/test_exudyn_clamp.py
-        mc = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=system.nH, coordinate=c))
-        mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[mG, mc]))
     mbs.Assemble()
     omega2, _ = mbs.ComputeODE2Eigenvalues(useAbsoluteValues=True)
     omega = np.sqrt(np.sort(np.abs(np.asarray(omega2))))

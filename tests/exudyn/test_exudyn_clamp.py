@@ -7,11 +7,9 @@ import pytest
 
 pytest.importorskip("exudyn")
 
+from oracles.exudyn_held_hub import held_hub_system  # noqa: E402
+
 import scenarios  # noqa: E402
-from exudyn_model.initial import initial_state  # noqa: E402
-from exudyn_model.options import options_of  # noqa: E402
-from exudyn_model.plan import ExudynPlan  # noqa: E402
-from exudyn_model.system import ExudynSystem  # noqa: E402
 
 pytestmark = pytest.mark.exudyn
 
@@ -20,8 +18,6 @@ RHO, EI, L = 0.023024, 7.85, 10.0
 
 def _fixed_hub_system(elements: int):
     """analytic_cantilever_modes with a rotated hub (roll 20, yaw 30, pitch 40 deg), hub fixed to ground."""
-    import exudyn.itemInterface as ii
-
     sc = scenarios.load(
         "analytic_cantilever_modes",
         overrides=[
@@ -33,19 +29,7 @@ def _fixed_hub_system(elements: int):
             f"exudyn.elements_per_boom={elements}",
         ],
     )
-    plan = ExudynPlan.of(sc, options_of(sc))
-    state = initial_state(sc, plan.options.elements_per_boom)
-    state.hub.omega_BN_N[:] = 0.0  # the orbital rate of the initial condition is irrelevant here
-    state.hub.v_BN_N[:] = 0.0
-    for m in state.meshes:
-        m.qd[:] = 0.0
-    system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
-    mbs = system.mbs
-    nG = mbs.AddNode(ii.NodePointGround())
-    mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
-    for c in (0, 1, 2, 4, 5, 6):  # hub position and Euler parameters 1..3 held (p0 follows from |p| = 1)
-        mc = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=system.nH, coordinate=c))
-        mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[mG, mc]))
+    state, system = held_hub_system(sc)
     return sc, state, system
 
 

@@ -25,6 +25,8 @@ import scipy.linalg
 
 pytest.importorskip("exudyn")
 
+from oracles.exudyn_held_hub import held_hub_system  # noqa: E402
+
 from exudyn_model.hub import Deployment, deployment_at, hub_mass_properties  # noqa: E402
 from exudyn_model.initial import initial_state as exudyn_initial_state  # noqa: E402
 from exudyn_model.momentum import add_rigid_velocity, momentum  # noqa: E402
@@ -145,24 +147,6 @@ def test_truth_solver_reproduces_uniform_closed_form():
 
 
 # ---------------------------------------------------------------------------------------------------------- Exudyn
-def held_hub_system(sc: Scenario):
-    """The Exudyn model of ``sc`` at rest with its hub held (position and Euler parameters 1..3 fixed to ground, as
-    tests/exudyn/test_exudyn_clamp.py): (state, system), not yet assembled."""
-    import exudyn.itemInterface as ii
-
-    plan = ExudynPlan.of(sc, options_of(sc))
-    state = exudyn_initial_state(sc, plan.options.elements_per_boom)
-    state.hub.omega_BN_N[:] = 0.0
-    state.hub.v_BN_N[:] = 0.0
-    for m in state.meshes:
-        m.qd[:] = 0.0
-    system = ExudynSystem(sc, state, plan.EA, plan.EI, plan.options.lobatto_axial_integration)
-    mbs = system.mbs
-    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
-    for c in (0, 1, 2, 4, 5, 6):
-        mc = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=system.nH, coordinate=c))
-        mbs.AddObject(ii.ObjectConnectorCoordinate(markerNumbers=[ground, mc]))
-    return state, system
 
 
 def exudyn_frequencies(sc: Scenario) -> np.ndarray:
