@@ -124,6 +124,7 @@ def evaluate(
                                     f"the metric could not be computed ({value})", lim.optional))  # fmt: skip
             else:
                 checks.append(_judge(channel, metric, abs(value) if metric == "phase_rad" else value, bound, lim))
+    _add_resampling_evidence(checks, aligned)
     for pattern, lim in criteria.limits.items():
         if pattern in MOTION_CHECKS or any(fnmatch.fnmatchcase(c, pattern) for c in metrics):
             continue
@@ -140,6 +141,30 @@ def evaluate(
                                " / ".join(f"{n}: {m.summary()}" for n, m in zip((aligned.model_a, aligned.model_b),
                                                                                 motions)))  # fmt: skip
     return checks
+
+
+def _add_resampling_evidence(checks: list[Check], aligned: Aligned) -> None:
+    """A channel that a trajectory resampled onto the grid (another tool's export, ``comparisons.external``) carries
+    the resampling's method and estimated error in its checks' messages: the part of the measured error the
+    interpolation may account for (``docs/external/resampling.md``)."""
+    notes: dict[str, list[str]] = {}
+    for name, df in ((aligned.model_a, aligned.a), (aligned.model_b, aligned.b)):
+        for channel, info in (df.attrs.get("resampling") or {}).items():
+            try:
+                estimate = float(info["error_estimate"])
+                method = str(info["method"])
+            except (KeyError, TypeError, ValueError):
+                continue
+            notes.setdefault(channel, []).append(
+                f"{name} resampled onto the grid ({method}), error estimate {estimate:.3g} {schema.column_unit(channel)}"
+            )
+    if not notes:
+        return
+    for check in checks:
+        if check.channel in notes:
+            check.message = (
+                "; ".join([check.message, *notes[check.channel]]) if check.message else "; ".join(notes[check.channel])
+            )
 
 
 def _event_check(
