@@ -126,3 +126,16 @@ class KeplerOrbit:
         nu = float(self.true_anomaly_rad(float(t_s)))
         c, s = math.cos(nu), math.sin(nu)
         return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    def dcm_orbital_from_inertial_stack(self, t_s: ArrayLike) -> NDArray[np.float64]:
+        """``C_ON`` at every time of ``t_s``, shape ``(*t.shape, 3, 3)``: :meth:`dcm_orbital_from_inertial` (the
+        rotation by the true anomaly about the orbit normal) for an array of times, in one vectorised pass."""
+        nu = np.asarray(self.true_anomaly_rad(np.asarray(t_s, dtype=float)), dtype=float)
+        c, s = np.cos(nu), np.sin(nu)
+        C = np.zeros((*nu.shape, 3, 3))
+        C[..., 0, 0] = c
+        C[..., 0, 1] = s
+        C[..., 1, 0] = -s
+        C[..., 1, 1] = c
+        C[..., 2, 2] = 1.0
+        return C

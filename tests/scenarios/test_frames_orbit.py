@@ -211,3 +211,21 @@ def test_kepler_scalar_path_equals_the_array_path(eccentricity):
     np.testing.assert_allclose(E_scalar, E_array, rtol=1e-14, atol=1e-14)
     M = kep.mean_anomaly0_rad + kep.mean_motion_radps * t
     np.testing.assert_allclose(E_scalar - eccentricity * np.sin(E_scalar), M, rtol=1e-14, atol=1e-13)
+
+
+@pytest.mark.parametrize("eccentricity", [0.0, 0.1, 0.5])
+def test_orbital_frame_stack_equals_the_scalar_one(eccentricity):
+    """``KeplerOrbit.dcm_orbital_from_inertial_stack`` (the vectorised C_ON of every time) equals the scalar
+    ``dcm_orbital_from_inertial`` at each time (the two differ only by the true anomaly's scalar and array paths, a
+    few ulp of an angle of at most ~20 rad: tolerance 1e-13), and C_ON built from the orbit's (R, V) (round-off)."""
+    import scenarios
+
+    kep = scenarios.load("analytic_pitch_eccentric", [f"orbit.eccentricity={eccentricity}"]).orbit.kepler
+    t = np.linspace(-0.5, 3.0, 97) * kep.period_s
+    stack = kep.dcm_orbital_from_inertial_stack(t)
+    assert stack.shape == (t.size, 3, 3)
+    scalar = np.array([kep.dcm_orbital_from_inertial(float(x)) for x in t])
+    np.testing.assert_allclose(stack, scalar, rtol=0, atol=1e-13)
+    r, v = kep.state_N(t)
+    np.testing.assert_allclose(stack, [orbital_frame_axes(ri, vi) for ri, vi in zip(r, v)], rtol=0, atol=1e-13)
+    assert kep.dcm_orbital_from_inertial_stack(t[3]).shape == (3, 3)  # one time: one matrix
