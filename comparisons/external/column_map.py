@@ -370,6 +370,11 @@ def _resolve(merged: Mapping[str, Any], model: str, n_booms: int | None, path: s
             raise ColumnMapError(
                 f"{w('rates')}rates: the body rates are given twice ([rates] and columns.{given[0]}): keep one"
             )
+        if attitude is None:
+            raise ColumnMapError(
+                f"{w('rates')}rates: needs an [attitude] table (their rates' axes are turned with their attitude; "
+                "schema angles in their columns: representation = 'schema_angles'), or map omega_* in [columns]"
+            )
         rates = parse_rates(merged["rates"], key=f"{w('rates')}rates")
     if n_booms is not None:
         for name, src in patterns.items():

@@ -146,8 +146,8 @@ def read_external(path: Path, cmap: ColumnMap, scenario: Scenario) -> pd.DataFra
         sampled.update(roll_rad=att.roll_rad, yaw_rad=att.yaw_rad, pitch_rad=att.pitch_rad)
         if att.omega_BN_B is not None:
             sampled.update(zip(RATE_COLUMNS, att.omega_BN_B.T, strict=True))
-        if att.angle_rates is not None:
-            derivatives.update(zip(ANGLE_COLUMNS, att.angle_rates.T, strict=True))
+        if att.angle_rates_radps is not None:
+            derivatives.update(zip(ANGLE_COLUMNS, att.angle_rates_radps.T, strict=True))
         convention = f"{smap.attitude.representation} ({smap.attitude.frame} frame)"
     else:
         r, y, p = convert_angles(sampled["roll_rad"], sampled["yaw_rad"], sampled["pitch_rad"], convention,
