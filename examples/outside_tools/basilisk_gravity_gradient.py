@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -140,7 +141,7 @@ def simulate(scenario: Scenario, duration_s: float, step_s: float) -> dict[str, 
     sim.AddModelToTask("dynTask", state_log)
     sim.AddModelToTask("dynTask", h_log)
     sim.InitializeSimulation()
-    n_steps = int(round(duration_s / step_s))
+    n_steps = math.ceil(duration_s / step_s - 1e-9)  # the last row at or just past the duration: it covers the grid
     sim.ConfigureStopTime(n_steps * step_ns)
     sim.ExecuteSimulation()
 

@@ -228,6 +228,18 @@ def test_inertia_against_a_point_mass_cloud():
         assert np.abs(I - I_want).max() < 1e-7 * np.abs(I_want).max()
 
 
+def test_the_certify_suite_is_what_both_tools_represent():
+    """``examples/outside_tools/suite.toml`` (the suite the exports certify against) names the two rigid fixed-boom
+    cases, and each needs only capabilities both scripts (and so both maps) declare."""
+    from scenarios.suites import suite_from_path
+
+    entries = suite_from_path(TOOLS / "suite.toml")
+    assert [e.name for e in entries] == [PITCH, ROLL]
+    for e in entries:
+        need = required_capabilities(scenarios.load(e.name, e.overrides))
+        assert need <= _module(BASILISK_SCRIPT).CAPABILITIES and need <= _module(SCIPY_SCRIPT).CAPABILITIES
+
+
 @pytest.mark.parametrize("script", [BASILISK_SCRIPT, SCIPY_SCRIPT], ids=["basilisk", "scipy"])
 def test_a_scenario_it_cannot_represent_is_refused(script, tmp_path):
     """Bending booms are beyond a rigid-body tool: the script exits 2 naming the capability (no traceback, no
@@ -288,8 +300,8 @@ def test_maps_name_the_exports_columns(export):
 
 def test_time_steps_are_the_tools_own(export):
     """The rows are the tool's own steps, not the scenario's output grid: Basilisk every 1 s (its RK4 step; the
-    scenario asks for 20 s / 10 s) up to the step nearest the requested duration, solve_ivp at steps varying by more
-    than 10x, off the grid but at t = 0, ending at the requested duration (1e-9 s)."""
+    scenario asks for 20 s / 10 s) up to the first step at or past the requested duration, solve_ivp at steps
+    varying by more than 10x, off the grid but at t = 0, ending at the requested duration (1e-9 s)."""
     tool, folder = export
     column = tomllib.loads(MAPS[tool].read_text())["time"]["column"]
     for name in (PITCH, ROLL):
@@ -299,7 +311,7 @@ def test_time_steps_are_the_tools_own(export):
         assert t[0] == 0.0 and np.all(dt > 0.0)
         if tool == "basilisk":
             assert np.abs(dt - BASILISK_STEP_S).max() < 1e-9 and BASILISK_STEP_S != sc.output.step_s
-            assert abs(t[-1] - _duration_s(name)) <= BASILISK_STEP_S / 2.0
+            assert 0.0 <= t[-1] - _duration_s(name) < BASILISK_STEP_S
         else:
             assert dt.max() > 10.0 * dt.min()
             on_grid = np.abs(t / sc.output.step_s - np.round(t / sc.output.step_s)) < 1e-9
