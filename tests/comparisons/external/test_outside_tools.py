@@ -122,7 +122,8 @@ def read_export(csv_path: Path, map_path: Path, scenario) -> dict[str, np.ndarra
     else:
         assert att["representation"] == "quaternion"
         C = quaternion_matrix(params if att["scalar"] == "last" else np.roll(params, -1, axis=1))
-    C_BR = C if att["matrix"] == "C_BR" else C.transpose(0, 2, 1)
+    # scipy's (active) formula gives the transpose of the suite's (docs/external/attitude.md: Shuster's, passive)
+    C_BR = C.transpose(0, 2, 1) if att["matrix"] == "C_BR" else C
     if att["frame"] == "inertial":
         C_BN = C_BR
     else:
@@ -135,8 +136,8 @@ def read_export(csv_path: Path, map_path: Path, scenario) -> dict[str, np.ndarra
 
 
 def test_reader_formulas_are_scipys():
-    """The draft's 'matrix of a parameter set' is scipy's (docs/external/outside-tools.md, 'Which matrix'): this
-    test's hand formulas equal ``Rotation.from_quat`` / ``from_mrp`` ``.as_matrix()`` to round-off (1e-14), a shadow
+    """This test's own reader builds the matrix by scipy's formula and transposes it for ``matrix = "C_BR"`` (the
+    suite's formula, docs/external/attitude.md, is Shuster's, scipy's transpose): its hand formulas equal ``Rotation.from_quat`` / ``from_mrp`` ``.as_matrix()`` to round-off (1e-14), a shadow
     MRP set (|p| > 1) included."""
     from scipy.spatial.transform import Rotation
 
@@ -148,8 +149,9 @@ def test_reader_formulas_are_scipys():
 
 
 def test_basilisk_sigma_BN_is_the_mrp_of_C_NB_in_scipys_formula():
-    """Why the Basilisk map says ``matrix = "C_RB"``: Basilisk's own ``MRP2C(sigma_BN)`` is [BN] = C_BN (Schaub's
-    passive formula), and scipy's formula gives its transpose from the same numbers (round-off, 1e-15)."""
+    """Why the Basilisk map says ``matrix = "C_BR"``: Basilisk's own ``MRP2C(sigma_BN)`` is [BN] = C_BN (Schaub's
+    passive formula, the suite's), and scipy's formula gives its transpose from the same numbers (round-off,
+    1e-15)."""
     pytest.importorskip("Basilisk")
     from Basilisk.utilities import RigidBodyKinematics
 
@@ -283,17 +285,17 @@ def _read(tool: str, folder: Path, name: str, overrides=()) -> tuple[object, dic
 
 
 def test_maps_name_the_exports_columns(export):
-    """Each map refers only to columns its file has, covers every schema column of the scenario (t_s from [time],
-    the angles from [attitude], the rates from [rates], orbit_fraction computed, the rest in [columns]), and declares
-    exactly the capabilities its script accepts."""
+    """Each map, read by the suite's reader and resolved for the scenario, maps every schema column (the reader
+    refuses a map that leaves one out), refers only to columns its file has, and declares exactly the capabilities
+    its script accepts."""
+    from comparisons.external import load_column_map
+
     tool, folder = export
-    m = tomllib.loads(MAPS[tool].read_text())
+    cmap = load_column_map(MAPS[tool])
+    smap = cmap.for_scenario(scenarios.load(PITCH))
     header = set(pd.read_csv(folder / f"{PITCH}.csv", nrows=0).columns)
-    used = {m["time"]["column"], *m["attitude"]["columns"], *m["rates"]["columns"]}
-    used |= {v for v in m["columns"].values() if isinstance(v, str)}
-    assert used <= header, used - header
-    derived = {"t_s", "orbit_fraction", "roll_rad", "yaw_rad", "pitch_rad", *(f"omega_{k}_radps" for k in "xyz")}
-    assert set(required_columns(2)) == derived | set(m["columns"])
+    assert set(smap.their_columns()) <= header, set(smap.their_columns()) - header
+    m = tomllib.loads(MAPS[tool].read_text())
     script = _module(BASILISK_SCRIPT if tool == "basilisk" else SCIPY_SCRIPT)
     assert set(m["capabilities"]) == script.CAPABILITIES <= set(CAPABILITIES)
 
@@ -378,7 +380,7 @@ def test_pitch_libration_matches_its_closed_form(export):
 
 @pytest.mark.parametrize(
     ("old", "new"),
-    [('matrix = "C_RB"', 'matrix = "C_BR"'), ('scalar = "last"', 'scalar = "first"'),
+    [('matrix = "C_BR"', 'matrix = "C_RB"'), ('scalar = "last"', 'scalar = "first"'),
      ('unit = "deg/s"', 'unit = "rad/s"')],
     ids=["transposed", "scalar-first", "rates-in-rad"],
 )  # fmt: skip
