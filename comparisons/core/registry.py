@@ -55,6 +55,13 @@ def register(spec: ModelSpec) -> None:
     get.cache_clear()
 
 
+def unregister(name: str) -> None:
+    """Undo :func:`register` for ``name`` (e.g. at the end of a test session that registered it); a model this
+    process did not register is left alone."""
+    if _RUNTIME.pop(name, None) is not None:
+        get.cache_clear()
+
+
 def runtime_specs() -> dict[str, ModelSpec]:
     """The models registered for this process (:func:`register`), to ship with tasks to Dask workers: a worker is
     another process, which knows only the entry points (docs/models.md, "Registered from Python")."""
@@ -80,15 +87,30 @@ def get(name: str) -> ModelSpec:
             f"model {name!r} is not registered (installed: {', '.join(model_names()) or 'none'}); a model package "
             f"registers itself under the entry-point group {ENTRY_POINT_GROUP!r} (docs/models.md)"
         )
+    return _load(eps[name], f"model {name!r}: its entry point", name)
+
+
+def _load(ep: EntryPoint, where: str, name: str | None) -> ModelSpec:
+    """The ModelSpec an entry point names, loaded and checked (of the name ``name``, when one is given)."""
     try:
-        spec = eps[name].load()
+        spec = ep.load()
     except Exception as exc:  # noqa: BLE001 - a broken third-party package must not crash the suite
-        raise BadModelError(f"model {name!r}: its entry point {eps[name].value!r} does not load: {exc}") from exc
+        raise BadModelError(f"{where} {ep.value!r} does not load: {exc}") from exc
     if not isinstance(spec, ModelSpec):
-        raise BadModelError(f"model {name!r}: {eps[name].value!r} is a {type(spec).__name__}, not a ModelSpec")
-    if spec.name != name:
+        raise BadModelError(f"{where} {ep.value!r} is a {type(spec).__name__}, not a ModelSpec")
+    if name is not None and spec.name != name:
         raise BadModelError(f"model {name!r}: its ModelSpec calls itself {spec.name!r}")
     return spec
+
+
+def load_spec(value: str, what: str = "model") -> ModelSpec:
+    """The ModelSpec named by ``"package.module:ATTR"`` (the value an ``xval.models`` entry point would have),
+    imported and checked as the registry checks an entry point, without registering it (:func:`register` does);
+    BadModelError naming ``what`` when it is not such a reference, does not load or is not a ModelSpec."""
+    module, _, attr = value.partition(":")
+    if not module.strip() or not attr.strip():
+        raise BadModelError(f"{what} {value!r}: a registered model's name, or 'package.module:ATTR' naming a ModelSpec")
+    return _load(EntryPoint(name="", value=value, group=ENTRY_POINT_GROUP), what, None)
 
 
 def parse_model_list(text: str, option: str = "--models") -> tuple[str, ...]:

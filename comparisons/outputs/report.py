@@ -274,11 +274,38 @@ def _motion_text(r: ScenarioResult) -> str:
     return " | ".join(parts) or "-"
 
 
-def _check_evidence(c: dict) -> str:
+def check_evidence(c: dict) -> str:
+    """One check's evidence in a line: its status, channel and metric, measured, limit, margin, what happened and the
+    reason for the limit (a JUnit testcase's text; a pytest failure's lines, ``comparisons.pytest_plugin``)."""
     return (
         f"{c['status']}: {c['channel']} {c['metric']}: measured {_fmt(c['value'], 6)}, limit {_fmt(c['limit'], 6)}, "
         f"margin {_fmt(c.get('margin'))}; {c.get('message', '')} (reason: {c.get('reason', '')})"
     )
+
+
+def model_failure_text(model: str, failure: dict) -> str:
+    """A model run that failed: ``MODEL failed at t = T s: message`` (the time when the model gave one)."""
+    when = f" at t = {_fmt(failure.get('t_s'), 6)} s" if failure.get("t_s") is not None else ""
+    return f"{model} failed{when}: {failure.get('message', '')}"
+
+
+def result_evidence(r: ScenarioResult) -> list[str]:
+    """Why a pair's result is not a pass, one line each: its worst margin, then every failed check and every required
+    check that was not evaluated (:func:`check_evidence`); each model that failed; why it is not applicable; or, with
+    no checks at all, why not. Empty for a pass."""
+    if r.verdict == PASS:
+        return []
+    if r.verdict == NOT_APPLICABLE:
+        return [f"not applicable: {r.error}"]
+    if r.verdict == ERROR:
+        failures = r.failures or {"comparison": {"message": r.error, "t_s": None}}
+        return [model_failure_text(model, f) for model, f in failures.items()]
+    bad = [c for c in r.checks if c["status"] == FAILED or (c["status"] == NOT_EVALUATED and not c.get("optional"))]
+    lines = [f"worst margin (measured / limit): {_worst_check(r)}"] if r.worst_check else []
+    lines += [check_evidence(c) for c in bad]
+    if r.error or not bad:
+        lines.append(f"{r.verdict}: {r.error or 'no check could be made'}")
+    return lines
 
 
 def junit_xml(results: list[ScenarioResult], title: str) -> bytes:
@@ -310,14 +337,13 @@ def junit_xml(results: list[ScenarioResult], title: str) -> bytes:
             failures = r.failures or {"comparison": {"message": r.error, "t_s": None}}
             for model, f in failures.items():
                 case = ET.SubElement(suite, "testcase", classname=xml_text(r.name), name=xml_text(f"run {model}"))
-                when = f" at t = {_fmt(f.get('t_s'), 6)} s" if f.get("t_s") is not None else ""
-                msg = xml_text(f"{model} failed{when}: {f.get('message', '')}")
+                msg = xml_text(model_failure_text(model, f))
                 ET.SubElement(case, "error", message=msg[:1000]).text = msg
             continue
         for c in checks:
             case = ET.SubElement(suite, "testcase", classname=xml_text(r.name),
                                  name=xml_text(f"{c['channel']}.{c['metric']}"))  # fmt: skip
-            evidence = xml_text(_check_evidence(c))
+            evidence = xml_text(check_evidence(c))
             if c["status"] == FAILED:
                 if c["value"] is not None:
                     msg = f"measured {_fmt(c['value'], 6)} > limit {_fmt(c['limit'], 6)} ({c.get('reason', '')})"

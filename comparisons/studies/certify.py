@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import datetime as dt
 import platform
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,6 +52,11 @@ class Suite:
 
     def scenarios(self, overrides: tuple[str, ...]) -> list[Scenario]:
         return [entry.load(overrides) for entry in self.entries]
+
+    def only(self, names: Collection[str], overrides: tuple[str, ...]) -> Suite:
+        """This suite with only the entries whose scenario (loaded with ``overrides``) is named in ``names``."""
+        keep = tuple(e for e, sc in zip(self.entries, self.scenarios(overrides)) if sc.name in names)
+        return Suite(self.label, self.source, keep)
 
 
 def resolve_suites(specs: tuple[str, ...], option: str = "--suites") -> list[Suite]:
@@ -154,9 +159,15 @@ def certify(
     plots: bool = True,
     progress: bool = True,
     log: Callable[[str], None] = print,
+    only: Collection[str] | None = None,
+    workers: int | None = 0,
+    scheduler: str | None = None,
 ) -> dict:
     """Validate ``model`` against ``reference`` on ``suites``; returns the conformance document (also written).
-    ``plots``: the PNG plots of each report (never a verdict's input)."""
+    ``plots``: the PNG plots of each report (never a verdict's input). ``only``: the names of the suites' scenarios to
+    run (a selection, e.g. the items of a pytest run; ``comparisons.pytest_plugin``): the certificate then lists only
+    those entries, and a suite left without one is left out. ``workers``, ``scheduler``: where the model runs go
+    (``comparisons.runner.validate_scenarios``; the default 0 runs them here, one after the other)."""
     if model == reference:
         raise InputError(
             f"certify: {model} against itself certifies nothing (it would agree by construction); "
@@ -165,6 +176,8 @@ def certify(
     spec = registry.get(model)
     ref_spec = registry.get(reference)
     resolved = resolve_suites(tuple(suites))
+    if only is not None:
+        resolved = [part for part in (s.only(frozenset(only), overrides) for s in resolved) if part.entries]
     out_dir = Path(out_dir)
     rows: list[tuple[str, ScenarioResult]] = []
     needs: dict[str, frozenset[str]] = {}
@@ -175,7 +188,8 @@ def certify(
         for sc in scenarios:
             declared |= spec.capabilities_with(spec.options(sc))
         results = validate_scenarios(scenarios, out_dir / s.label, models=(reference, model), recording=False,
-                                     plots=plots, resume=resume, progress=progress, log=log)  # fmt: skip
+                                     plots=plots, resume=resume, progress=progress, log=log, workers=workers,
+                                     scheduler=scheduler)  # fmt: skip
         write_reports(results, out_dir / s.label, f"Conformance of {model}: suite {s.source}")
         rows += [(s.label, r) for r in results]
     coverage = capability_coverage(frozenset(declared), rows, needs)
