@@ -4,6 +4,8 @@ against the scenario's criteria (failing closed), bind every stored result to wh
 Layers, each importing only the ones below it (the import-linter contract in ``pyproject.toml``):
 
 - ``comparisons.cli``: the ``xval`` command line (every command and exit code in its docstring);
+- ``comparisons.pytest_plugin``, beside the CLI and independent of it: ``@pytest.mark.xval_certify``, a model's
+  own test suite gating on certification (``docs/external/pytest-plugin.md``);
 - ``comparisons.studies``: what builds on validations: ``certify`` (conformance of a model), ``verify`` (does a
   folder still hold?), ``paper`` (the paper's figures and claims), ``refinement_distance`` (``xval converge``),
   ``converged`` (``xval converged``), ``sweep`` and ``stability_map`` (``xval sweep``);

@@ -308,3 +308,22 @@ def test_result_evidence_names_every_check_that_keeps_a_scenario_from_passing():
     assert result_evidence(crashed) == ["m failed at t = 12.5 s: diverged"]
     error = ET.fromstring(junit_xml([crashed], "t")).find(".//error")
     assert error is not None and error.get("message") == "m failed at t = 12.5 s: diverged"
+
+
+def test_the_command_line_replaces_suites_adds_overrides_and_checks_workers(pytester, exports):
+    """--xval-suites replaces every marker's suites (a path from the invocation folder), --xval-set is one more
+    override for every scenario (a refused one is a collection error naming it), and --xval-workers outside its
+    range is a usage error naming the option; all before any model runs."""
+    _repository(pytester, exports)
+    result = pytester.runpytest(*INLINE, "--co", "-q", "-p", "no:cacheprovider", "--xval-suites=flexible.toml")
+    result.stdout.fnmatch_lines([
+        "test_conformance.py::test_gate[[]analytic_cantilever_modes[]]",
+        "test_conformance.py::test_nothing_applicable[[]analytic_cantilever_modes[]]",
+        "test_conformance.py::test_exports[[]analytic_cantilever_modes[]]",
+        "3 tests collected*",
+    ])  # fmt: skip
+    result = pytester.runpytest(*INLINE, "--co", "-q", "-p", "no:cacheprovider", "--xval-set=output.step_s=-1")
+    assert "output.step_s" in result.stdout.str() and result.ret == pytest.ExitCode.INTERRUPTED
+    result = pytester.runpytest(*INLINE, "--co", "-q", "-p", "no:cacheprovider", "--xval-workers=-1")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "--xval-workers" in result.stderr.str()
