@@ -14,6 +14,7 @@ hook that has met the marker, and a test without the marker is neither changed n
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -221,7 +222,7 @@ def xval_scenario(request: pytest.FixtureRequest) -> ScenarioVerdict:
 
 
 @pytest.hookimpl(wrapper=True)
-def pytest_pyfunc_call(pyfuncitem: pytest.Function):
+def pytest_pyfunc_call(pyfuncitem: pytest.Function) -> Generator[None, Any, Any]:
     """After the test's body: a scenario that does not pass fails the item, with its evidence as the message."""
     result = yield
     verdict = pyfuncitem.funcargs.get(FIXTURE)

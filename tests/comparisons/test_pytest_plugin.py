@@ -252,7 +252,7 @@ def test_unused_the_plugin_costs_nothing(pytester, monkeypatch):
     """The plugin loads in every session of an environment that installs the suite (this repository's own tests
     among them): importing it imports no module of the suite beyond itself and nothing heavy (numpy, pandas), and a
     session without the marker gets no item, no output folder, no summary section and none of those imports. The
-    entry point that loads it is the one pyproject.toml declares."""
+    entry point pyproject.toml declares loads it (pytest finds it in an installed distribution's metadata)."""
     code = (
         "import sys, comparisons.pytest_plugin; print(sorted(m for m in sys.modules if m.split('.')[0] in "
         "('numpy', 'pandas', 'scenarios', 'reference_model', 'numba') or (m.startswith('comparisons.') and not "
@@ -269,10 +269,18 @@ def test_unused_the_plugin_costs_nothing(pytester, monkeypatch):
     result.assert_outcomes(passed=1)
     assert "xval" not in result.stdout.str()
     assert not (pytester.path / ".xval").exists()
-    help_text = pytester.runpytest(*INLINE, "--help").stdout.str()
-    assert "--xval-out=DIR" in help_text and "--xval-workers=N" in help_text
     with open(ROOT / "pyproject.toml", "rb") as fh:
-        assert tomllib.load(fh)["project"]["entry-points"]["pytest11"] == {"xval": "comparisons.pytest_plugin"}
+        declared = tomllib.load(fh)["project"]["entry-points"]["pytest11"]
+    assert declared == {"xval": "comparisons.pytest_plugin"}
+    # the entry point as an installed distribution declares it (a dist-info folder on the path), and no -p: pytest
+    # loads the plugin by itself
+    dist = pytester.path / "site" / "xval_probe-0.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: xval-probe\nVersion: 0\n")
+    (dist / "entry_points.txt").write_text("[pytest11]\n" + "".join(f"{k} = {v}\n" for k, v in declared.items()))
+    monkeypatch.setenv("PYTHONPATH", f"{ROOT}:{dist.parent}")
+    help_text = pytester.runpytest_subprocess("--help").stdout.str()
+    assert "--xval-out=DIR" in help_text and "--xval-workers=N" in help_text
 
 
 def _check(channel, metric, value, limit, status, optional=False):
