@@ -155,8 +155,9 @@ def _add_resampling_evidence(checks: list[Check], aligned: Aligned) -> None:
                 method = str(info["method"])
             except (KeyError, TypeError, ValueError):
                 continue
+            unit = schema.column_unit(channel)
             notes.setdefault(channel, []).append(
-                f"{name} resampled onto the grid ({method}), error estimate {estimate:.3g} {schema.column_unit(channel)}"
+                f"{name} resampled onto the grid ({method}), error estimate {estimate:.3g} {unit}"
             )
     if not notes:
         return

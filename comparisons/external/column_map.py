@@ -279,7 +279,9 @@ def _source(name: str, spec: Any, key: str) -> Source:
     their_unit = spec.get("unit", unit)
     if their_unit not in UNITS or UNITS[their_unit][0] != unit:
         ok = [u for u, (base, _) in UNITS.items() if base == unit]
-        raise ColumnMapError(f"{key}.unit: {name} is in {unit!r}; their unit must be one of {ok}, got {quote(their_unit)}")
+        raise ColumnMapError(
+            f"{key}.unit: {name} is in {unit!r}; their unit must be one of {ok}, got {quote(their_unit)}"
+        )
     factor = UNITS[their_unit][1] * (_number(spec["scale"], f"{key}.scale") if "scale" in spec else 1.0)
     if "value" in spec:
         return Source(None, value=_number(spec["value"], f"{key}.value") * factor)
@@ -313,16 +315,22 @@ def _time(table: Any, legacy: Source | None, where: str) -> TimeSpec:
         try:
             datetime.fromisoformat(str(epoch).replace("Z", "+00:00"))
         except ValueError:
-            raise ColumnMapError(f"{where}time.epoch: an ISO 8601 epoch (2026-12-24T00:00:00Z), got {quote(epoch)}")
+            raise ColumnMapError(
+                f"{where}time.epoch: an ISO 8601 epoch (2026-12-24T00:00:00Z), got {quote(epoch)}"
+            ) from None
     return TimeSpec(column, UNITS[unit][1], offset, None if epoch is None else str(epoch))
 
 
-def _resolve(merged: Mapping[str, Any], model: str, n_booms: int | None, path: str, where: dict[str, str]) -> ScenarioMap:
+def _resolve(
+    merged: Mapping[str, Any], model: str, n_booms: int | None, path: str, where: dict[str, str]
+) -> ScenarioMap:
     """The sources of every schema column for a scenario of ``n_booms`` booms (None: check the patterns only)."""
     w = lambda k: where.get(k, "")  # noqa: E731 - the prefix an error of key k names
     fmt = merged.get("format")
     if fmt is not None and fmt not in FORMATS:
-        raise ColumnMapError(f"{w('format')}format: one of {list(FORMATS)} (default: from the file's suffix), got {quote(fmt)}")
+        raise ColumnMapError(
+            f"{w('format')}format: one of {list(FORMATS)} (default: from the file's suffix), got {quote(fmt)}"
+        )
     delim = merged.get("delimiter", ",")
     if not isinstance(delim, str) or len(delim) != 1 or delim in '\n\r"':
         raise ColumnMapError(f"{w('delimiter')}delimiter: one character, got {quote(delim)}")

@@ -15,9 +15,14 @@ if TYPE_CHECKING:
     from scenarios.schema import Scenario
 
 
+#: the suffixes of an export file, in the order they are looked for (``comparisons.external.formats``)
+EXPORT_SUFFIXES = (".parquet", ".csv", ".txt", ".mat", ".npz", ".aem", ".xml", ".kvn")
+_ANY = EXPORT_SUFFIXES[0] + "".join(f", {s}" for s in EXPORT_SUFFIXES[1:-1]) + f" or {EXPORT_SUFFIXES[-1]}"
+
+
 def trajectory_file(folder: Path, scenario_name: str) -> Path | None:
-    """``FOLDER/NAME.parquet`` or ``FOLDER/NAME.csv``, whichever exists."""
-    for suffix in (".parquet", ".csv"):
+    """``FOLDER/NAME.SUFFIX`` for the first of ``EXPORT_SUFFIXES`` that exists."""
+    for suffix in EXPORT_SUFFIXES:
         path = Path(folder) / f"{scenario_name}{suffix}"
         if path.is_file():
             return path
@@ -40,7 +45,7 @@ class ExternalModelSpec:
         def simulate(scenario: Scenario, options: Any = None, *, progress: bool = False) -> pd.DataFrame:
             path = trajectory_file(folder, scenario.name)
             if path is None:
-                raise ColumnMapError(f"{folder}: no {scenario.name}.parquet or .csv")
+                raise ColumnMapError(f"{folder}: no {scenario.name}{_ANY}")
             return read_external(path, cmap, scenario)
 
         class _FolderSpec(ModelSpec):
@@ -50,7 +55,7 @@ class ExternalModelSpec:
             def missing(self, scenario: Scenario, options: Any = None) -> list[str]:
                 out = super().missing(scenario, options)
                 if trajectory_file(folder, scenario.name) is None:
-                    out.append(f"trajectory: no {scenario.name}.parquet or .csv in {folder}")
+                    out.append(f"trajectory: no {scenario.name}{_ANY} in {folder}")
                 return out
 
         def fingerprint(scenario: Scenario | None) -> str | None:

@@ -146,7 +146,7 @@ def test_certify_a_folder_of_external_trajectories(exported, tmp_path):
     verdicts = {r["name"]: r["verdict"] for r in doc["results"]}
     assert verdicts.pop(CERTIFIED) == "pass" and set(verdicts.values()) == {"not applicable"}
     reasons = " ".join(r["error"] for r in doc["results"])
-    assert "flexible_booms" in reasons and "no analytic_pitch_eccentric.parquet or .csv" in reasons
+    assert "flexible_booms" in reasons and "no analytic_pitch_eccentric.parquet, .csv" in reasons
 
 
 ROLLING = "gg_roll_impulse_fixed_rigid"  # a roll impulse: roll, yaw and pitch all move (a 3D attitude history)

@@ -167,7 +167,7 @@ def test_outcomes_evidence_and_certificates(pytester, exports, monkeypatch):
     assert closed is not None and "NO VERDICT" in closed.get("message")
     assert cases["test_exports[analytic_pitch_libration]"].find("failure") is None
     no_file = cases["test_exports[analytic_roll_yaw_libration]"].find("skipped")
-    assert no_file is not None and "no analytic_roll_yaw_libration.parquet or .csv" in no_file.get("message")
+    assert no_file is not None and "no analytic_roll_yaw_libration.parquet, .csv" in no_file.get("message")
 
     out = junit.parent / "xval-conformance"
     doc = json.loads((out / "throwmodel" / "conformance.json").read_text())

@@ -50,9 +50,10 @@ def test_certify_an_export_without_the_heavy_extras(tmp_path):
     df = reference_model.simulate(sc)
     folder = tmp_path / "exports"
     folder.mkdir()
-    pd.DataFrame({"time": df.t_s, "roll": df.roll_rad, "yaw": df.yaw_rad, "pitch": df.pitch_rad,
-                  "wx": df.omega_x_radps, "wy": df.omega_y_radps, "wz": df.omega_z_radps,
-                  "hx": df.H_x_Nms, "hy": df.H_y_Nms, "hz": df.H_z_Nms}).to_csv(folder / f"{NAME}.csv", index=False)  # fmt: skip
+    export = pd.DataFrame({"time": df.t_s, "roll": df.roll_rad, "yaw": df.yaw_rad, "pitch": df.pitch_rad,
+                           "wx": df.omega_x_radps, "wy": df.omega_y_radps, "wz": df.omega_z_radps,
+                           "hx": df.H_x_Nms, "hy": df.H_y_Nms, "hz": df.H_z_Nms})  # fmt: skip
+    export.to_csv(folder / f"{NAME}.csv", index=False)
     (tmp_path / "map.toml").write_text(MAP)
     out = tmp_path / "certify"
     script = textwrap.dedent(f"""
@@ -70,8 +71,9 @@ def test_certify_an_export_without_the_heavy_extras(tmp_path):
         else:
             raise SystemExit("the blocker does not block")
         from comparisons.cli import main
-        sys.exit(main(["certify", "light_tool", "--trajectories", {str(folder)!r}, "--map", {str(tmp_path / "map.toml")!r},
-                       "--suites", "analytic", "--set", {SHORT!r}, "--out", {str(out)!r}, "--quiet", "--no-resume"]))
+        sys.exit(main(["certify", "light_tool", "--trajectories", {str(folder)!r},
+                       "--map", {str(tmp_path / "map.toml")!r}, "--suites", "analytic", "--set", {SHORT!r},
+                       "--out", {str(out)!r}, "--quiet", "--no-resume"]))
     """)
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
     assert proc.returncode in (0, 1), proc.stderr[-3000:]

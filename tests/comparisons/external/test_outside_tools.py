@@ -34,7 +34,6 @@ from scipy.special import ellipj
 
 import scenarios
 from scenarios.model_interface import CAPABILITIES, required_capabilities
-from scenarios.trajectory import required_columns
 
 ROOT = Path(__file__).resolve().parents[3]
 TOOLS = ROOT / "examples" / "outside_tools"
@@ -137,7 +136,8 @@ def read_export(csv_path: Path, map_path: Path, scenario) -> dict[str, np.ndarra
 
 def test_reader_formulas_are_scipys():
     """This test's own reader builds the matrix by scipy's formula and transposes it for ``matrix = "C_BR"`` (the
-    suite's formula, docs/external/attitude.md, is Shuster's, scipy's transpose): its hand formulas equal ``Rotation.from_quat`` / ``from_mrp`` ``.as_matrix()`` to round-off (1e-14), a shadow
+    suite's formula, docs/external/attitude.md, is Shuster's, scipy's transpose): its hand formulas equal
+    ``Rotation.from_quat`` / ``from_mrp`` ``.as_matrix()`` to round-off (1e-14), a shadow
     MRP set (|p| > 1) included."""
     from scipy.spatial.transform import Rotation
 
