@@ -29,7 +29,14 @@ from typing import Any
 import numpy as np
 
 from comparisons.core.inputs import MAX_TRAJECTORY_BYTES, quote, regular_file
-from comparisons.external.formats.base import FORMATS_EXTRA, FormatError, Table, refuse_absent, too_many_rows
+from comparisons.external.formats.base import (
+    FORMATS_EXTRA,
+    FormatError,
+    Table,
+    grid_phrase,
+    refuse_absent,
+    too_many_rows,
+)
 
 #: the longest KVN line read (the standard sets none; a data line of nine 25-digit numbers is about 250)
 MAX_LINE_CHARS = 1024
@@ -199,8 +206,11 @@ def layout(version: str, seg: Segment, path: Path, kvn: bool = True) -> Layout:
         qt = _upper(meta, "QUATERNION_TYPE")
         if att.startswith("QUATERNION") and (kvn or qt is not None):  # XML names QC: the order needs no keyword
             if qt not in ("FIRST", "LAST"):
-                where = f"line {meta['QUATERNION_TYPE'][1]}: QUATERNION_TYPE = {quote(meta['QUATERNION_TYPE'][0])}" \
-                    if qt else f"line {seg.line}: no QUATERNION_TYPE"
+                where = (
+                    f"line {meta['QUATERNION_TYPE'][1]}: QUATERNION_TYPE = {quote(meta['QUATERNION_TYPE'][0])}"
+                    if qt
+                    else f"line {seg.line}: no QUATERNION_TYPE"
+                )
                 raise FormatError(f"{path}: {where}: FIRST or LAST (where the scalar QC is) is required with "
                                   f"ATTITUDE_TYPE = {att}")  # fmt: skip
             if qt == "FIRST":  # QC Q1 Q2 Q3, and the derivatives in the same order
@@ -384,8 +394,9 @@ def read_kvn(path: Path, *, wanted: Sequence[str] | None, max_rows: int, n_grid:
                 state = "after"
                 continue
             n_data += 1
-            if n_data > max_rows:
-                raise too_many_rows(path, f"the message (line {k})", n_data, max_rows, n_grid)
+            if n_data > max_rows:  # refused before it is read on
+                raise FormatError(f"{where}: more than {max_rows} data lines{grid_phrase(n_grid)} (at most "
+                                  f"{max_rows} rows)")  # fmt: skip
             seg.epochs.append((_data_line(line, lay, where, seg), k))
             continue
         raise FormatError(f"{where}: {quote(line)} after DATA_STOP: META_START (a new segment) or the end belongs")
@@ -472,8 +483,10 @@ def _xml_tree(path: Path, blob: bytes, max_rows: int, n_grid: int | None):
     except etree.XMLSyntaxError as exc:
         raise FormatError(f"{path}: line {exc.lineno}: not well-formed XML ({quote(exc.msg)})") from None
     if _local(root.tag) != "aem":
-        raise FormatError(f"{path}: line {root.sourceline}: the root element is <{_local(root.tag)}>, an AEM's is <aem>"
-                          + (" (a combined NDM: write the AEM alone)" if _local(root.tag) == "ndm" else ""))
+        raise FormatError(
+            f"{path}: line {root.sourceline}: the root element is <{_local(root.tag)}>, an AEM's is <aem>"
+            + (" (a combined NDM: write the AEM alone)" if _local(root.tag) == "ndm" else "")
+        )
     n = sum(1 for el in root.iter() if _local(el.tag) == "attitudeState")
     if n > max_rows:
         raise too_many_rows(path, f"the message ({n} attitudeState elements)", n, max_rows, n_grid)

@@ -92,7 +92,11 @@ def longest(columns: Mapping[str, int]) -> list[str]:
     return [k for k, v in columns.items() if v == n]
 
 
+def grid_phrase(n_grid: int | None) -> str:
+    """``, more than a trajectory of the scenario's N-time grid may have`` (nothing without a grid)."""
+    return f", more than a trajectory of the scenario's {n_grid}-time grid may have" if n_grid else ""
+
+
 def too_many_rows(path: Path, what: str, n: int, max_rows: int, n_grid: int | None) -> FormatError:
     """The refusal of a column or array of more rows than a read may take."""
-    grid = f", more than a trajectory of the scenario's {n_grid}-time grid may have" if n_grid else ""
-    return FormatError(f"{path}: {what} has {n} rows{grid} (at most {max_rows} rows)")
+    return FormatError(f"{path}: {what} has {n} rows{grid_phrase(n_grid)} (at most {max_rows} rows)")

@@ -174,8 +174,9 @@ class V5Walker:
     """The arrays of a version 5/7 file from its element headers (the MAT-file format's layout: a 128-byte header,
     then one miMATRIX element per variable, or one miCOMPRESSED element holding it)."""
 
-    def __init__(self, path: Path, endian: str):
-        self.path, self.e = path, endian
+    def __init__(self, path: Path, endian: str, max_rows: int, n_grid: int | None = None):
+        self.path, self.e, self.max_rows = path, endian, max_rows
+        self.more = f", more than a trajectory of the scenario's {n_grid}-time grid may have" if n_grid else ""
         self.nodes = 0
         self.budget = [0]
         self.current = ""  # the top-level variable being walked
@@ -253,14 +254,21 @@ class V5Walker:
         if mc in NUMERIC:
             cls, size = NUMERIC[mc]
             cls = "logical" if logical else cls
+            leaf = Leaf(expr, var, cls, shape, n * size * (2 if complex_ else 1),
+                        note or numeric_reason(shape, complex_), steps)  # fmt: skip
+            too_big = (leaf.reason is None and leaf.rows > self.max_rows) or leaf.nbytes > MAX_TRAJECTORY_BYTES
+            if too_big and var:  # (the unnamed __function_workspace__ is MATLAB's own, never read)
+                # refused from its header: its data is neither decompressed nor loaded
+                dims = "x".join(map(str, shape))
+                raise WalkLimit(f"{self.path}: {expr} ({dims}) has {leaf.rows} rows{self.more} (at most "
+                                f"{self.max_rows} rows, {MAX_TRAJECTORY_BYTES} bytes)")  # fmt: skip
             for part in ("real", "imag") if complex_ else ("real",):
                 mdtype, nbytes, small = self.tag(src)
                 if mdtype not in MI_SIZES or nbytes != n * MI_SIZES[mdtype]:
                     raise FormatError(f"{self.path}: {expr}: its {part} part holds {nbytes} bytes, its dimensions "
                                       f"{shape} say otherwise (damaged)")  # fmt: skip
                 self.skip(src, nbytes, small)
-            reason = note or numeric_reason(shape, complex_)
-            out.append(Leaf(expr, var, cls, shape, n * size * (2 if complex_ else 1), reason, steps))
+            out.append(leaf)
         elif mc == 4:
             out.append(Leaf(expr, var, "char", shape, n * 4, note or "text (char)", steps))
         elif mc == 1:
@@ -291,7 +299,7 @@ class V5Walker:
                 cls = self.text(src, "a class name")
                 reason = f"a MATLAB object of class {cls!r}, {OBJECT_ADVICE}"
             elif mc == 16:
-                reason = f"a function handle, {OBJECT_ADVICE}"
+                reason = "a function handle, not data"
             else:
                 reason = f"a {cls} array"
             out.append(Leaf(expr, var, cls, shape, 0, note or reason, steps))
@@ -329,15 +337,11 @@ class V5Walker:
                         self.body(src, "", "", (), 0, mine, None, nbytes)
                 except WalkLimit as exc:
                     name = self.current or f"variable {k}"
-                    unlisted[name] = str(exc).split(": ", 1)[-1]
+                    unlisted[name] = str(exc).removeprefix(f"{self.path}: ")
                     mine = []
                 leaves += [leaf for leaf in mine if leaf.var]  # the unnamed __function_workspace__ is MATLAB's own
                 fh.seek(start + 8 + nbytes + (-nbytes % 8 if mdtype == MI_MATRIX else 0))
         return leaves, unlisted
-
-
-def _walk_v5(path: Path, endian: str) -> tuple[list[Leaf], dict[str, str]]:
-    return V5Walker(path, endian).walk()
 
 
 def _navigate(value: Any, steps: tuple) -> Any:
@@ -356,8 +360,9 @@ def _load_v5(path: Path, leaves: list[Leaf], variables: list[str]) -> dict[str, 
         mat = scipy.io.loadmat(path, variable_names=variables, squeeze_me=False, struct_as_record=True,
                                chars_as_strings=False, verify_compressed_data_integrity=True)  # fmt: skip
     except (ValueError, TypeError, OSError, NotImplementedError, zlib.error, KeyError, IndexError) as exc:
-        raise FormatError(f"{path}: not readable by scipy.io.loadmat ({type(exc).__name__}: {quote(str(exc))})") \
-            from None
+        raise FormatError(
+            f"{path}: not readable by scipy.io.loadmat ({type(exc).__name__}: {quote(str(exc))})"
+        ) from None
     out: dict[str, np.ndarray] = {}
     for leaf in leaves:
         try:
@@ -436,7 +441,10 @@ class H5Walker:
         if obj.attrs.get("MATLAB_empty") is not None and int(np.asarray(obj.attrs["MATLAB_empty"]).ravel()[0]):
             out.append(Leaf(expr, var, cls or "double", (0, 0), 0, "empty", obj.name))
             return
-        if _attr_text(obj, "MATLAB_object_decode") is not None or cls in ("function_handle",) or (
+        if cls == "function_handle":
+            out.append(Leaf(expr, var, cls, shape, 0, "a function handle, not data", obj.name))
+            return
+        if _attr_text(obj, "MATLAB_object_decode") is not None or (
                 cls is not None and cls not in NUMERIC_NAMES | {"char", "cell"}):  # fmt: skip
             out.append(Leaf(expr, var, cls, shape, 0, f"a MATLAB object of class {cls!r}, {OBJECT_ADVICE}", obj.name))
             return
@@ -573,7 +581,7 @@ def read(
     version, endian = mat_version(path)
     h5 = _open_h5(path) if version == "7.3" else None
     try:
-        leaves, unlisted = (H5Walker(path, h5) if h5 is not None else V5Walker(path, endian)).walk()
+        leaves, unlisted = (H5Walker(path, h5) if h5 is not None else V5Walker(path, endian, max_rows, n_grid)).walk()
         names = [c for leaf in leaves for c in leaf.columns()]
         if len(names) > MAX_COLUMNS:
             raise FormatError(f"{path}: {len(names)} columns, more than {MAX_COLUMNS}")
