@@ -356,6 +356,8 @@ def _load_v5(path: Path, leaves: list[Leaf], variables: list[str]) -> dict[str, 
     """The arrays of ``leaves`` (all inside ``variables``), loaded by scipy, each checked against its header."""
     import scipy.io
 
+    if not variables:  # (loadmat reads every variable when given none)
+        return {}
     try:
         mat = scipy.io.loadmat(path, variable_names=variables, squeeze_me=False, struct_as_record=True,
                                chars_as_strings=False, verify_compressed_data_integrity=True)  # fmt: skip

@@ -690,6 +690,16 @@ def test_aem_kvn_refusals_name_the_line(tmp_path):
         read(path, rows=2, n_grid=1)
 
 
+def test_aem_kvn_other_lines_bounded(tmp_path):
+    """Lines that are not data lines (header, comments, blank lines) are bounded too: the 10 001st (here line 10 001:
+    every line before it is one) is refused by its line, before the file is read on."""
+    text = aem_kvn_v1().replace("META_START", "COMMENT x\n" * 10_001 + "META_START", 1)
+    path = tmp_path / "comments.aem"
+    path.write_text(text)
+    with pytest.raises(FormatError, match="line 10001: more than 10000 lines that are not data lines"):
+        read(path)
+
+
 def aem_xml_v1() -> str:
     """The blue book's quaternion example as AEM/XML version 1.0 (NDM/XML 2.0.0, unqualified), scalar first in the
     metadata and QC first in each state, as CCSDS 505.0-B's examples write it."""
@@ -799,6 +809,45 @@ def test_aem_xml_equals_its_kvn_twin(tmp_path):
         for key in ("attitude_type", "direction", "ref_frame_a", "ref_frame_b", "rates", "first_epoch", "segments"):
             assert a.metadata[key] == b.metadata[key], key
     np.testing.assert_array_equal(read(tmp_path / "m.xml").columns["QC"], V2_ROWS[:, 3])
+
+
+def test_aem_xml_v1_euler_angles_and_rates(tmp_path):
+    """Version 1.0 XML Euler angles with rates (the GSFC TRMM test message's XML form: ``<rotationK angle=...>`` in
+    the order of EULER_ROT_SEQ 321) give the table of its KVN twin; a rotation whose axis contradicts the sequence
+    is refused naming its line."""
+    pytest.importorskip("ccsds_ndm")
+    rows = [line.split() for line in TRMM.split("DATA_START\n")[1].split("DATA_STOP")[0].strip().splitlines()]
+
+    def state(r):
+        angles = "".join(f'<rotation{k} angle="{a}_ANGLE" units="deg">{r[k]}</rotation{k}>' for k, a in
+                         zip((1, 2, 3), "ZYX"))  # fmt: skip
+        rates = "".join(f'<rotation{k} rate="{a}_RATE">{r[k + 3]}</rotation{k}>' for k, a in zip((1, 2, 3), "ZYX"))
+        return (f"<attitudeState><eulerAngleRate><EPOCH>{r[0]}</EPOCH><rotationAngles>{angles}</rotationAngles>"
+                f"<rotationRates>{rates}</rotationRates></eulerAngleRate></attitudeState>\n")  # fmt: skip
+
+    xml = f"""<aem id="CCSDS_AEM_VERS" version="1.0">
+<header><CREATION_DATE>2007-10-03T13:25:00</CREATION_DATE><ORIGINATOR>GSFC</ORIGINATOR></header>
+<body><segment><metadata>
+<OBJECT_NAME>TRMM</OBJECT_NAME><OBJECT_ID>1997-009A</OBJECT_ID><CENTER_NAME>EARTH</CENTER_NAME>
+<REF_FRAME_A>SC_BODY</REF_FRAME_A><REF_FRAME_B>LVLH</REF_FRAME_B><ATTITUDE_DIR>B2A</ATTITUDE_DIR>
+<TIME_SYSTEM>TOD</TIME_SYSTEM><START_TIME>2003-062T12:00:00.0</START_TIME><STOP_TIME>2003-063T00:00:00.5</STOP_TIME>
+<ATTITUDE_TYPE>EULER_ANGLE/RATE</ATTITUDE_TYPE><EULER_ROT_SEQ>321</EULER_ROT_SEQ><RATE_FRAME>REF_FRAME_A</RATE_FRAME>
+</metadata>
+<data>
+{"".join(state(r) for r in rows)}</data></segment></body></aem>
+"""
+    (tmp_path / "trmm.xml").write_text(xml)
+    (tmp_path / "trmm.kvn").write_text(TRMM)
+    a, b = read(tmp_path / "trmm.xml"), read(tmp_path / "trmm.kvn")
+    assert a.names == b.names
+    for c in a.names:
+        np.testing.assert_array_equal(a.columns[c], b.columns[c], err_msg=c)
+    assert (a.metadata["euler_rot_seq"], a.metadata["direction"]) == ("ZYX", "B2A")
+    wrong = xml.replace('<rotation1 angle="Z_ANGLE"', '<rotation1 angle="X_ANGLE"', 1)
+    (tmp_path / "wrong.xml").write_text(wrong)
+    with pytest.raises(FormatError, match=f"line {_line_of(wrong, 'X_ANGLE')}: rotation1 is a X_ANGLE, "
+                                          "EULER_ROT_SEQ says rotation 1 is about Z"):  # fmt: skip
+        read(tmp_path / "wrong.xml")
 
 
 def test_aem_xml_refusals(tmp_path, monkeypatch):
