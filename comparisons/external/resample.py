@@ -46,6 +46,8 @@ WINDOW_PERIODS = 4
 MIN_WINDOW, MAX_WINDOW = 32, 512
 #: frequencies scanned per cycle-per-window (zero padding of the windowed transform)
 OVERSAMPLE = 4
+#: components extracted per window (strongest first) before what is left counts as resolved
+MAX_COMPONENTS = 6
 #: a scan holds at most this many complex numbers at once (memory bound of the windowed transforms)
 SCAN_CHUNK = 2_000_000
 
@@ -180,7 +182,7 @@ def _match(t_src: np.ndarray, t_grid: np.ndarray, tol: float) -> np.ndarray:
     return np.where(np.abs(t_src[near] - t_grid) <= tol, near, -1)
 
 
-def _quintic_hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, ddy: np.ndarray, tq: np.ndarray) -> np.ndarray:
+def quintic_hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, ddy: np.ndarray, tq: np.ndarray) -> np.ndarray:
     """The quintic Hermite interpolant of values, first and second derivatives at ``t``, evaluated at ``tq``
     (tested against scipy's ``BPoly.from_derivatives``)."""
     j = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.size - 2)
@@ -225,7 +227,7 @@ def _interpolate(
     if method == HERMITE:
         primary = CubicHermiteSpline(t, y, dy)(tq)
         ddy = CubicSpline(t, dy)(t, 1)  # not-a-knot; at the knots O(h^4) (superconvergent), so the quintic is O(h^6)
-        return primary, np.abs(primary - _quintic_hermite(t, y, dy, ddy, tq))
+        return primary, np.abs(primary - quintic_hermite(t, y, dy, ddy, tq))
     primary = PchipInterpolator(t, y)(tq)
     spline = CubicSpline(t, y)(tq)  # not-a-knot, O(h^4) where the data are smooth
     j = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.size - 2)
@@ -259,38 +261,52 @@ def _window_starts(n: int, width: int, needed: np.ndarray) -> np.ndarray:
     return starts[held > 0]
 
 
-def _ls_amplitude(tau: np.ndarray, y: np.ndarray, wq: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Amplitude of the weighted least-squares fit of ``c + d tau + a cos(omega tau) + b sin(omega tau)`` in each
-    window (rows of ``tau``, ``y``, weights ``wq``) at that window's frequency ``omega``."""
-    s = tau / tau[:, -1:]  # the trend in the window's own time (well conditioned)
-    X = np.stack([np.ones_like(tau), s, np.cos(omega[:, None] * tau), np.sin(omega[:, None] * tau)], axis=-1)
+def _trend(tau: np.ndarray) -> np.ndarray:
+    """The cubic trend's basis in each window (Legendre polynomials of the window's time in [-1, 1]), (n, W, 4)."""
+    x = 2.0 * tau / tau[:, -1:] - 1.0
+    return np.stack([np.ones_like(x), x, 1.5 * x * x - 0.5, 2.5 * x**3 - 1.5 * x], axis=-1)
+
+
+def _fit(X: np.ndarray, y: np.ndarray, wq: np.ndarray) -> np.ndarray:
+    """Weighted least squares per window: the coefficients of the columns of ``X`` (n, W, m) fitting ``y``."""
     A = np.einsum("wki,wk,wkj->wij", X, wq, X)
     b = np.einsum("wki,wk,wk->wi", X, wq, y)
     try:
-        coef = np.linalg.solve(A, b[..., None])[..., 0]
+        return np.linalg.solve(A, b[..., None])[..., 0]
     except np.linalg.LinAlgError:  # a frequency the window cannot tell from its trend: fit one by one
-        coef = np.stack([np.linalg.lstsq(A[i], b[i], rcond=None)[0] for i in range(A.shape[0])])
-    return np.hypot(coef[:, 2], coef[:, 3])
+        return np.stack([np.linalg.lstsq(A[i], b[i], rcond=None)[0] for i in range(A.shape[0])])
 
 
-def _scans(tau: np.ndarray, z: np.ndarray, span: np.ndarray, uniform: np.ndarray, width: int):
-    """Per chunk of windows: (rows, omega, 2 |sum_k z_k exp(-i omega tau_k)|), frequencies OVERSAMPLE per
-    cycle-per-window. Even steps by a zero-padded FFT; uneven ones directly (a non-uniform DFT), bounded in memory."""
+def _ls_amplitude(tau: np.ndarray, y: np.ndarray, wq: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Amplitude of the weighted least-squares fit of a cubic trend and ``a cos(omega tau) + b sin(omega tau)`` in
+    each window (rows of ``tau``, ``y``, weights ``wq``) at that window's frequency ``omega``."""
+    wave = np.stack([np.cos(omega[:, None] * tau), np.sin(omega[:, None] * tau)], axis=-1)
+    coef = _fit(np.concatenate([_trend(tau), wave], axis=-1), y, wq)
+    return np.hypot(coef[:, 4], coef[:, 5])
+
+
+def _spectrum(
+    tau: np.ndarray, z: np.ndarray, span: np.ndarray, uniform: np.ndarray, width: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(omega, 2 |sum_k z_k exp(-i omega tau_k)|)`` per window (rows), OVERSAMPLE frequencies per cycle per window:
+    by a zero-padded FFT on even steps, directly (a non-uniform DFT, bounded in memory) on uneven ones."""
     pad = OVERSAMPLE * width
+    nf = pad // 2 + 1
+    omega = np.empty((tau.shape[0], nf))
+    amp = np.empty((tau.shape[0], nf))
     even = np.flatnonzero(uniform)
-    for c0 in range(0, even.size, max(1, SCAN_CHUNK // pad)):
-        rows = even[c0 : c0 + max(1, SCAN_CHUNK // pad)]
-        h = span[rows] / (width - 1)
-        k = np.arange(pad // 2 + 1)
-        yield rows, 2.0 * np.pi * k[None, :] / (pad * h[:, None]), 2.0 * np.abs(np.fft.rfft(z[rows], pad, axis=1))
+    if even.size:
+        h = span[even] / (width - 1)
+        omega[even] = 2.0 * np.pi * np.arange(nf)[None, :] / (pad * h[:, None])
+        amp[even] = 2.0 * np.abs(np.fft.rfft(z[even], pad, axis=1))
     uneven = np.flatnonzero(~uniform)
-    u = np.arange(0.0, width / 2.0 + 1.0 / OVERSAMPLE, 1.0 / OVERSAMPLE)  # cycles per window
-    step = max(1, SCAN_CHUNK // (u.size * width))
+    step = max(1, SCAN_CHUNK // (nf * width))
     for c0 in range(0, uneven.size, step):
         rows = uneven[c0 : c0 + step]
-        omega = 2.0 * np.pi * u[None, :] / span[rows, None]
-        phase = np.exp(-1j * omega[:, :, None] * tau[rows][:, None, :])
-        yield rows, omega, 2.0 * np.abs(np.einsum("wfk,wk->wf", phase, z[rows]))
+        omega[rows] = 2.0 * np.pi * (np.arange(nf) / OVERSAMPLE)[None, :] / span[rows, None]  # cycles per window
+        phase = np.exp(-1j * omega[rows][:, :, None] * tau[rows][:, None, :])
+        amp[rows] = 2.0 * np.abs(np.einsum("wfk,wk->wf", phase, z[rows]))
+    return omega, amp
 
 
 def unresolved(
@@ -330,19 +346,21 @@ def unresolved(
     q[:, :-1] += 0.5 * dt
     q[:, 1:] += 0.5 * dt
     wq = hann * q
-    # weighted linear detrend: what is left oscillates (or is a trend's curvature, whose spectrum falls fast)
+    # weighted cubic detrend: what is left oscillates (a trend's leftover curvature leaks little through Hann)
     sw = wq.sum(axis=1)
-    mt = (wq * tau).sum(axis=1) / sw
-    my = (wq * yw).sum(axis=1) / sw
-    cov = (wq * (tau - mt[:, None]) * (yw - my[:, None])).sum(axis=1)
-    var = (wq * (tau - mt[:, None]) ** 2).sum(axis=1)
-    resid = yw - my[:, None] - (cov / var)[:, None] * (tau - mt[:, None])
+    basis = _trend(tau)
+    resid = yw - np.einsum("wkj,wj->wk", basis, _fit(basis, yw, wq))
     worst: _Peak | None = None
 
     def consider(peak: _Peak) -> None:
+        """Keep the component to report: an undetectable expected one first, then the strongest (its frequency is
+        the best estimated: a window that holds a coarse stretch only at its edge sees it in few cycles)."""
         nonlocal worst
-        if peak.predicted > allowed and (worst is None or peak.predicted > worst.predicted):
-            worst = peak
+        rank = (peak.beyond_nyquist, 0.0 if peak.beyond_nyquist else peak.amplitude, peak.predicted)
+        if peak.predicted > allowed and (worst is None or rank > worst_rank[0]):
+            worst, worst_rank[0] = peak, rank
+
+    worst_rank: list[tuple[bool, float, float]] = [(False, 0.0, 0.0)]
 
     # expected frequencies: fitted at that frequency in every window
     for omega in expected_radps:
@@ -354,25 +372,46 @@ def unresolved(
             else:
                 predicted, a, beyond = amp[i] * sine_error(method, x[i]), amp[i], False
             consider(_Peak(omega, a, predicted, h_loc[i], bool(uniform[i]), tw[i, 0], tw[i, -1], True, beyond))
-    # detected content: the windowed transform, by FFT on even steps, directly on uneven ones
-    z = wq * resid
-    for rows, omega_of, amp_of in _scans(tau, z, span, uniform, width):
-        omega, amp = omega_of, amp_of / sw[rows, None]
-        nyquist = np.pi / h_med[rows]
-        amp = np.where((omega >= 4.0 * np.pi / span[rows, None]) & (omega <= nyquist[:, None]), amp, 0.0)
-        pred = amp * sine_error(method, omega * h_loc[rows, None])
-        interior = np.zeros_like(amp, dtype=bool)
-        peak = (amp[:, 1:-1] >= amp[:, :-2]) & (amp[:, 1:-1] > amp[:, 2:])
-        interior[:, 1:-1] = peak & (pred[:, 1:-1] > 0.5 * allowed)  # refined below: a bin's amplitude is a bit low
-        for wi, k in zip(*np.nonzero(interior)):
-            i = int(rows[wi])
-            la, lb, lc = np.log(np.maximum(amp[wi, k - 1 : k + 2], 1e-300))
-            den = la - 2.0 * lb + lc
-            shift = float(np.clip(0.5 * (la - lc) / den, -0.5, 0.5)) if den < 0 else 0.0
-            w_peak = omega[wi, k] + shift * (omega[wi, k + 1] - omega[wi, k])
-            a = float(_ls_amplitude(tau[i : i + 1], yw[i : i + 1], wq[i : i + 1], np.array([w_peak]))[0])
-            x = w_peak * h_loc[i]
-            consider(_Peak(w_peak, a, a * sine_error(method, x), h_loc[i], bool(uniform[i]), tw[i, 0], tw[i, -1]))
+    # detected content, strongest first: each window's strongest peak is refined (a parabola in log amplitude),
+    # fitted by least squares with the trend and subtracted, and the window scanned again (prewhitening), so that
+    # the leakage of a strong resolved component (the sidelobes of uneven steps) is never taken for content
+    strongest: dict[int, _Peak] = {}
+    active = np.arange(tau.shape[0])
+    for _ in range(MAX_COMPONENTS):
+        if active.size == 0:
+            break
+        omega, amp = _spectrum(tau[active], wq[active] * resid[active], span[active], uniform[active], width)
+        amp = amp / sw[active, None]
+        band = (omega >= 4.0 * np.pi / span[active, None]) & (omega <= np.pi / h_med[active, None])
+        amp = np.where(band, amp, 0.0)
+        pred = amp * sine_error(method, omega * h_loc[active, None])
+        keep = pred.max(axis=1) > 0.5 * allowed  # something left that could matter (a bin's amplitude is a bit low)
+        active, omega, amp = active[keep], omega[keep], amp[keep]
+        if active.size == 0:
+            break
+        k = np.clip(np.argmax(amp, axis=1), 1, amp.shape[1] - 2)
+        r = np.arange(active.size)
+        la, lb, lc = (np.log(np.maximum(amp[r, k + d], 1e-300)) for d in (-1, 0, 1))
+        den = la - 2.0 * lb + lc
+        shift = np.where(den < 0, np.clip(0.5 * (la - lc) / np.where(den < 0, den, -1.0), -0.5, 0.5), 0.0)
+        w_peak = omega[r, k] + shift * (omega[r, k + 1] - omega[r, k])
+        wave = np.stack([np.cos(w_peak[:, None] * tau[active]), np.sin(w_peak[:, None] * tau[active])], axis=-1)
+        X = np.concatenate([_trend(tau[active]), wave], axis=-1)
+        coef = _fit(X, resid[active], wq[active])
+        resid[active] -= np.einsum("wkj,wj->wk", X, coef)
+        a = np.hypot(coef[:, 4], coef[:, 5])
+        x = w_peak * h_loc[active]
+        for n, i in enumerate(active):
+            peak = _Peak(
+                float(w_peak[n]), float(a[n]), float(a[n] * sine_error(method, x[n])), float(h_loc[i]),
+                bool(uniform[i]), float(tw[i, 0]), float(tw[i, -1]),
+            )  # fmt: skip
+            # per window the strongest unresolved component: on uneven steps an alias may fit a coarse stretch as
+            # well as the true frequency, but not the finer samples around it, so it comes out weaker
+            if peak.predicted > allowed and (i not in strongest or peak.amplitude > strongest[i].amplitude):
+                strongest[i] = peak
+    for peak in strongest.values():
+        consider(peak)
     return worst
 
 
