@@ -48,6 +48,8 @@ MIN_WINDOW, MAX_WINDOW = 32, 512
 OVERSAMPLE = 4
 #: components extracted per window (strongest first) before what is left counts as resolved
 MAX_COMPONENTS = 6
+#: samples analysed at once (windows times their width): bounds the memory of the spectra, whatever the export's size
+WINDOW_CHUNK = 100_000
 #: a scan holds at most this many complex numbers at once (memory bound of the windowed transforms)
 SCAN_CHUNK = 2_000_000
 
@@ -320,11 +322,12 @@ def unresolved(
 ) -> _Peak | None:
     """The component of ``y`` the interpolant cannot resolve within ``allowed`` (the worst one), or None.
 
-    Local spectra of windows of samples (Hann-weighted, trapezoid-weighted for uneven steps, linearly detrended)
-    around the intervals holding grid times (``needed``, per interval); each spectral peak, refined by a parabola in
-    log amplitude and a least-squares sine fit, predicts the error ``A sine_error(omega h)`` with h the largest
-    step holding a grid time in the window. An expected frequency is fitted directly; beyond the window's Nyquist
-    limit (``omega h >= pi``) it cannot be detected and is unresolved whenever a full-scale component would be.
+    Local spectra of windows of samples (Hann-weighted, trapezoid-weighted for uneven steps, a cubic trend removed)
+    around the intervals holding grid times (``needed``, per interval); each window's components, strongest first
+    (refined by a parabola in log amplitude, fitted by least squares and removed before the next scan), predict the
+    error ``A sine_error(omega h)`` with h the largest step holding a grid time in the window. An expected frequency
+    is fitted directly; beyond the window's Nyquist limit (``omega h >= pi``) it cannot be detected and is
+    unresolved whenever a full-scale component would be.
     """
     if not needed.any() or allowed <= 0.0 or not (scale > 0.0):
         return None
@@ -332,6 +335,34 @@ def unresolved(
     width = int(np.clip(math.ceil(WINDOW_PERIODS * 2.0 * math.pi / max(x_full, 1e-9)), MIN_WINDOW, MAX_WINDOW))
     width = min(width, t.size)
     starts = _window_starts(t.size, width, needed)
+    worst: _Peak | None = None
+    rank: tuple[bool, float, float] = (False, 0.0, 0.0)
+    per_chunk = max(1, WINDOW_CHUNK // width)  # windows analysed at once: memory bounded whatever the export's size
+    for c0 in range(0, starts.size, per_chunk):
+        peak = _unresolved_in(t, y, needed, starts[c0 : c0 + per_chunk], width, method, allowed, scale, expected_radps)
+        if peak is not None and _rank(peak) > rank:
+            worst, rank = peak, _rank(peak)
+    return worst
+
+
+def _rank(peak: _Peak) -> tuple[bool, float, float]:
+    """Which unresolved component to report: an undetectable expected one first, then the strongest (its frequency
+    is the best estimated: a window that holds a coarse stretch only at its edge sees it in few cycles)."""
+    return (peak.beyond_nyquist, 0.0 if peak.beyond_nyquist else peak.amplitude, peak.predicted)
+
+
+def _unresolved_in(
+    t: np.ndarray,
+    y: np.ndarray,
+    needed: np.ndarray,
+    starts: np.ndarray,
+    width: int,
+    method: str,
+    allowed: float,
+    scale: float,
+    expected_radps: Sequence[float],
+) -> _Peak | None:
+    """:func:`unresolved` for the windows that start at ``starts``."""
     idx = starts[:, None] + np.arange(width)[None, :]
     tw, yw = t[idx], y[idx]
     dt = np.diff(tw, axis=1)
@@ -353,14 +384,9 @@ def unresolved(
     worst: _Peak | None = None
 
     def consider(peak: _Peak) -> None:
-        """Keep the component to report: an undetectable expected one first, then the strongest (its frequency is
-        the best estimated: a window that holds a coarse stretch only at its edge sees it in few cycles)."""
         nonlocal worst
-        rank = (peak.beyond_nyquist, 0.0 if peak.beyond_nyquist else peak.amplitude, peak.predicted)
-        if peak.predicted > allowed and (worst is None or rank > worst_rank[0]):
-            worst, worst_rank[0] = peak, rank
-
-    worst_rank: list[tuple[bool, float, float]] = [(False, 0.0, 0.0)]
+        if peak.predicted > allowed and (worst is None or _rank(peak) > _rank(worst)):
+            worst = peak
 
     # expected frequencies: fitted at that frequency in every window
     for omega in expected_radps:

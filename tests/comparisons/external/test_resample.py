@@ -197,9 +197,10 @@ def _scenario_like(f, df, h: float, hermite: bool, grid: np.ndarray, **kw):
 @pytest.mark.parametrize("fraction", [0.2, 0.5, 0.95])
 def test_error_estimate_tracks_the_true_error_on_smooth_signals(name, hermite, fraction):
     """On smooth signals, at steps the criterion accepts (a fraction 0.2 .. 0.95 of the largest accepted step of
-    their fastest component), the estimate is the true max error on the grid within 10 % (PCHIP vs not-a-knot
-    spline: the spline's error is O(x^2) of PCHIP's, at most ~8 % at the accepted x; Hermite vs quintic: O(x^2)
-    too). Grid 0.5 s, samples offset from it."""
+    their fastest component, tips' 1 % allowance), the estimate is the true max error on the grid within 2 % for
+    PCHIP (vs the not-a-knot spline, whose error is O(x^2) of PCHIP's: measured <= 0.3 %) and 15 % for cubic
+    Hermite (vs the quintic, whose error relative to Hermite's also grows as x^2: measured 9 % at 0.95 of the
+    accepted x = 1.4, i.e. 4.7 samples per period). Grid 0.5 s (20 s for the slow signals), samples offset from it."""
     slow = name == "slow_sines"
     f, df = SIGNALS["sines" if slow else name]
     if slow:  # the same sum 100 times slower on a 20 s grid: the scenario's kind of export
@@ -213,7 +214,7 @@ def test_error_estimate_tracks_the_true_error_on_smooth_signals(name, hermite, f
     true = np.max(np.abs(r.values["c"] - f(grid)))
     assert r.method["c"] == method
     assert true > 1e-9  # far above round-off: the ratio is about interpolation
-    assert r.error_estimate["c"] == pytest.approx(true, rel=0.10)
+    assert r.error_estimate["c"] == pytest.approx(true, rel=0.15 if hermite else 0.02)
 
 
 def test_error_estimate_bounds_pchip_at_the_kink_of_a_ramp_then_hold():
@@ -548,3 +549,19 @@ def test_epoch_refusals(epoch, system, message):
     leap second, an unknown time system, a number for an epoch: refused naming the row."""
     with pytest.raises(ResamplingError, match=message):
         epochs_to_seconds([epoch], "2016-01-01T00:00:00", time_system=system)
+
+
+def test_windows_analysed_in_chunks_give_the_same_verdict(monkeypatch):
+    """The windows are analysed a chunk at a time (memory bounded whatever the export's size): one window per chunk
+    finds the same unresolved component, with the same message, as all at once."""
+    import comparisons.external.resample as rs
+
+    t = np.arange(-0.7, 3000.0, 2.0)
+    grid = np.arange(0.0, 2990.0001, 20.0)
+    y = 0.05 * np.sin(0.65 * t) * np.exp(-t / 2000.0)
+    with pytest.raises(ResamplingError) as whole:
+        resample(t, {"boom1_tip_v_m": y}, grid)
+    monkeypatch.setattr(rs, "WINDOW_CHUNK", 1)
+    with pytest.raises(ResamplingError) as chunked:
+        resample(t, {"boom1_tip_v_m": y}, grid)
+    assert str(chunked.value) == str(whole.value)
