@@ -36,7 +36,7 @@ HERMITE = "cubic Hermite"  # values and the derivative given (scipy CubicHermite
 PCHIP = "PCHIP"  # values only (scipy PchipInterpolator)
 #: fewest samples an interpolated export may have: the not-a-knot spline of the error estimate is a true cubic
 MIN_SAMPLES = 4
-#: the share of a check's default limit resampling may take (docs/external/resampling.md, "Tolerances")
+#: the share of a check's default limit resampling may take (docs/external/resampling.md, "What may be spent")
 BUDGET_SHARE = 0.1
 #: the weight of the fourth difference in PCHIP's error estimate: a slope kink's PCHIP error is at most 1/3 of the
 #: largest |fourth difference| around it, whatever the kink's position (derived in the doc); 1/2 leaves a margin 1.5
@@ -498,6 +498,9 @@ def resample(
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0 for v in ws):
             raise ResamplingError(f"{_prefix(where)}{name}: expected frequencies are positive rad/s, got {quote(w)}")
         expected[name] = [float(v) for v in ws]
+    for name, a in allowed.items():
+        if isinstance(a, bool) or not isinstance(a, (int, float)) or not (math.isfinite(a) and a > 0):
+            raise ResamplingError(f"{_prefix(where)}{name}: the allowed error is a positive number, got {quote(a)}")
     tol = grid_tolerance_s(grid)
     if n == grid.size and bool(np.all(np.abs(t - grid) <= tol)):
         return Resampled({c: v.copy() for c, v in cols.items()}, dict.fromkeys(cols, 0.0), dict.fromkeys(cols, ON_GRID))

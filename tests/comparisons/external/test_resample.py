@@ -389,7 +389,7 @@ def test_within_the_tolerance_the_ends_are_not_extrapolation():
 
 def test_refusals_of_channels():
     """A NaN in a channel or its derivative (the channel, row and time), too few samples for a cubic, a channel of
-    the wrong length, a derivative of no channel, an expected frequency that is not positive."""
+    the wrong length, a derivative of no channel, an expected frequency or an allowance that is not positive."""
     y = np.sin(0.01 * T)
     y[12] = np.nan
     _refused(r"boom1_tip_v_m: row 13 \(t = 11\.5 s\) is nan", T, {"boom1_tip_v_m": y}, GRID)
@@ -403,6 +403,8 @@ def test_refusals_of_channels():
     _refused("yaw_rad: a derivative, frequency or allowance of no channel", T, {"pitch_rad": T}, GRID,
              derivatives={"yaw_rad": T})  # fmt: skip
     _refused("expected frequencies are positive rad/s", T, {"pitch_rad": T}, GRID, expected_radps={"pitch_rad": -1.0})
+    _refused("pitch_rad: the allowed error is a positive number, got 0.0", T, {"pitch_rad": T}, GRID,
+             allowed={"pitch_rad": 0.0})  # fmt: skip
 
 
 def test_coarse_sampling_is_refused_by_name():
