@@ -41,14 +41,15 @@ def regular_file(path: Path, what: str, max_bytes: int | None = None) -> os.stat
     return files.regular_file(path, what, max_bytes, error=InputError)
 
 
-#: the most rows read from another tool's export, whatever the scenario's grid: a 0.01 s log of 20 000 s (an export
-#: is resampled onto the grid, so its rows need not be the grid's; only its mapped columns, ~30, are loaded: < 0.5 GB)
+#: an export is resampled onto the grid, so its rows need not be the grid's: it may have this many rows per grid time
+#: (a 0.02 s log for a 20 s grid) and at most MAX_EXPORT_ROWS (only its mapped columns, ~30, are loaded: < 0.5 GB)
+EXPORT_ROWS_PER_GRID_TIME = 1000
 MAX_EXPORT_ROWS = 2_000_000
 
 
 def export_row_limit(n_grid: int) -> int:
     """The most rows read from another tool's export for a scenario whose output grid has ``n_grid`` times."""
-    return max(max_rows(n_grid), MAX_EXPORT_ROWS)
+    return max(max_rows(n_grid), min(MAX_EXPORT_ROWS, EXPORT_ROWS_PER_GRID_TIME * int(n_grid)))
 
 
 def max_rows(n_grid: int) -> int:

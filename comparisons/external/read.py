@@ -61,18 +61,19 @@ def _unwrap(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def _their_times(smap: ScenarioMap, raw: np.ndarray, metadata: dict[str, Any], path: Path) -> np.ndarray:
-    """Their time column as scenario time: ``t * unit + offset_s``; for a file of absolute epochs (its metadata
-    names the first one), the map's ``time.epoch`` (else that first epoch) is scenario t = 0."""
-    t = raw * smap.time.factor
+def _their_times(smap: ScenarioMap, raw: np.ndarray, metadata: dict[str, Any], where: str) -> np.ndarray:
+    """Their time column as scenario time: ``t * unit + offset_s``; for a file of absolute epochs (AEM: its times
+    are seconds since its first epoch, which its metadata names), the map's ``time.epoch`` is scenario t = 0."""
+    from comparisons.external.resample import epochs_to_seconds, scenario_times
+
+    offset = smap.time.offset_s
     first = metadata.get("first_epoch")
     if smap.time.epoch is not None:
         if first is None:
-            raise ColumnMapError(f"{path}: time.epoch is set, but the file's times are not epochs (no first epoch)")
-        from comparisons.external.resample import seconds_between
-
-        t = t + seconds_between(smap.time.epoch, first)
-    return t + smap.time.offset_s
+            raise ColumnMapError(f"{where}: time.epoch is set, but the file's times are not epochs (no first epoch)")
+        system = str(metadata.get("time_system") or "UTC").upper()
+        offset += float(epochs_to_seconds([first], smap.time.epoch, time_system=system, where=where)[0])
+    return scenario_times(raw, unit_factor=smap.time.factor, offset_s=offset, where=where)
 
 
 def _scenario_quantity(name: str, quantity: str, scenario: Scenario, t: np.ndarray) -> np.ndarray:
@@ -88,7 +89,7 @@ def expected_frequencies_radps(scenario: Scenario, channels: list[str]) -> dict[
     the boom has (1.8751^2 sqrt(EI / rho A) / L^2, the stiffer plane; a tip body only lowers it), every other
     channel the orbital rate or the hub's initial spin, whichever is higher."""
     beta1_sq = 1.875104068711961**2
-    slow = max(scenario.orbit.kepler.mean_motion_radps, float(np.linalg.norm(scenario.initial_omega_BN_B)))
+    slow = max(scenario.orbit.kepler.mean_motion_radps, float(np.linalg.norm(scenario.initial_omega_BN_B())))
     out: dict[str, float] = {}
     for c in channels:
         out[c] = slow
@@ -108,21 +109,29 @@ def read_external(path: Path, cmap: ColumnMap, scenario: Scenario) -> pd.DataFra
     import pandas as pd
 
     from comparisons.external.formats import read_table
-    from comparisons.external.resample import resample
+    from comparisons.external.resample import GRID_SAMPLES, ON_GRID, resample
 
     path = Path(path)
     smap = cmap.for_scenario(scenario)
     t_grid = scenario.times_s()
     required = schema.required_columns(len(scenario.booms))
+    roles = {smap.time.column: "t_s"}
+    if smap.attitude is not None:
+        roles.update(dict.fromkeys(smap.attitude.columns, "[attitude]"))
+    if smap.rates is not None:
+        roles.update(dict.fromkeys(smap.rates.columns, "[rates]"))
+    for name, src in smap.columns.items():
+        if src.column is not None:
+            roles.setdefault(src.column, name)
     try:
         table = read_table(path, wanted=smap.their_columns(), max_rows=export_row_limit(t_grid.size),
-                           delimiter=smap.delimiter, fmt=smap.fmt)  # fmt: skip
+                           delimiter=smap.delimiter, fmt=smap.fmt, n_grid=t_grid.size, roles=roles)  # fmt: skip
     except ColumnMapError:
         raise
     except InputError as exc:
         raise ColumnMapError(str(exc)) from None
     col = table.columns
-    t = _their_times(smap, col[smap.time.column], table.metadata, path)
+    t = _their_times(smap, col[smap.time.column], table.metadata, str(path))
     if not np.isfinite(t).all():
         k = int(np.argmax(~np.isfinite(t)))
         raise ColumnMapError(f"{path}: row {k + 1}: the time (column {quote(smap.time.column)}) is {t[k]}, not a time")
@@ -167,8 +176,9 @@ def read_external(path: Path, cmap: ColumnMap, scenario: Scenario) -> pd.DataFra
     settings = {"source_file": str(path), "column_map": cmap.path, "angle_convention": convention}
     df.attrs.update(schema.metadata(scenario, cmap.model, settings, 0.0))
     df.attrs["wall_time_s"] = math.nan
+    exact = (ON_GRID, GRID_SAMPLES)  # the export's own samples at the grid times: nothing interpolated
     resampled = {c: {"method": res.method[c], "error_estimate": res.error_estimate[c]}
-                 for c in res.values if res.method[c] != "on grid"}  # fmt: skip
+                 for c in res.values if res.method[c] not in exact}  # fmt: skip
     if resampled:
         df.attrs["resampling"] = resampled
     schema.validate(df, scenario)

@@ -335,11 +335,18 @@ def unresolved(
     width = int(np.clip(math.ceil(WINDOW_PERIODS * 2.0 * math.pi / max(x_full, 1e-9)), MIN_WINDOW, MAX_WINDOW))
     width = min(width, t.size)
     starts = _window_starts(t.size, width, needed)
+    # the samples' half range bounds a component's amplitude A from below by A cos(omega h / 2) (a crest lies within
+    # h / 2 of a sample): a fitted amplitude above half range / cos(omega h / 2) is a window too short to tell a slow
+    # component from the trend (a period many windows long), not content
+    finite = y[np.isfinite(y)]
+    bound = 0.5 * float(finite.max() - finite.min()) if finite.size else math.inf
     worst: _Peak | None = None
     rank: tuple[bool, float, float] = (False, 0.0, 0.0)
     per_chunk = max(1, WINDOW_CHUNK // width)  # windows analysed at once: memory bounded whatever the export's size
     for c0 in range(0, starts.size, per_chunk):
-        peak = _unresolved_in(t, y, needed, starts[c0 : c0 + per_chunk], width, method, allowed, scale, expected_radps)
+        peak = _unresolved_in(
+            t, y, needed, starts[c0 : c0 + per_chunk], width, method, allowed, scale, expected_radps, bound
+        )
         if peak is not None and _rank(peak) > rank:
             worst, rank = peak, _rank(peak)
     return worst
@@ -361,8 +368,10 @@ def _unresolved_in(
     allowed: float,
     scale: float,
     expected_radps: Sequence[float],
+    bound: float = math.inf,
 ) -> _Peak | None:
-    """:func:`unresolved` for the windows that start at ``starts``."""
+    """:func:`unresolved` for the windows that start at ``starts``; ``bound``: half the channel's range (a
+    component sampled at steps h has an amplitude of at most ``bound / cos(omega h / 2)``)."""
     idx = starts[:, None] + np.arange(width)[None, :]
     tw, yw = t[idx], y[idx]
     dt = np.diff(tw, axis=1)
@@ -391,7 +400,7 @@ def _unresolved_in(
     # expected frequencies: fitted at that frequency in every window
     for omega in expected_radps:
         x = omega * h_loc
-        amp = _ls_amplitude(tau, yw, wq, np.full(tau.shape[0], omega))
+        amp = np.minimum(_ls_amplitude(tau, yw, wq, np.full(tau.shape[0], omega)), _amplitude_cap(bound, x))
         for i in range(tau.shape[0]):
             if x[i] >= np.pi:  # undetectable: unresolved when a full-scale component would be
                 predicted, a, beyond = scale * sine_error(method, x[i]), math.nan, True
@@ -425,8 +434,8 @@ def _unresolved_in(
         X = np.concatenate([_trend(tau[active]), wave], axis=-1)
         coef = _fit(X, resid[active], wq[active])
         resid[active] -= np.einsum("wkj,wj->wk", X, coef)
-        a = np.hypot(coef[:, 4], coef[:, 5])
         x = w_peak * h_loc[active]
+        a = np.minimum(np.hypot(coef[:, 4], coef[:, 5]), _amplitude_cap(bound, x))
         for n, i in enumerate(active):
             peak = _Peak(
                 float(w_peak[n]), float(a[n]), float(a[n] * sine_error(method, x[n])), float(h_loc[i]),
@@ -439,6 +448,13 @@ def _unresolved_in(
     for peak in strongest.values():
         consider(peak)
     return worst
+
+
+def _amplitude_cap(half_range: float, x: np.ndarray) -> np.ndarray:
+    """The largest amplitude of a component at ``x = omega h`` in a channel of this half range (beyond x = pi no
+    cap: the component may fall between samples)."""
+    c = np.cos(np.minimum(np.asarray(x, dtype=float), np.pi) / 2.0)
+    return np.where(c > 1e-3, half_range / np.maximum(c, 1e-3), np.inf)
 
 
 def _coarse_message(name: str, peak: _Peak, method: str, allowed: float, scale: float, where: str) -> str:

@@ -16,7 +16,7 @@ import pytest
 import reference_model
 import scenarios
 from comparisons.cli import main
-from comparisons.external import ColumnMapError, parse_column_map, read_external
+from comparisons.external import parse_column_map, read_external
 from scenarios import trajectory
 
 NAME = "gg_pitch_impulse_fixed_rigid"
@@ -120,18 +120,31 @@ def test_bad_column_maps_are_named(exported, tmp_path, capsys, old, new, key):
     assert key in capsys.readouterr().err
 
 
-def test_an_external_file_off_the_grid_is_refused(exported, tmp_path):
-    """Rows that are not the scenario's output grid (here: every other row dropped) are refused with the row
-    count; no interpolation."""
+def test_an_external_file_off_the_grid_is_resampled_and_short_one_refused(exported, tmp_path):
+    """Rows that are not the scenario's output grid (every other row dropped, the last kept) are resampled onto it:
+    the pitch of this slow rigid libration (0.3 orbit on a 20 s grid, resampled from 40 s) comes back within the
+    estimate the trajectory records (PCHIP: the estimate bounds the error within 2 %, docs/external/resampling.md),
+    and that is far below the 5 % limit; a file that stops before the grid's end is refused (no extrapolation)."""
     import tomllib
 
     import pandas as pd
 
-    sc, _, root = exported
+    from comparisons.core.errors import InputError
+
+    sc, df, root = exported
     theirs = pd.read_csv(root / "theirs" / f"{NAME}.csv")
-    theirs.iloc[::2].to_csv(tmp_path / "sparse.csv", index=False)
-    with pytest.raises(ColumnMapError, match="output grid"):
-        read_external(tmp_path / "sparse.csv", parse_column_map(tomllib.loads(MAP)), sc)
+    keep = np.zeros(len(theirs), dtype=bool)
+    keep[::2] = True
+    keep[-1] = True
+    theirs[keep].to_csv(tmp_path / "sparse.csv", index=False)
+    got = read_external(tmp_path / "sparse.csv", parse_column_map(tomllib.loads(MAP)), sc)
+    err = np.abs(got.pitch_rad - df.pitch_rad).max()
+    info = got.attrs["resampling"]["pitch_rad"]
+    assert 0.0 < err <= 1.02 * info["error_estimate"] and err < 1e-3 * np.abs(df.pitch_rad).max()
+    assert info["method"] and "t_s" not in got.attrs["resampling"]
+    theirs.iloc[:-3].to_csv(tmp_path / "short.csv", index=False)
+    with pytest.raises(InputError, match="would extrapolate past the export's end"):
+        read_external(tmp_path / "short.csv", parse_column_map(tomllib.loads(MAP)), sc)
 
 
 def test_certify_a_folder_of_external_trajectories(exported, tmp_path):

@@ -491,13 +491,13 @@ PROBES: list[Probe] = [
           "loaded whole (20 M rows: more than 10 GB)"),
     Probe("external-parquet-rows", S3, "`xval compare REF theirs.parquet --map-b map.toml`, 100 000 rows", "cli",
           compare_csv(lambda df: df.loc[np.arange(100_000) % len(df)].reset_index(drop=True), ".parquet"), 2,
-          "100000 rows and 17 columns, more than a trajectory", "loaded whole"),
-    Probe("csv-rows", S3, "`xval compare REF theirs.csv --map-b map.toml`, 5000 rows (a short grid of 11)", "cli",
-          compare_csv(lambda df: df.loc[np.arange(5000) % len(df)].reset_index(drop=True)), 2,
-          "more than 1022 rows, the scenario's output grid has 11 times", "read whole before being refused"),
-    Probe("csv-bytes", S3, "the same, a 6 MB CSV (one cell of 6 MB) for the 11-time grid", "cli",
-          compare_csv(lambda df: _row(df, 0, "pitch", "7" * 6_000_000)), 2,
-          "a trajectory file may have (a CSV of the scenario's 11-time grid: at most 1022 rows)",
+          "100000 rows and 17 columns, more than", "loaded whole"),
+    Probe("csv-rows", S3, "`xval compare REF theirs.csv --map-b map.toml`, 50 000 rows (a short grid of 11)", "cli",
+          compare_csv(lambda df: df.loc[np.arange(50_000) % len(df)].reset_index(drop=True)), 2,
+          "more than 11000 rows", "read whole before being refused"),
+    Probe("csv-bytes", S3, "the same, a 60 MB CSV (one cell of 60 MB) for the 11-time grid", "cli",
+          compare_csv(lambda df: _row(df, 0, "pitch", "7" * 60_000_000)), 2,
+          "a trajectory file may have (a CSV of the scenario's 11-time grid: at most 11000 rows)",
           "read whole; a 1 GB cell gave a 1 GB message"),
     Probe("csv-long-cell", S3, "the same, a 100 kB text cell in a number column", "cli",
           compare_csv(lambda df: _row(df, 0, "pitch", "x" * 100_000)), 2, "row 1: 'xxxxxxxx",
@@ -843,7 +843,7 @@ def _stable(text: str, tmp_path: Path) -> str:
         (r"\(tags: [^)]*\)?", "(tags: TAGS)"),
         (r"model names \([^)]*\)", "model names (MODELS)"),
         (r"fingerprint [0-9a-f]{12} -> [0-9a-f]{12}", "fingerprint F0 -> F1"),
-        (r"'/[^']*'", "'PATH'"),
+        (r"'(?:/|TMP/)[^']*'", "'PATH'"),  # a quoted path, whether the temporary root was replaced or not
     ):
         line = re.sub(pattern, stand_in, line)
     return line if len(line) <= 200 else line[:197] + "..."

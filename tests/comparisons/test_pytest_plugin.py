@@ -267,7 +267,7 @@ def test_unused_the_plugin_costs_nothing(pytester, monkeypatch):
     monkeypatch.setenv("PYTHONPATH", str(ROOT))
     result = pytester.runpytest_subprocess(*PLUGIN, "-p", "no:cacheprovider")
     result.assert_outcomes(passed=1)
-    assert "xval" not in result.stdout.str()
+    assert "xval conformance" not in result.stdout.str()  # no summary section (the header may list the plugin)
     assert not (pytester.path / ".xval").exists()
     with open(ROOT / "pyproject.toml", "rb") as fh:
         declared = tomllib.load(fh)["project"]["entry-points"]["pytest11"]

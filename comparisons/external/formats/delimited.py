@@ -2,7 +2,7 @@
 the read is bounded before it happens (a byte cap from the row cap, the header alone first, a row cap).
 
 Named ``delimited`` so as not to shadow the standard library's ``csv``. The behaviour and messages are those of the
-former ``comparisons.external.tables`` (``tests/comparisons/test_external.py``, ``test_hostile_inputs.py``).
+former ``comparisons.external.tables`` (removed) (``tests/comparisons/test_external.py``, ``test_hostile_inputs.py``).
 """
 
 from __future__ import annotations

@@ -32,26 +32,14 @@ def read(path: Path, wanted=None, rows: int = 1000, **kw):
 
 
 # --------------------------------------------------------------------------- CSV and Parquet: as before
-def _old_and_new(path: Path, cmap_columns: dict[str, str], wanted: list[str], n_grid: int, delimiter: str = ","):
-    """The message of the former reader (``comparisons.external.tables``, kept as the oracle) and of the new one."""
-    from comparisons.external import parse_column_map
-    from comparisons.external.tables import numbers
-    from comparisons.external.tables import read_table as old_read
-
-    cmap = parse_column_map({"model": "x", "delimiter": delimiter, "columns": cmap_columns})
-    old = new = None
+def _message(path: Path, wanted: list[str], n_grid: int, delimiter: str = ",") -> str | None:
+    """The reader's refusal of ``path`` (None: read), with the roles a map of t_s = time, pitch_rad = pitch gives."""
     try:
-        raw = old_read(path, cmap, wanted, n_grid)
-        for c in wanted:
-            numbers(raw, c, path)
-    except ValueError as exc:
-        old = str(exc)
-    roles = {v.column: k for k, v in reversed(cmap.columns.items())}
-    try:
-        read_table(path, wanted=wanted, max_rows=max_rows(n_grid), delimiter=delimiter, n_grid=n_grid, roles=roles)
+        read_table(path, wanted=wanted, max_rows=max_rows(n_grid), delimiter=delimiter, n_grid=n_grid,
+                   roles={"time": "t_s", "pitch": "pitch_rad"})  # fmt: skip
     except FormatError as exc:
-        new = str(exc)
-    return old, new
+        return str(exc).replace(str(path), "PATH")
+    return None
 
 
 CSV_CASES = {
@@ -65,15 +53,27 @@ CSV_CASES = {
 }
 
 
+#: the former reader's messages (comparisons.external.tables, before the formats package), character for character
+CSV_MESSAGES = {
+    "duplicate": "PATH: the column 'pitch' appears twice: which one is meant is not clear",
+    "absent": "PATH: no column 'pitch' (mapped to pitch_rad); it has 'time', 'roll'",
+    "text cell": "PATH: column 'pitch', row 2: 'abc' is not a number",
+    "nan text": None,
+    "too many rows": "PATH: more than 1010 rows, the scenario's output grid has 5 times: not a trajectory of it",
+    "too large": "PATH: 6000014 bytes, more than the 5185536 a trajectory file may have (a CSV of the scenario's "
+    "5-time grid: at most 1010 rows)",
+    "fine": None,
+}
+
+
 @pytest.mark.parametrize("case", list(CSV_CASES))
 def test_csv_reads_and_refuses_as_the_former_reader(tmp_path, case):
     """Moved, not changed: for each CSV (fine, or refused for a repeated name, an absent column, a text cell, too
-    many rows, too many bytes) the new reader's message is the former reader's, character for character."""
+    many rows, too many bytes) the reader's message is the former reader's (pinned when it was compared with it
+    character for character, before that reader was removed)."""
     path = tmp_path / "theirs.csv"
     path.write_text(CSV_CASES[case])
-    old, new = _old_and_new(path, {"t_s": "time", "pitch_rad": "pitch"}, ["time", "pitch"], n_grid=5)
-    assert old == new
-    assert (old is None) == (case in ("fine", "nan text"))
+    assert _message(path, ["time", "pitch"], n_grid=5) == CSV_MESSAGES[case]
 
 
 def test_csv_values_and_semicolon_delimiter(tmp_path):
@@ -99,12 +99,12 @@ def test_parquet_as_the_former_reader(tmp_path):
     np.testing.assert_array_equal(read(good, ["pitch"]).columns["pitch"], VALUES[:, 0])
     long = tmp_path / "long.parquet"
     pd.DataFrame({"time": np.arange(1100.0), "pitch": 0.0}).to_parquet(long, index=False)
-    old, new = _old_and_new(long, {"t_s": "time", "pitch_rad": "pitch"}, ["time", "pitch"], n_grid=10)
-    assert old == new and "1100 rows and 2 columns, more than a trajectory of the scenario's 10-time grid" in new
+    new = _message(long, ["time", "pitch"], n_grid=10)
+    assert "1100 rows and 2 columns, more than a trajectory of the scenario's 10-time grid" in new
     lists = tmp_path / "l.parquet"
     pd.DataFrame({"time": [0.0, 1.0], "pitch": [[1.0], [2.0]]}).to_parquet(lists, index=False)
-    old, new = _old_and_new(lists, {"t_s": "time", "pitch_rad": "pitch"}, ["time", "pitch"], n_grid=10)
-    assert old == new and "column 'pitch', row 1: array([1.]) is not a number" in new
+    new = _message(lists, ["time", "pitch"], n_grid=10)
+    assert "column 'pitch', row 1: array([1.]) is not a number" in new
 
 
 # --------------------------------------------------------------------------- MATLAB v5/v7 (scipy.io.savemat)

@@ -231,15 +231,19 @@ def test_inertia_against_a_point_mass_cloud():
 
 
 def test_the_certify_suite_is_what_both_tools_represent():
-    """``examples/outside_tools/suite.toml`` (the suite the exports certify against) names the two rigid fixed-boom
-    cases, and each needs only capabilities both scripts (and so both maps) declare."""
+    """``examples/outside_tools/suite.toml`` (the suite the exports certify against) starts with the two rigid
+    fixed-boom paper cases; each scenario needs only capabilities both scripts (and so both maps) declare, and
+    together they need every one of them (so a certificate can say CONFORMS, not "on what was tested")."""
     from scenarios.suites import suite_from_path
 
     entries = suite_from_path(TOOLS / "suite.toml")
-    assert [e.name for e in entries] == [PITCH, ROLL]
+    assert [e.name for e in entries][:2] == [PITCH, ROLL]
+    needed: set[str] = set()
     for e in entries:
         need = required_capabilities(scenarios.load(e.name, e.overrides))
         assert need <= _module(BASILISK_SCRIPT).CAPABILITIES and need <= _module(SCIPY_SCRIPT).CAPABILITIES
+        needed |= need
+    assert needed == _module(BASILISK_SCRIPT).CAPABILITIES == _module(SCIPY_SCRIPT).CAPABILITIES
 
 
 @pytest.mark.parametrize("script", [BASILISK_SCRIPT, SCIPY_SCRIPT], ids=["basilisk", "scipy"])
@@ -463,11 +467,35 @@ def test_the_two_tools_agree_on_every_declared_capability(tmp_path):
     assert max(_agreement(sc, bsk, sp)) < 3e-9
 
 
-@pytest.mark.xfail(strict=True, reason="needs the map extensions of issue 23 ([time], [attitude], [rates], scenario)")
 @pytest.mark.parametrize("tool", ["basilisk", "scipy"])
-def test_the_suite_reads_the_draft_maps(tool):
-    """The suite's column-map reader does not accept the draft yet; when it does this xfail turns into a failure
-    (strict), the reminder to replace it by ``xval certify ... --trajectories`` on these exports."""
-    from comparisons.external import load_column_map
+def test_each_export_certifies_on_the_outside_tools_suite(tool, tmp_path):
+    """End to end, as the doc shows: each tool run on every scenario of ``examples/outside_tools/suite.toml`` at the
+    library durations (Basilisk at its own 1 s step, the scipy code at its own variable steps), its files certified
+    with ``xval certify NAME --trajectories FOLDER --map MAP --suites SUITE``: CONFORMS (exit 0), every declared
+    capability exercised, every scenario passing its own criteria; the scipy export resampled onto the grid (its
+    rows are not the grid's) with the estimate in the evidence, Basilisk's taken at the grid times exactly (its
+    1 s rows contain the grid)."""
+    import json
+    import tomllib
 
-    load_column_map(MAPS[tool])
+    from comparisons.cli import main
+
+    if tool == "basilisk":
+        pytest.importorskip("Basilisk")
+    script = _module(BASILISK_SCRIPT if tool == "basilisk" else SCIPY_SCRIPT)
+    suite = TOOLS / "suite.toml"
+    entries = tomllib.loads(suite.read_text())["scenarios"]
+    for entry in entries:
+        name, sets = (entry, ()) if isinstance(entry, str) else (entry["name"], tuple(entry.get("set", ())))
+        script.run(name, tmp_path / "exports", overrides=sets)
+    model = tomllib.loads(MAPS[tool].read_text())["model"]
+    out = tmp_path / "certify"
+    rc = main(["certify", model, "--trajectories", str(tmp_path / "exports"), "--map", str(MAPS[tool]),
+               "--suites", str(suite), "--out", str(out), "--quiet", "--no-plots"])  # fmt: skip
+    doc = json.loads((out / "conformance.json").read_text())
+    assert rc == 0 and doc["outcome"] == "CONFORMS", doc["outcome"]
+    assert {r["name"]: r["verdict"] for r in doc["results"]} == dict.fromkeys(
+        [e if isinstance(e, str) else e["name"] for e in entries], "pass"
+    )
+    report = (out / "suite" / "report.md").read_text()
+    assert ("resampled onto the grid" in report) == (tool == "scipy")
