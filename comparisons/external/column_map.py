@@ -310,14 +310,12 @@ def _time(table: Any, legacy: Source | None, where: str) -> TimeSpec:
     offset = _number(table["offset_s"], f"{where}time.offset_s") if "offset_s" in table else 0.0
     epoch = table.get("epoch")
     if epoch is not None:
-        from datetime import datetime
+        from comparisons.external.times import TimeError, parse_epoch
 
         try:
-            datetime.fromisoformat(str(epoch).replace("Z", "+00:00"))
-        except ValueError:
-            raise ColumnMapError(
-                f"{where}time.epoch: an ISO 8601 epoch (2026-12-24T00:00:00Z), got {quote(epoch)}"
-            ) from None
+            parse_epoch(epoch, f"{where}time.epoch", "UTC")
+        except TimeError as exc:
+            raise ColumnMapError(str(exc)) from None
     return TimeSpec(column, UNITS[unit][1], offset, None if epoch is None else str(epoch))
 
 

@@ -64,14 +64,14 @@ def _unwrap(x: np.ndarray) -> np.ndarray:
 def _their_times(smap: ScenarioMap, raw: np.ndarray, metadata: dict[str, Any], where: str) -> np.ndarray:
     """Their time column as scenario time: ``t * unit + offset_s``; for a file of absolute epochs (AEM: its times
     are seconds since its first epoch, which its metadata names), the map's ``time.epoch`` is scenario t = 0."""
-    from comparisons.external.resample import epochs_to_seconds, scenario_times
+    from comparisons.external.times import epochs_to_seconds, scenario_times, uniform_or_utc
 
     offset = smap.time.offset_s
     first = metadata.get("first_epoch")
     if smap.time.epoch is not None:
         if first is None:
             raise ColumnMapError(f"{where}: time.epoch is set, but the file's times are not epochs (no first epoch)")
-        system = str(metadata.get("time_system") or "UTC").upper()
+        system = uniform_or_utc(str(metadata.get("time_system") or "UTC"))
         offset += float(epochs_to_seconds([first], smap.time.epoch, time_system=system, where=where)[0])
     return scenario_times(raw, unit_factor=smap.time.factor, offset_s=offset, where=where)
 

@@ -19,7 +19,6 @@ converts (``unit = "deg"``). The attitude is not converted: the metadata says wh
 
 from __future__ import annotations
 
-import datetime as dt
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -113,50 +112,27 @@ class Layout:
 
 
 # --------------------------------------------------------------------------- time
-def epoch_seconds(text: str, time_system: str, where: str) -> tuple[int, float, str]:
-    """An epoch as (whole seconds of its day count, seconds of the minute, ISO calendar form); a relative epoch (a
-    plain number of seconds, for MET, MRT or SCLK) as (0, seconds, text). Leap seconds: refused (an elapsed time
-    across one needs a leap second table)."""
-    m = _CALENDAR.fullmatch(text)
-    o = None if m else _ORDINAL.fullmatch(text)
-    if m is None and o is None:
-        if _NUMBER.fullmatch(text):
-            return 0, float(text), text
-        raise FormatError(f"{where}: {quote(text)} is not an epoch (YYYY-MM-DDThh:mm:ss[.d], YYYY-DDDThh:mm:ss[.d])")
-    try:
-        if m:
-            y, mo, d, h, mi, s = m.groups()
-            day = dt.date(int(y), int(mo), int(d))
-        else:
-            y, doy, h, mi, s = o.groups()
-            day = dt.date(int(y), 1, 1) + dt.timedelta(days=int(doy) - 1)
-            if day.year != int(y) or int(doy) < 1:
-                raise ValueError(f"day of year {doy} of {y}")
-    except ValueError as exc:
-        raise FormatError(f"{where}: {quote(text)} is not a date ({exc})") from None
-    sec = float(s)
-    if int(h) > 23 or int(mi) > 59 or sec >= 61.0 or (sec >= 60.0 and time_system != "UTC"):
-        raise FormatError(f"{where}: {quote(text)} is not a time of day")
-    if sec >= 60.0:
-        raise FormatError(
-            f"{where}: {quote(text)} is a leap second: the elapsed times across it need a leap second table, which "
-            "this reader does not carry; write the file in TAI or TT, or split it at the leap second"
-        )
-    whole = day.toordinal() * 86400 + int(h) * 3600 + int(mi) * 60
-    iso = f"{day.isoformat()}T{int(h):02d}:{int(mi):02d}:{s}"
-    return whole, sec, iso
-
-
 def offsets(epochs: Sequence[tuple[str, str]], time_system: str) -> tuple[np.ndarray, str]:
-    """Seconds since the first of ``epochs`` ((text, where) pairs) and the first as an ISO string; calendar and
-    relative epochs not mixed."""
+    """Seconds since the first of ``epochs`` ((text, where) pairs) and the first in ISO calendar form; calendar and
+    relative epochs (a plain number of seconds, for MET, MRT or SCLK) not mixed. Calendar epochs are read and
+    differenced by ``comparisons.external.times`` (UTC's leap seconds counted; any other system as a uniform
+    scale), each refusal naming its line."""
+    from comparisons.external.times import TimeError, epochs_to_seconds, iso_calendar, parse_epoch, uniform_or_utc
+
     relative = [bool(_NUMBER.fullmatch(text)) for text, _ in epochs]
     if any(relative) and not all(relative):
         k = relative.index(not relative[0])
         raise FormatError(f"{epochs[k][1]}: calendar and relative epochs mixed in one message")
-    parsed = [epoch_seconds(text, time_system, where) for text, where in epochs]
-    w0, s0, iso0 = parsed[0]
-    return np.array([(w - w0) + (s - s0) for w, s, _ in parsed], dtype=np.float64), iso0
+    if relative[0]:
+        values = np.array([float(text) for text, _ in epochs], dtype=np.float64)
+        return values - values[0], epochs[0][0]
+    scale = uniform_or_utc(time_system)
+    try:
+        parsed = [parse_epoch(text, where, scale) for text, where in epochs]
+    except TimeError as exc:
+        raise FormatError(str(exc)) from None
+    texts = [text for text, _ in epochs]
+    return epochs_to_seconds(texts, texts[0], time_system=scale), iso_calendar(*parsed[0])
 
 
 def elapsed(epochs: Sequence[tuple[str, str]], time_system: str) -> tuple[np.ndarray, str]:

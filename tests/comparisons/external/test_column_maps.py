@@ -192,7 +192,7 @@ BAD = [
      r"scenarios\.spin_deploy_rigid\.model: unknown key"),
     ('time = { offset_s = -100.0 }', 'time = { offset_s = "soon" }',
      r"scenarios\.spin_deploy_rigid\.time\.offset_s: expected a number"),
-    ('column = "t"', 'column = "t"\nepoch = "yesterday"', r"time\.epoch: an ISO 8601 epoch"),
+    ('column = "t"', 'column = "t"\nepoch = "yesterday"', r"time\.epoch: 'yesterday' is not an epoch"),
     ('H_x_Nms = "hx"', 'H_x_Nms = "hx"\nboom1_tip_v_m = "tip{i}v"', r"'\{i\}' \(the boom number\) belongs in a"),
     ('roll_rad = "r"', 'roll_rad = "r"\n"boom*_t_s" = "x"', r"columns\.boom\*_t_s: not a column of the trajectory"),
     ('[columns]', '[attitude]\nrepresentation = "mrp"\ncolumns = ["a", "b", "c"]\nframe = "inertial"\nmatrix = '

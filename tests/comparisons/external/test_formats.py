@@ -538,7 +538,7 @@ def test_aem_kvn_v1_euler_angles_and_rates(tmp_path):
     assert (
         m["units"]["ANGLE_1"] == "deg"
         and m["units"]["RATE_1"] == "deg/s"
-        and m["first_epoch"].startswith("2003-03-03T12:00:00.500")
+        and m["first_epoch"] == "2003-03-03T12:00:00.5"
     )
 
 
@@ -613,8 +613,9 @@ def _line_of(text: str, needle: str) -> int:
 def test_aem_kvn_refusals_name_the_line(tmp_path):
     """Each malformation refused naming its line: an unknown keyword, a keyword of the other version, a data line
     with a value too few, a value that is text, an epoch not after the one before, a spin attitude and an unknown
-    attitude type, a missing QUATERNION_TYPE, a leap second, an epoch outside START..STOP, segments that disagree,
-    a file that ends inside its data, an over-long line, more data lines than the cap."""
+    attitude type, a missing QUATERNION_TYPE, second 60 of a day without a leap second, an epoch outside
+    START..STOP, segments that disagree, a file that ends inside its data, an over-long line, more data lines than
+    the cap."""
     base = aem_kvn_v1()
     epoch2 = _epoch(T0, SECONDS[1])
     cases = [
@@ -658,7 +659,7 @@ def test_aem_kvn_refusals_name_the_line(tmp_path):
         (
             base.replace(f"STOP_TIME            = {_epoch(T0, SECONDS[-1])}", "STOP_TIME = 1996-11-30T23:59:60.0"),
             "STOP_TIME",
-            "is a leap second: the elapsed times across it need a leap second table",
+            "second 60 exists only in UTC, at 23:59:60 of a day ending in a leap second",
         ),
         (
             base.replace(f"START_TIME           = {_epoch(T0, 0)}", f"START_TIME = {_epoch(T0, 1.0)}"),
