@@ -31,9 +31,8 @@ from comparisons.external.resample import (
     kink_guard,
     quintic_hermite,
     resample,
-    resolvable_x,
-    sine_error,
 )
+from comparisons.external.resolution import resolvable_x, sine_error
 
 #: an allowance no channel exceeds: the coarse-sampling criterion off, for the convergence studies past it
 UNLIMITED = 1e9
@@ -495,7 +494,7 @@ def test_evidence_says_how_a_channel_came_onto_the_grid():
 def test_windows_analysed_in_chunks_give_the_same_verdict(monkeypatch):
     """The windows are analysed a chunk at a time (memory bounded whatever the export's size): one window per chunk
     finds the same unresolved component, with the same message, as all at once."""
-    import comparisons.external.resample as rs
+    import comparisons.external.resolution as rs
 
     t = np.arange(-0.7, 3000.0, 2.0)
     grid = np.arange(0.0, 2990.0001, 20.0)
