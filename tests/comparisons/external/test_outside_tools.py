@@ -474,7 +474,8 @@ def test_each_export_certifies_on_the_outside_tools_suite(tool, tmp_path):
     with ``xval certify NAME --trajectories FOLDER --map MAP --suites SUITE``: CONFORMS (exit 0), every declared
     capability exercised, every scenario passing its own criteria; the scipy export resampled onto the grid (its
     rows are not the grid's) with the estimate in the evidence, Basilisk's taken at the grid times exactly (its
-    1 s rows contain the grid)."""
+    1 s rows contain the grid). The same files with the matrix declared transposed: DOES NOT CONFORM, every
+    scenario failing (the certification has power over the declaration)."""
     import json
     import tomllib
 
@@ -499,3 +500,11 @@ def test_each_export_certifies_on_the_outside_tools_suite(tool, tmp_path):
     )
     report = (out / "suite" / "report.md").read_text()
     assert ("resampled onto the grid" in report) == (tool == "scipy")
+    # the same files with the attitude's matrix declared the wrong way round: every scenario fails
+    wrong = tmp_path / "wrong.toml"
+    wrong.write_text(MAPS[tool].read_text().replace('matrix = "C_BR"', 'matrix = "C_RB"'))
+    rc = main(["certify", model, "--trajectories", str(tmp_path / "exports"), "--map", str(wrong),
+               "--suites", str(suite), "--out", str(tmp_path / "wrong"), "--quiet", "--no-plots"])  # fmt: skip
+    doc = json.loads((tmp_path / "wrong" / "conformance.json").read_text())
+    assert rc == 1 and doc["outcome"] == "DOES NOT CONFORM"
+    assert {r["verdict"] for r in doc["results"]} == {"fail"}
