@@ -8,7 +8,10 @@ run, the ratio, and the machine).
 The benchmarks (each also usable alone): ``bench_reference_methods.py`` (the reference model's compiled Radau IIA
 against LSODA), ``bench_reference_kernel.py`` (the reference model's right-hand side and runs against its previous
 implementation), ``bench_exudyn.py`` (the Exudyn model against its previous implementation and against the
-reference model), ``bench_validate.py`` (a suite serially and on Dask). ``tests/repo/test_readme.py`` holds the README's
+reference model), ``bench_validate.py`` (a suite serially and on Dask), ``bench_scaling.py`` (each model's cost
+against its work: booms, modes, elements, links, with fitted exponents), ``bench_sweep.py`` (a sweep's throughput
+serially, on 1 and 2 local workers and through an external scheduler). ``--only KEY ...`` runs some of them and keeps
+the others' stored results. ``tests/repo/test_readme.py`` holds the README's
 table to :func:`render` of the stored results.
 """
 
@@ -33,6 +36,8 @@ RUNS = {
     "reference_kernel": ["bench_reference_kernel.py", "--json", "--repeat", "2"],
     "exudyn": ["bench_exudyn.py", "--json", "--repeat", "1"],
     "validate": ["bench_validate.py", "--json", "--suite", "quick", "--workers", "2"],
+    "scaling": ["bench_scaling.py", "--json"],
+    "sweep": ["bench_sweep.py", "--json"],
 }  # fmt: skip
 
 
@@ -42,9 +47,11 @@ def _last_json(stdout: str) -> dict:
     return json.loads(stdout[start + 1 if start >= 0 else 0 :])
 
 
-def run_all(log=print) -> dict:
+def run_all(keys: list[str] | None = None, log=print) -> dict:
     out = {}
     for key, argv in RUNS.items():
+        if keys and key not in keys:
+            continue
         log(f"running {' '.join(argv)} ...")
         proc = subprocess.run([sys.executable, str(HERE / argv[0]), *argv[1:]], capture_output=True, text=True)
         if proc.returncode != 0:
@@ -120,6 +127,26 @@ def render(results: dict) -> str:
         f"judgements {'identical' if v['identical_judgements'] else 'DIFFERENT'}) | Dask, {v['workers']} workers: "
         f"{v['dask_s']:.1f} s | serial: {v['serial_s']:.1f} s | speed-up {v['speedup']:.2f}x |"
     )
+    if "scaling" in results:
+        sc = results["scaling"]
+        machines.append(sc["machine"])
+        for ser in sc["series"]:
+            cells = ", ".join(f"{n}: {t:.3g} s" for n, t in zip(ser["sizes"], ser["cpu_s_per_orbit"]))
+            first = f"{ser['sizes'][0]} {ser['param']}: {ser['cpu_s_per_orbit'][0]:.3g} s"
+            rows.append(
+                f"| {ser['label']}: cpu per simulated orbit of Fig. 3's case, by {ser['param']} | {cells} | {first} "
+                f"| exponent {ser['exponent']:.2f} (time ~ {ser['param']}^p, fitted) |"
+            )
+    if "sweep" in results:
+        sw = results["sweep"]
+        machines.append(sw["machine"])
+        rate = sw["cases_per_min"]
+        rows.append(
+            f"| sweep throughput, {sw['cases']} reference-model cases | 1 local worker {rate['1']:.0f}/min, 2 local "
+            f"workers {rate['2']:.0f}/min, external scheduler (2 workers) {rate['external']:.0f}/min | serial "
+            f"{rate['0']:.0f}/min | 2 workers / 1 {rate['2'] / rate['1']:.2f}x, external / serial "
+            f"{rate['external'] / rate['0']:.2f}x |"
+        )
     lines = rows + ["", "Machine: " + "; ".join(dict.fromkeys(machines)) + "."]
     return "\n".join(lines)
 
@@ -127,9 +154,12 @@ def render(results: dict) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--render", action="store_true", help="rewrite the README's table from the stored results")
+    parser.add_argument("--only", nargs="+", choices=list(RUNS), help="run these benchmarks only; keep the others' "
+                        "stored results")  # fmt: skip
     args = parser.parse_args()
     if not args.render:
-        results = run_all()
+        results = json.loads(RESULTS.read_text()) if args.only and RESULTS.is_file() else {}
+        results.update(run_all(args.only))
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
     results = json.loads(RESULTS.read_text())
