@@ -480,8 +480,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-resume", action="store_true", help="judge every scenario again (no stored result reused)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots (the verdicts are the same)")
     p.add_argument("--reference", default=DEFAULT_PAIR[0], help="the model to compare with (default reference)")
-    p.add_argument("--trajectories", help="a folder of external trajectories NAME.csv/.parquet (with --map)")
-    p.add_argument("--map", help="the column map (TOML) of the external trajectories: docs/models.md")
+    p.add_argument(
+        "--trajectories",
+        help="a folder of another tool's files, one per scenario NAME (.csv, .parquet, "
+        ".mat, .npz, .aem, .xml; with --map)",
+    )
+    p.add_argument("--map", help="the column map (TOML) of those files: docs/external/column-maps.md")
     p.add_argument("--quiet", action="store_true")
     add_set(p)
     p.set_defaults(func=_cmd_certify)
@@ -521,8 +525,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="compare two stored trajectories (schema Parquet, or CSV/Parquet with a map)")
     p.add_argument("a", help="the reference trajectory")
     p.add_argument("b", help="the compared trajectory")
-    p.add_argument("--map-a", help="column map (TOML) of an external trajectory A: docs/models.md")
-    p.add_argument("--map-b", help="column map (TOML) of an external trajectory B: docs/models.md")
+    p.add_argument("--map-a", help="column map (TOML) of another tool's file A: docs/external/column-maps.md")
+    p.add_argument("--map-b", help="column map (TOML) of another tool's file B: docs/external/column-maps.md")
     p.add_argument("--scenario", help="the scenario the trajectories ran (needed when no file carries it)")
     p.add_argument("--out", required=True)
     p.add_argument("--title")
