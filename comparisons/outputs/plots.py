@@ -21,12 +21,17 @@ def _figure(nrows: int, height: float = 2.3):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(nrows, 1, figsize=(9.0, height * nrows), sharex=True, squeeze=False)
+    # fixed margins (in inches, so the same for any panel count) instead of tight_layout, which measured 0.33 s of
+    # a scenario's 0.73 s of plots: every panel's labels fit in them
+    top, bottom, total = 0.35, 0.45, height * nrows
+    fig.subplots_adjust(
+        left=0.115, right=0.98, top=1.0 - top / total, bottom=bottom / total, hspace=0.12 + 0.25 / height
+    )
     return plt, fig, axes[:, 0]
 
 
 def _png(plt, fig) -> bytes:
     buf = io.BytesIO()
-    fig.tight_layout()
     fig.savefig(buf, format="png", dpi=90)
     plt.close(fig)
     return buf.getvalue()
@@ -65,7 +70,7 @@ def overlay_png(aligned: Aligned, title: str) -> bytes:
             ax.axvline(x_end, color="k", lw=0.8, ls=":")
         ax.grid(alpha=0.3)
         if len(cols) <= 3:
-            ax.legend(fontsize=7, ncol=2, loc="best")
+            ax.legend(fontsize=7, ncol=2, loc="upper right")  # "best" searches the data: slow on long runs
     axes[0].set_title(f"{title}: {aligned.model_a} (solid) vs {aligned.model_b} (dashed)", fontsize=10)
     axes[-1].set_xlabel("orbit fraction")
     return _png(plt, fig)
@@ -82,7 +87,7 @@ def error_png(aligned: Aligned, title: str) -> bytes:
             ax.plot(x, aligned.errors[c].to_numpy()[m] * factor, color=f"C{k}", lw=1.0, label=c)
         ax.set_ylabel(f"d {name} [{unit}]", fontsize=8)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, ncol=3, loc="best")
+        ax.legend(fontsize=7, ncol=3, loc="upper right")
     axes[0].set_title(f"{title}: {aligned.model_b} - {aligned.model_a}", fontsize=10)
     axes[-1].set_xlabel("orbit fraction")
     return _png(plt, fig)
@@ -132,7 +137,7 @@ def failure_png(title: str, frames: dict[str, pd.DataFrame], failures: dict[str,
         ax.set_ylabel(f"{name} [{unit}]")
         ax.grid(alpha=0.3)
         if len(cols) * len(frames) <= 6:
-            ax.legend(fontsize=7, ncol=2, loc="best")
+            ax.legend(fontsize=7, ncol=2, loc="upper right")  # "best" searches the data: slow on long runs
     what = "; ".join(
         f"{m} failed at t = {t:.6g} s" if t is not None and np.isfinite(t) else f"{m} failed before any output"
         for m, (t, _) in failures.items()
