@@ -22,7 +22,7 @@ from exudyn_model.failures import ExudynModelError, interrupt_in_message, solver
 from exudyn_model.hub import deployment_at
 from exudyn_model.initial import initial_state
 from exudyn_model.mesh import split_time_s
-from exudyn_model.outputs import trajectory_frame, validate
+from exudyn_model.outputs import OutputRows, trajectory_frame, validate
 from exudyn_model.plan import ExudynPlan
 from exudyn_model.segment import Segment
 from exudyn_model.system import ExudynSystem, ModelState
@@ -74,7 +74,7 @@ def run(plan: ExudynPlan, *, progress: bool = False) -> pd.DataFrame:
     C_NB0 = state.hub.C_NB.copy()  # a driven hub turns from its attitude at t = 0
     drive_joint: HubDriveJoint | None = None
     meshes = state.meshes
-    rows: list[dict[str, float]] = []
+    rows = OutputRows()
     n_segments = 0
     n_steps = 0
     t = 0.0
@@ -183,6 +183,7 @@ def run(plan: ExudynPlan, *, progress: bool = False) -> pd.DataFrame:
                 interrupt = interrupt_in_message(solver_exc)
                 if interrupt is not None:
                     raise interrupt from solver_exc
+            seg.finish()  # the rows of the output times still kept; a diverged one is the segment's failure
             if seg.error is not None:
                 raise seg.error  # a programming error in the model's per-step code, not a model failure
             t_fail = seg.last_t if math.isfinite(seg.last_t) else t
@@ -207,7 +208,7 @@ def run(plan: ExudynPlan, *, progress: bool = False) -> pd.DataFrame:
             t = t_seg
         seg_final = Segment(plan, system, meshes, h, rows, False, on_output)
         seg_final.drive_joint = drive_joint
-        if not seg_final.record_if_output(state) and seg_final.failure is not None:
+        if not seg_final.record_final(t) and seg_final.failure is not None:
             raise failure(seg_final.failure[1], seg_final.failure[0])
     except Exception as exc:
         interrupt = interrupt_cause(exc)

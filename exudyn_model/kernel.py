@@ -307,3 +307,200 @@ def uniform_boom_momentum(
             H[1] += m * (r[2] * v[0] - r[0] * v[2])
             H[2] += m * (r[0] * v[1] - r[1] * v[0])
     return M, S, P, H
+
+
+@njit(cache=True)
+def output_rows(
+    U: NDArray,
+    UD: NDArray,
+    hub_ref: NDArray,
+    hub_idx: NDArray,
+    idx: NDArray,
+    qref: NDArray,
+    mesh_start: NDArray,
+    mesh_boom: NDArray,
+    mesh_rho: NDArray,
+    mesh_uniform: NDArray,
+    mesh_tip: NDArray,
+    tip_mass: NDArray,
+    tip_J: NDArray,
+    elem_len: NDArray,
+    root_len: NDArray,
+    mass: NDArray,
+    com_B: NDArray,
+    J_cm_B: NDArray,
+    Pf_B: NDArray,
+    Hf_B: NDArray,
+    rates: NDArray,
+    attach: NDArray,
+    axes: NDArray,
+    N: NDArray,
+    dN: NDArray,
+    xi: NDArray,
+    w: NDArray,
+    C_NB: NDArray,
+    w_B: NDArray,
+    MSPH: NDArray,
+    nodes_B: NDArray,
+    tip_vw: NDArray,
+) -> None:
+    """The state-dependent part of the output rows of n states (``outputs.state_row`` on each), in one pass.
+
+    Per row r: ``U[r]``, ``UD[r]`` the raw ODE2 coordinates and rates; ``root_len[r]`` (n_meshes,) the root
+    elements' lengths; the hub body's mass properties at that time, ``mass``, ``com_B`` and ``J_cm_B`` (about its CM,
+    hub axes); ``Pf_B``, ``Hf_B`` the rigid booms' sliding material (``hub.rigid_flow_momentum_B``); ``rates``
+    (n_b,) the deployment rates. Stacked over the flexible meshes: ``idx``/``qref`` (n_nodes, 6) the nodes' ODE2
+    indices and reference coordinates, mesh j's nodes ``mesh_start[j]:mesh_start[j + 1]`` and elements
+    ``mesh_start[j] - j`` on (``elem_len``, the root's taken from ``root_len``); ``mesh_uniform`` marks the meshes
+    whose momentum is summed here (the others: ``momentum.material_momentum``, by the caller); ``mesh_tip``,
+    ``tip_mass``, ``tip_J`` their tip bodies (``momentum.tip_node_momentum``). ``attach``, ``axes`` (n_b, 3, 3)
+    per boom (rows e_x, e_y, e_z in hub axes).
+
+    Out per row: ``C_NB`` (3, 3), ``w_B`` (3,) the hub's angular velocity in hub axes, ``MSPH`` (10,) mass, first
+    moment, momentum and angular momentum about the frame origin of the hub and the summed meshes (the
+    ``momentum.momentum`` formulas), ``nodes_B`` (n_nodes, 3) node positions relative to O_0 in hub axes and
+    ``tip_vw`` (n_meshes, 2) each mesh's tip deflection along e_y, e_z.
+    """
+    n_rows = U.shape[0]
+    n_nodes = idx.shape[0]
+    n_meshes = mesh_boom.shape[0]
+    n_g = w.shape[0]
+    q = np.empty((n_nodes, 6))
+    qd = np.empty((n_nodes, 6))
+    p = np.empty(4)
+    pd = np.empty(4)
+    A = np.empty((3, 3))
+    om = np.empty(3)
+    AJ = np.empty((3, 3))
+    AJA = np.empty((3, 3))
+    dv = np.empty((n_g, 3))
+    for r in range(n_rows):
+        u = U[r]
+        ud = UD[r]
+        # hub pose and rates (system.read_state: Euler parameters normalised, kinematics.ep_to_matrix normalises
+        # again, omega_N = A G_local(p) p')
+        rh0 = hub_ref[0] + u[hub_idx[0]]
+        rh1 = hub_ref[1] + u[hub_idx[1]]
+        rh2 = hub_ref[2] + u[hub_idx[2]]
+        vh0, vh1, vh2 = ud[hub_idx[0]], ud[hub_idx[1]], ud[hub_idx[2]]
+        nrm = 0.0
+        for c in range(4):
+            p[c] = hub_ref[3 + c] + u[hub_idx[3 + c]]
+            pd[c] = ud[hub_idx[3 + c]]
+            nrm += p[c] * p[c]
+        nrm = math.sqrt(nrm)
+        for c in range(4):
+            p[c] /= nrm
+        e0, e1, e2, e3 = p[0], p[1], p[2], p[3]
+        # omega_local = G_local(p) p' with the once-normalised p
+        wl0 = 2.0 * (-e1 * pd[0] + e0 * pd[1] + e3 * pd[2] - e2 * pd[3])
+        wl1 = 2.0 * (-e2 * pd[0] - e3 * pd[1] + e0 * pd[2] + e1 * pd[3])
+        wl2 = 2.0 * (-e3 * pd[0] + e2 * pd[1] - e1 * pd[2] + e0 * pd[3])
+        nrm2 = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
+        e0, e1, e2, e3 = e0 / nrm2, e1 / nrm2, e2 / nrm2, e3 / nrm2
+        A[0, 0] = 1 - 2 * (e2 * e2 + e3 * e3)
+        A[0, 1] = 2 * (e1 * e2 - e0 * e3)
+        A[0, 2] = 2 * (e1 * e3 + e0 * e2)
+        A[1, 0] = 2 * (e1 * e2 + e0 * e3)
+        A[1, 1] = 1 - 2 * (e1 * e1 + e3 * e3)
+        A[1, 2] = 2 * (e2 * e3 - e0 * e1)
+        A[2, 0] = 2 * (e1 * e3 - e0 * e2)
+        A[2, 1] = 2 * (e2 * e3 + e0 * e1)
+        A[2, 2] = 1 - 2 * (e1 * e1 + e2 * e2)
+        for i in range(3):
+            om[i] = A[i, 0] * wl0 + A[i, 1] * wl1 + A[i, 2] * wl2
+            for j in range(3):
+                C_NB[r, i, j] = A[i, j]
+        for i in range(3):
+            w_B[r, i] = A[0, i] * om[0] + A[1, i] * om[1] + A[2, i] * om[2]
+        # hub body (momentum.momentum): its CM c_N = A com_B, inertia A J_cm A^T about it
+        c0 = A[0, 0] * com_B[r, 0] + A[0, 1] * com_B[r, 1] + A[0, 2] * com_B[r, 2]
+        c1 = A[1, 0] * com_B[r, 0] + A[1, 1] * com_B[r, 1] + A[1, 2] * com_B[r, 2]
+        c2 = A[2, 0] * com_B[r, 0] + A[2, 1] * com_B[r, 1] + A[2, 2] * com_B[r, 2]
+        x0, x1, x2 = rh0 + c0, rh1 + c1, rh2 + c2
+        y0 = vh0 + (om[1] * c2 - om[2] * c1)
+        y1 = vh1 + (om[2] * c0 - om[0] * c2)
+        y2 = vh2 + (om[0] * c1 - om[1] * c0)
+        m = mass[r]
+        M = m
+        S0, S1, S2 = m * x0, m * x1, m * x2
+        P0, P1, P2 = m * y0, m * y1, m * y2
+        for i in range(3):
+            for j in range(3):
+                AJ[i, j] = A[i, 0] * J_cm_B[r, 0, j] + A[i, 1] * J_cm_B[r, 1, j] + A[i, 2] * J_cm_B[r, 2, j]
+        for i in range(3):
+            for j in range(3):
+                AJA[i, j] = AJ[i, 0] * A[j, 0] + AJ[i, 1] * A[j, 1] + AJ[i, 2] * A[j, 2]
+        H0 = m * (x1 * y2 - x2 * y1) + (AJA[0, 0] * om[0] + AJA[0, 1] * om[1] + AJA[0, 2] * om[2])
+        H1 = m * (x2 * y0 - x0 * y2) + (AJA[1, 0] * om[0] + AJA[1, 1] * om[1] + AJA[1, 2] * om[2])
+        H2 = m * (x0 * y1 - x1 * y0) + (AJA[2, 0] * om[0] + AJA[2, 1] * om[1] + AJA[2, 2] * om[2])
+        # the rigid booms' sliding material
+        f0 = A[0, 0] * Pf_B[r, 0] + A[0, 1] * Pf_B[r, 1] + A[0, 2] * Pf_B[r, 2]
+        f1 = A[1, 0] * Pf_B[r, 0] + A[1, 1] * Pf_B[r, 1] + A[1, 2] * Pf_B[r, 2]
+        f2 = A[2, 0] * Pf_B[r, 0] + A[2, 1] * Pf_B[r, 1] + A[2, 2] * Pf_B[r, 2]
+        g0 = A[0, 0] * Hf_B[r, 0] + A[0, 1] * Hf_B[r, 1] + A[0, 2] * Hf_B[r, 2]
+        g1 = A[1, 0] * Hf_B[r, 0] + A[1, 1] * Hf_B[r, 1] + A[1, 2] * Hf_B[r, 2]
+        g2 = A[2, 0] * Hf_B[r, 0] + A[2, 1] * Hf_B[r, 1] + A[2, 2] * Hf_B[r, 2]
+        P0, P1, P2 = P0 + f0, P1 + f1, P2 + f2
+        H0 = H0 + (rh1 * f2 - rh2 * f1) + g0
+        H1 = H1 + (rh2 * f0 - rh0 * f2) + g1
+        H2 = H2 + (rh0 * f1 - rh1 * f0) + g2
+        for i in range(n_nodes):
+            for c in range(6):
+                q[i, c] = qref[i, c] + u[idx[i, c]]
+                qd[i, c] = ud[idx[i, c]]
+            d0, d1, d2 = q[i, 0] - rh0, q[i, 1] - rh1, q[i, 2] - rh2
+            for c in range(3):
+                nodes_B[r, i, c] = d0 * A[0, c] + d1 * A[1, c] + d2 * A[2, c]
+        for j in range(n_meshes):
+            i0 = mesh_start[j]
+            i1 = mesh_start[j + 1]
+            b = mesh_boom[j]
+            for k in range(2):
+                tip_vw[r, j, k] = (
+                    (nodes_B[r, i1 - 1, 0] - attach[b, 0]) * axes[b, k + 1, 0]
+                    + (nodes_B[r, i1 - 1, 1] - attach[b, 1]) * axes[b, k + 1, 1]
+                    + (nodes_B[r, i1 - 1, 2] - attach[b, 2]) * axes[b, k + 1, 2]
+                )
+            if not mesh_uniform[j]:
+                continue
+            e0_ = i0 - j  # the mesh's first element in the stacked element lengths
+            n_el = i1 - i0 - 1
+            ls = elem_len[e0_ : e0_ + n_el].copy()
+            ls[0] = root_len[r, j]
+            Ub = rates[r, b]
+            # the growing root element's material velocity beyond S q' (mesh.root_convective_terms)
+            for g in range(n_g):
+                gg = (1.0 - xi[g]) * Ub / ls[0]
+                for c in range(3):
+                    if Ub == 0.0:
+                        dv[g, c] = 0.0
+                        continue
+                    r_xi = (
+                        dN[g, 0] * q[i0, c]
+                        + dN[g, 1] * (ls[0] * q[i0, 3 + c])
+                        + dN[g, 2] * q[i0 + 1, c]
+                        + dN[g, 3] * (ls[0] * q[i0 + 1, 3 + c])
+                    )
+                    dv[g, c] = Ub * (N[g, 1] * q[i0, 3 + c] + N[g, 3] * q[i0 + 1, 3 + c]) + gg * r_xi
+            dM, dS, dP, dH = uniform_boom_momentum(q[i0:i1], qd[i0:i1], ls, mesh_rho[j], N, w, dv)
+            M += dM
+            S0, S1, S2 = S0 + dS[0], S1 + dS[1], S2 + dS[2]
+            P0, P1, P2 = P0 + dP[0], P1 + dP[1], P2 + dP[2]
+            H0, H1, H2 = H0 + dH[0], H1 + dH[1], H2 + dH[2]
+            if mesh_tip[j]:
+                mt, Jt, it = tip_mass[j], tip_J[j], i1 - 1
+                rx, ry, rz = q[it, 0], q[it, 1], q[it, 2]
+                vx, vy, vz = qd[it, 0], qd[it, 1], qd[it, 2]
+                sx, sy, sz = q[it, 3], q[it, 4], q[it, 5]
+                tx, ty, tz = qd[it, 3], qd[it, 4], qd[it, 5]
+                M += mt
+                S0, S1, S2 = S0 + mt * rx, S1 + mt * ry, S2 + mt * rz
+                P0, P1, P2 = P0 + mt * vx, P1 + mt * vy, P2 + mt * vz
+                H0 += mt * (ry * vz - rz * vy) + Jt * (sy * tz - sz * ty)
+                H1 += mt * (rz * vx - rx * vz) + Jt * (sz * tx - sx * tz)
+                H2 += mt * (rx * vy - ry * vx) + Jt * (sx * ty - sy * tx)
+        MSPH[r, 0] = M
+        MSPH[r, 1], MSPH[r, 2], MSPH[r, 3] = S0, S1, S2
+        MSPH[r, 4], MSPH[r, 5], MSPH[r, 6] = P0, P1, P2
+        MSPH[r, 7], MSPH[r, 8], MSPH[r, 9] = H0, H1, H2

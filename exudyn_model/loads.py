@@ -160,12 +160,25 @@ class SegmentSchedule:
         k = int(round((t - self.t0) / self.h))
         if 0 <= k < self.times.shape[0] and self.times[k] == t and self.pieces[k] == piece_t:
             return self, k
-        one = SegmentSchedule.__new__(SegmentSchedule)
-        one.sc, one.c, one.t0, one.h = self.sc, self.c, t, self.h
-        one.times = np.array([t])
-        one.pieces = np.array([piece_t])
+        return SegmentSchedule.at_times(self.sc, self.c, np.array([t]), np.array([piece_t]), self.h), 0
+
+    @classmethod
+    def at_times(
+        cls,
+        scenario: Scenario,
+        consts: BoomConstants,
+        times: NDArray[np.float64],
+        pieces: NDArray[np.float64],
+        h: float = float("nan"),
+    ) -> SegmentSchedule:
+        """The table at any times, each on the profile piece of its entry of ``pieces`` (``pieces = times``: the
+        right-continuous rates of ``hub.deployment_at(scenario, t)``); entry 0 is ``t0``, ``h`` the step, if any."""
+        one = cls.__new__(cls)
+        one.sc, one.c, one.t0, one.h = scenario, consts, float(times[0]), h
+        one.times = np.asarray(times, dtype=float)
+        one.pieces = np.asarray(pieces, dtype=float)
         one._fill(one.times, one.pieces)
-        return one, 0
+        return one
 
 
 class StateLoads:

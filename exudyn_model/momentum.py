@@ -47,7 +47,7 @@ def momentum(
     H = H + cross(hub.r_BN_N, A @ Pf_B) + A @ Hf_B
     for mesh in state.meshes:
         if mesh.spec.distribution is not None:
-            dM, dS, dP, dH = _material_momentum(mesh, dep.rates_mps[mesh.index])
+            dM, dS, dP, dH = material_momentum(mesh, dep.rates_mps[mesh.index])
             M, S, P, H = M + dM, S + dS, P + dP, H + dH
             if mesh.spec.has_tip_body:
                 dM, dS, dP, dH = tip_node_momentum(mesh)
@@ -67,7 +67,7 @@ def momentum(
     return M, S, P, H
 
 
-def _material_momentum(mesh: BoomMesh, rate_mps: float) -> tuple[float, NDArray, NDArray, NDArray]:
+def material_momentum(mesh: BoomMesh, rate_mps: float) -> tuple[float, NDArray, NDArray, NDArray]:
     """Mass, first moment, momentum and angular momentum about the frame origin of a boom whose properties vary
     along the material: the material's density at each element's quadrature points (``material.element_quadrature``,
     the root element's composite rule), the same density as the elements' mass matrices (cable + ObjectGenericODE2)

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from exudyn_model.hub import MassProperties, deployment_at, hub_mass_properties
 from exudyn_model.kinematics import cross
@@ -90,12 +91,44 @@ def state_row(scenario: Scenario, state: ModelState, mass_properties: MassProper
     return row
 
 
+class OutputRows:
+    """A run's output rows, held as blocks of rows with the same columns (one block per compiled pass of
+    ``exudyn_model/rows.py``); a block's columns are those of :func:`state_row` in its order, so the frame is the one
+    ``pandas.DataFrame`` makes of the rows as dicts (later blocks' new node columns appended, NaN before)."""
+
+    def __init__(self) -> None:
+        self._blocks: list[tuple[tuple[str, ...], NDArray[np.float64]]] = []
+        self._n = 0
+
+    def __len__(self) -> int:
+        return self._n
+
+    def append_block(self, columns: tuple[str, ...], values: NDArray[np.float64]) -> None:
+        """Rows ``values`` (n, len(columns)) in time order after the rows held (n = 0: nothing)."""
+        if values.shape[0] == 0:
+            return
+        if values.shape[1] != len(columns):
+            raise ValueError(f"internal: {values.shape[1]} values per row for {len(columns)} columns")
+        self._blocks.append((columns, values))
+        self._n += values.shape[0]
+
+    def frame(self) -> pd.DataFrame:
+        """All rows as one frame (columns in order of first appearance)."""
+        if not self._blocks:
+            return pd.DataFrame()
+        frames = [pd.DataFrame(v, columns=list(c)) for c, v in self._blocks]
+        return frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True, sort=False)
+
+
 def trajectory_frame(
-    scenario: Scenario, rows: list[dict[str, float]], settings: Mapping[str, Any], wall_time_s: float
+    scenario: Scenario,
+    rows: list[dict[str, float]] | OutputRows,
+    settings: Mapping[str, Any],
+    wall_time_s: float,
 ) -> pd.DataFrame:
     """The rows as a schema frame (pitch unwrapped) with the trajectory metadata: a whole run, or the partial one
     of a failure."""
-    df = pd.DataFrame(rows)
+    df = rows.frame() if isinstance(rows, OutputRows) else pd.DataFrame(rows)
     df["pitch_rad"] = np.unwrap(df["pitch_rad"].to_numpy())
     df.attrs.update(trajectory.metadata(scenario, TABLE, settings, wall_time_s))
     return df

@@ -15,16 +15,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exudyn_model.drive import HubDriveJoint, drive_torque_columns
-from exudyn_model.failures import divergence
+from exudyn_model.drive import HubDriveJoint
 from exudyn_model.gravity import tip_body_loads
-from exudyn_model.hub import MassProperties, deployment_at, hub_mass_properties
+from exudyn_model.hub import deployment_at
 from exudyn_model.loads import SegmentSchedule, StateLoads
 from exudyn_model.material import root_update
 from exudyn_model.mechanism import mechanism_loads
 from exudyn_model.mesh import BoomMesh
-from exudyn_model.outputs import state_row
+from exudyn_model.outputs import OutputRows
 from exudyn_model.plan import ExudynPlan
+from exudyn_model.rows import SegmentRows
 from exudyn_model.system import ExudynSystem, ModelState
 from scenarios.model_interface import interrupt_cause
 
@@ -38,7 +38,8 @@ class Segment:
     (``error``, a programming error) and a divergence (``failure``), and then returns False, which ends
     SolveDynamic after the current step as a success; the run (``exudyn_model/cable.py``) raises what was recorded.
 
-    ``rows``: the run's output rows, appended to at the output times; ``t_start``, ``n_steps``: the segment's start
+    ``rows``: the run's output rows: the raw states of the output times are kept and made rows in blocks
+    (``exudyn_model/rows.py``; :meth:`finish` makes the last ones); ``t_start``, ``n_steps``: the segment's start
     and number of steps, for the table of time-only quantities (None: a segment that only records a final row).
     """
 
@@ -48,7 +49,7 @@ class Segment:
         system: ExudynSystem,
         meshes: list[BoomMesh],
         h: float,
-        rows: list,
+        rows: OutputRows,
         deploying: bool,
         on_output: Callable[[float], None] | None = None,
         t_start: float | None = None,
@@ -82,9 +83,10 @@ class Segment:
             for m, els in zip(meshes, system.boom_elements, strict=True)
             if not m.spec.profile.is_fixed
         ]
-        self._mp_lengths: tuple[float, ...] = ()
-        self._mp: MassProperties | None = None
         self.drive_joint: HubDriveJoint | None = None  # a driven hub's joint: its torque joins the output rows
+        self.recorder = SegmentRows(
+            scenario, consts, system, meshes, rows, on_output, drive=scenario.hub_drive is not None
+        )
         self.tip_bodies = any(b.has_tip_body for b in scenario.booms)
         self.mesh_row = {m.index: j for j, m in enumerate(meshes)}
         # root elements' masses per length of booms with a distribution (set every step; the others keep theirs)
@@ -94,31 +96,36 @@ class Segment:
             else {}
         )
 
-    def _mass_properties(self, t: float) -> MassProperties:
-        """The hub body's mass properties at t, computed again only when a boom length changed (never within a
-        segment without deployment)."""
-        lengths = tuple(float(b.length_m_at(t)) for b in self.sc.booms)
-        if lengths != self._mp_lengths:
-            self._mp = hub_mass_properties(self.sc, deployment_at(self.sc, t))
-            self._mp_lengths = lengths
-        return self._mp
-
-    def record_if_output(self, state: ModelState) -> bool:
-        """Append the output row if ``state`` is at the next output time; False (and ``failure`` set, the row not
-        kept) if the row is a diverged solution."""
-        k = len(self.rows)
-        if k < len(self.out_times) and abs(state.t - self.out_times[k]) <= 1e-7 * max(1.0, self.h):
-            state.t = float(self.out_times[k])
-            row = state_row(self.sc, state, self._mass_properties(state.t))
-            reason = divergence(self.sc, row)
-            if reason is not None:
-                self.failure = (state.t, reason)
-                return False
-            row.update(drive_torque_columns(self.drive_joint))
-            self.rows.append(row)
-            if self.on_output is not None:
-                self.on_output(state.t)
+    def _keep_if_output(self, t: float, u: NDArray, ud: NDArray) -> bool:
+        """Keep the raw state (u, ud) for the output row if ``t`` is the next output time, and make the rows when
+        the kept states fill a block; False (``failure`` set) if a row of that block diverged."""
+        rec = self.recorder
+        k = len(self.rows) + rec.n
+        if k < len(self.out_times) and abs(t - self.out_times[k]) <= 1e-7 * max(1.0, self.h):
+            if rec.drive and self.drive_joint is None:
+                raise RuntimeError("internal: a driven hub's output row without its joint")
+            rec.add(float(self.out_times[k]), u, ud, None if self.drive_joint is None else self.drive_joint.torque_B())
+            if rec.full:
+                return self.finish()
         return True
+
+    def finish(self) -> bool:
+        """The rows of the output times kept so far (``SegmentRows.flush``): called at the segment's end. False if one
+        diverged: ``failure`` is then the earlier of it and one already recorded (a later non-finite step)."""
+        failure = self.recorder.flush()
+        if failure is None:
+            return True
+        if self.failure is None or failure[0] <= self.failure[0]:
+            self.failure = failure
+        return False
+
+    def record_final(self, t: float) -> bool:
+        """The row of the system's current state, at time ``t``, if that is the next output time (the run's last
+        row); False (``failure`` set, the row not kept) if it diverged."""
+        sd = self.system.mbs.systemData
+        return self._keep_if_output(t, np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())) and (
+            self.finish()
+        )
 
     def prestep(self, mbs: Any, t: float) -> bool:
         """Exudyn's pre-step function: :meth:`on_step`, never raising (see the class); False stops the solver."""
@@ -152,9 +159,7 @@ class Segment:
         if not (np.isfinite(u).all() and np.isfinite(ud).all()):
             self.failure = (t0, "non-finite state (the solution diverged)")
             return False
-        k = len(self.rows)
-        at_output = k < len(self.out_times) and abs(t0 - self.out_times[k]) <= 1e-7 * max(1.0, h)
-        if at_output and not self.record_if_output(self.system.read_state(t0, self.meshes, u, ud)):
+        if not self._keep_if_output(t0, u, ud):
             return False
         if self.gravity or self.deploying:
             udd = np.asarray(sd.GetODE2Coordinates_tt())
