@@ -186,7 +186,7 @@ class StateLoads:
 
     ``meshes``, ``hub_ref``/``hub_idx``, ``boom_idx``/``boom_qref``: the segment's flexible meshes, the hub node's
     reference coordinates and ODE2 indices, the booms' ODE2 index and reference arrays (``ExudynSystem``). Node
-    forces come out stacked over all flexible booms' nodes in mesh order, the order of ``ExudynSystem.gen_objects``.
+    forces come out stacked over all flexible booms' nodes in mesh order, the order of ``ExudynSystem.node_loads``.
     """
 
     def __init__(

@@ -215,10 +215,10 @@ class Segment:
         if self.rigid_deploying:  # the momentum-based correction of rigid booms needs the whole model state
             dF, dT = mechanism_loads(self.sc, self._read_state(t, u, ud), deployment_at(self.sc, t, piece_t), self.h)
             F, T = F + dF, T + dT
-        mbs.SetLoadParameter(system.lForce, "loadVector", list(F))
-        mbs.SetLoadParameter(system.lTorque, "loadVector", list(T))
-        for obj, fn in zip(system.gen_objects, node_forces, strict=True):
-            mbs.SetObjectParameter(obj, "forceVector", fn)
+        mbs.SetLoadParameter(system.lForce, "loadVector", F)
+        mbs.SetLoadParameter(system.lTorque, "loadVector", T)
+        if system.node_loads is not None:  # all flexible nodes' forces in one vector (ExudynSystem.node_loads)
+            mbs.SetObjectParameter(system.node_loads, "forceVector", node_forces.reshape(-1))
 
     def _read_state(self, t: float, u: NDArray, ud: NDArray) -> ModelState:
         """The model state of (u, ud), on copies of the meshes (the segment's own meshes stay the solver's)."""

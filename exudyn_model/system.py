@@ -79,6 +79,20 @@ def tip_mass_matrix(mesh: BoomMesh) -> NDArray[np.float64] | None:
     return np.diag([b.tip_mass_kg] * 3 + [J_t] * 3)
 
 
+def no_jacobian(exu: Any, n: int) -> Any:
+    """An ObjectGenericODE2 ``jacobianUserFunction`` for an object of ``n`` coordinates whose equations do not depend
+    on the coordinates or their rates beyond its stiffness and damping matrices (Exudyn adds those): an n x n
+    sparse matrix without entries, the same for every call. Without it Exudyn differentiates the object numerically
+    at every Jacobian; the entries it would find are exact zeros, so the solution is bit-identical (measured)."""
+    empty = exu.MatrixContainer()
+    empty.SetWithSparseMatrix(np.zeros((0, 3)), n, n)
+
+    def jacobian(mbs: Any, t: float, item: int, q: Any, q_t: Any, factor_ODE2: float, factor_ODE2_t: float) -> Any:
+        return empty
+
+    return jacobian
+
+
 class ExudynSystem:
     """One Exudyn system for one segment, with index maps between its ODE2 vector and the model state.
 
@@ -176,16 +190,26 @@ class ExudynSystem:
             self.boom_elements.append(els)
             self.boom_qref.append(mesh.q.copy())
             all_nodes += nodes
-        # one generic object per node, only to apply the consistent tidal generalised forces to all six node
-        # coordinates; a single object over all nodes assembles a dense Jacobian block (measured 0.9 ms per step)
-        self.gen_objects: list[Any] = []
-        self.gen_objects = [
-            mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[n], forceVector=np.zeros(6))) for n in all_nodes
-        ]
-        # tip bodies: a constant mass matrix on the tip node's [r, r'] (tip_mass_matrix); their loads are added to
-        # that node's generic force vector above
+        # one generic object over all flexible nodes, only to apply the consistent tidal and root-inertia generalised
+        # forces to their six coordinates (one force vector set per step, Segment.set_loads). Its Jacobian is zero
+        # (the loads are held over a step); Exudyn differentiates an ObjectGenericODE2 without a jacobianUserFunction
+        # numerically, a dense block of zeros (a single object over all nodes: 0.9 ms per step; one object per node:
+        # ~13 us per Jacobian), so it gets one that returns no entries (docs/performance.md, "Fewer Exudyn calls")
+        self.node_loads: Any = None
+        if all_nodes:
+            self.node_loads = mbs.AddObject(
+                ii.ObjectGenericODE2(
+                    nodeNumbers=all_nodes,
+                    forceVector=np.zeros(6 * len(all_nodes)),
+                    jacobianUserFunction=no_jacobian(exu, 6 * len(all_nodes)),
+                )
+            )
+        # tip bodies: a constant mass matrix on the tip node's [r, r'] (tip_mass_matrix; no stiffness, so no
+        # Jacobian either); their loads are added to that node's part of the force vector above
         self.tip_objects = [
-            mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[nodes[-1]], massMatrix=Mt))
+            mbs.AddObject(
+                ii.ObjectGenericODE2(nodeNumbers=[nodes[-1]], massMatrix=Mt, jacobianUserFunction=no_jacobian(exu, 6))
+            )
             for mesh, nodes in zip(state.meshes, self.boom_nodes, strict=True)
             if (Mt := tip_mass_matrix(mesh)) is not None
         ]
