@@ -31,6 +31,9 @@ OPTION_RANGES: dict[str, Range] = {
     "exudyn.axial_stiffness_N": Range(1.0, 1e12, "N", "as booms[*].axial_stiffness_N"),
     "exudyn.newton_relative_tolerance": Range(1e-16, 1e-2, "-", "double precision (1e-16) up to a loose 1 %"),
     "exudyn.newton_absolute_tolerance": Range(1e-16, 1.0, "-", "double precision up to a loose 1 (residual units)"),
+    "exudyn.newton_contractivity": Range(
+        1e-3, 1.0, "-", "1e-3: a Jacobian whenever an iteration gains less than 1000x; 1: only at the iteration limit"
+    ),
     "exudyn.beam3d_shear_stiffness_N": Range(1.0, 1e12, "N", "as booms[*].axial_stiffness_N"),
     "exudyn.beam3d_torsional_stiffness_Nm2": Range(1e-3, 1e12, "N m^2", "as booms[*].bending_stiffness_Nm2"),
     "exudyn.beam3d_radius_of_gyration_m": Range(
@@ -62,7 +65,11 @@ class ExudynOptions:
     Newton iteration's; ``modified_newton``: one Jacobian per step, reused by that step's iterations (Exudyn's
     ``useModifiedNewton`` with ``modifiedNewtonJacUpdatePerStep``; false: full Newton, a Jacobian per iteration; at
     the default 1e-8 N it is faster and more accurate than full Newton at 1e-7: docs/performance.md, "Modified
-    Newton at a tighter tolerance"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or EXUdense);
+    Newton at a tighter tolerance"); ``newton_contractivity``: the modified Newton iteration takes a new Jacobian
+    when an iteration reduces the residual by less than this factor (Exudyn's ``modifiedNewtonContractivity``; at
+    its 0.5 the cable's iterations, which alternate ~0.07 and ~0.57, took 1.3 Jacobians per step, at 0.7 one:
+    docs/performance.md, "Exudyn's solver settings"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or
+    EXUdense);
     ``lobatto_axial_integration``: ANCF useReducedOrderIntegration = 2 (else 0, full Gauss);
     ``momentum_projection``: after each element split, give the whole model the rigid velocity change that restores
     its momentum and angular momentum (``momentum.restore_momentum``; a rate jump's reaction is the hub's,
@@ -85,6 +92,7 @@ class ExudynOptions:
     newton_relative_tolerance: float = 1e-10
     newton_absolute_tolerance: float = 1e-8
     modified_newton: bool = True
+    newton_contractivity: float = 0.7
     linear_solver: str = "EigenSparse"
     lobatto_axial_integration: bool = True
     momentum_projection: bool = True
@@ -114,6 +122,7 @@ def parse_options(table: Mapping[str, Any]) -> ExudynOptions:
         newton_relative_tolerance=t.float("newton_relative_tolerance", d.newton_relative_tolerance),
         newton_absolute_tolerance=t.float("newton_absolute_tolerance", d.newton_absolute_tolerance),
         modified_newton=t.bool("modified_newton", d.modified_newton),
+        newton_contractivity=t.float("newton_contractivity", d.newton_contractivity),
         linear_solver=t.str("linear_solver", d.linear_solver, choices=LINEAR_SOLVERS),
         lobatto_axial_integration=t.bool("lobatto_axial_integration", d.lobatto_axial_integration),
         momentum_projection=t.bool("momentum_projection", d.momentum_projection),

@@ -104,6 +104,8 @@ def test_exudyn_options_validated():
         ("exudyn.modified_newton=1", "exudyn.modified_newton"),  # a number is not a boolean
         ('exudyn.modified_newton="yes"', "exudyn.modified_newton"),
         ("exudyn.modified_newton=nan", "exudyn.modified_newton"),
+        ("exudyn.newton_contractivity=0.0", "exudyn.newton_contractivity"),  # below its range [1e-3, 1]
+        ("exudyn.newton_contractivity=1.5", "exudyn.newton_contractivity"),
     ):
         with pytest.raises(ScenarioError, match=key):
             options_of(scenarios.load("gg_pitch_impulse_fixed_flexible", overrides=[override]))
