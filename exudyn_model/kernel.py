@@ -29,6 +29,24 @@ def _tidal(x: float, y: float, z: float, R: NDArray, muR3: NDArray, mu: float, o
 
 
 @njit(cache=True)
+def checked_prediction(u: NDArray, ud: NDArray, udd: NDArray, h: float, up: NDArray, udp: NDArray) -> bool:
+    """True if the ODE2 coordinates u and rates ud are all finite; then, if ``udd`` is given (the same length, else
+    empty), the predicted end-of-step state up = u + h ud + h^2/2 udd, udp = ud + h udd (``Segment.on_step``), in the
+    order of the numpy expressions it replaces (bit-identical)."""
+    n = u.shape[0]
+    for i in range(n):
+        if not (math.isfinite(u[i]) and math.isfinite(ud[i])):
+            return False
+    if udd.shape[0] != n:
+        return True
+    c = 0.5 * h * h
+    for i in range(n):
+        up[i] = (u[i] + h * ud[i]) + c * udd[i]
+        udp[i] = ud[i] + h * udd[i]
+    return True
+
+
+@njit(cache=True)
 def step_loads(
     u: NDArray,
     ud: NDArray,

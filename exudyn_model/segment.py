@@ -84,6 +84,10 @@ class Segment:
             if not m.spec.profile.is_fixed
         ]
         self.drive_joint: HubDriveJoint | None = None  # a driven hub's joint: its torque joins the output rows
+        from exudyn_model.kernel import checked_prediction  # numba: imported with the first run
+
+        self._predict = checked_prediction
+        self._no_udd = np.zeros(0)
         self.recorder = SegmentRows(
             scenario, consts, system, meshes, rows, on_output, drive=scenario.hub_drive is not None
         )
@@ -156,15 +160,18 @@ class Segment:
         sd = mbs.systemData
         u = np.asarray(sd.GetODE2Coordinates())
         ud = np.asarray(sd.GetODE2Coordinates_t())
-        if not (np.isfinite(u).all() and np.isfinite(ud).all()):
+        loads = self.gravity or self.deploying
+        udd = np.asarray(sd.GetODE2Coordinates_tt()) if loads else self._no_udd
+        # the finite check and the loads' state, the predicted END-of-step one (a start-of-step evaluation lags by a
+        # step), in one compiled call
+        up, udp = np.empty_like(u), np.empty_like(ud)
+        if not self._predict(u, ud, udd, h, up, udp):
             self.failure = (t0, "non-finite state (the solution diverged)")
             return False
         if not self._keep_if_output(t0, u, ud):
             return False
-        if self.gravity or self.deploying:
-            udd = np.asarray(sd.GetODE2Coordinates_tt())
-            # loads at the predicted END-of-step state (a start-of-step evaluation lags by a step)
-            self.set_loads(mbs, u + h * ud + 0.5 * h * h * udd, ud + h * udd, t, t - 0.5 * h)
+        if loads:
+            self.set_loads(mbs, up, udp, t, t - 0.5 * h)
         return True
 
     def apply_initial_loads(self, mbs: Any, t: float) -> None:
@@ -253,5 +260,5 @@ class Segment:
             )
         oH = self.system.oH
         mbs.SetObjectParameter(oH, "mass", float(tab.mass[k]))
-        mbs.SetObjectParameter(oH, "inertia", list(tab.inertia6[k]))
-        mbs.SetObjectParameter(oH, "centerOfMass", list(tab.com[k]))
+        mbs.SetObjectParameter(oH, "inertia", tab.inertia6[k])
+        mbs.SetObjectParameter(oH, "centerOfMass", tab.com[k])

@@ -197,3 +197,27 @@ def test_cross_equals_numpy_for_vectors_and_stacks():
     _close(cross(A, B), np.cross(A, B))
     _close(cross(a, B), np.cross(a, B))
     assert cross(list(a), tuple(b)).shape == (3,)
+
+
+def test_checked_prediction_is_the_numpy_expression_bit_for_bit():
+    """kernel.checked_prediction (the pre-step function's finite check and predicted end-of-step state in one
+    compiled call) returns the numpy expressions it replaced, u + h ud + 0.5 h h udd and ud + h udd, bit for bit
+    (the same operations in the same order), False for any NaN or inf in u or ud (not udd: the former check did
+    not read it), and with an empty udd only the check."""
+    from exudyn_model.kernel import checked_prediction
+
+    u, ud, udd = RNG.normal(size=(3, 131)) * np.array([[1e2], [1e-3], [1e-6]])
+    h = 0.37
+    up, udp = np.empty_like(u), np.empty_like(ud)
+    assert checked_prediction(u, ud, udd, h, up, udp)
+    np.testing.assert_array_equal(up, u + h * ud + 0.5 * h * h * udd)
+    np.testing.assert_array_equal(udp, ud + h * udd)
+    assert checked_prediction(u, ud, np.zeros(0), h, up, udp)
+    for bad in (np.nan, np.inf, -np.inf):
+        for arr in (u, ud):
+            keep = arr[57]
+            arr[57] = bad
+            assert not checked_prediction(u, ud, udd, h, up, udp)
+            arr[57] = keep
+    udd[3] = np.nan
+    assert checked_prediction(u, ud, udd, h, up, udp)
