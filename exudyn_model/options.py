@@ -68,7 +68,7 @@ class ExudynOptions:
     Newton at a tighter tolerance"); ``newton_contractivity``: the modified Newton iteration takes a new Jacobian
     when an iteration reduces the residual by less than this factor (Exudyn's ``modifiedNewtonContractivity``; at
     its 0.5 the cable's iterations, which alternate ~0.07 and ~0.57, took 1.3 Jacobians per step, at 0.7 one:
-    docs/performance.md, "Exudyn's solver settings"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or
+    docs/performance.md, "Issue 24, part 2"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or
     EXUdense);
     ``lobatto_axial_integration``: ANCF useReducedOrderIntegration = 2 (else 0, full Gauss);
     ``momentum_projection``: after each element split, give the whole model the rigid velocity change that restores

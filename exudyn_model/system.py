@@ -194,7 +194,7 @@ class ExudynSystem:
         # forces to their six coordinates (one force vector set per step, Segment.set_loads). Its Jacobian is zero
         # (the loads are held over a step); Exudyn differentiates an ObjectGenericODE2 without a jacobianUserFunction
         # numerically, a dense block of zeros (a single object over all nodes: 0.9 ms per step; one object per node:
-        # ~13 us per Jacobian), so it gets one that returns no entries (docs/performance.md, "Fewer Exudyn calls")
+        # ~13 us per Jacobian), so it gets one that returns no entries (docs/performance.md, "Issue 24, part 2")
         self.node_loads: Any = None
         if all_nodes:
             self.node_loads = mbs.AddObject(
