@@ -127,9 +127,8 @@ class Segment:
         """The row of the system's current state, at time ``t``, if that is the next output time (the run's last
         row); False (``failure`` set, the row not kept) if it diverged."""
         sd = self.system.mbs.systemData
-        return self._keep_if_output(t, np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())) and (
-            self.finish()
-        )
+        u, ud = np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())
+        return self._keep_if_output(t, u, ud) and self.finish()
 
     def prestep(self, mbs: Any, t: float) -> bool:
         """Exudyn's pre-step function: :meth:`on_step`, never raising (see the class); False stops the solver."""
