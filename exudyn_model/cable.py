@@ -45,7 +45,8 @@ def _solver_settings(exu: Any, plan: ExudynPlan, t0: float, t1: float, n: int, d
     # tolerance"); kept across steps it needs ~8 iterations, slower than full Newton
     ti.newton.useModifiedNewton = opt.modified_newton
     ti.newton.modifiedNewtonJacUpdatePerStep = opt.modified_newton
-    ti.newton.modifiedNewtonContractivity = opt.newton_contractivity  # 1 Jacobian per step, not 1.3 (options.py)
+    # 0.5 (the default): 1.3 Jacobians per step; 0.7: one (options.py)
+    ti.newton.modifiedNewtonContractivity = opt.newton_contractivity
     ti.newton.relativeTolerance = opt.newton_relative_tolerance
     ti.newton.absoluteTolerance = plan.newton_absolute_tolerance_N
     ti.reuseConstantMassMatrix = not deploying  # else a changed element length is silently ignored

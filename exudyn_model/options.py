@@ -66,10 +66,11 @@ class ExudynOptions:
     ``useModifiedNewton`` with ``modifiedNewtonJacUpdatePerStep``; false: full Newton, a Jacobian per iteration; at
     the default 1e-8 N it is faster and more accurate than full Newton at 1e-7: docs/performance.md, "Modified
     Newton at a tighter tolerance"); ``newton_contractivity``: the modified Newton iteration takes a new Jacobian
-    when an iteration reduces the residual by less than this factor (Exudyn's ``modifiedNewtonContractivity``; at
-    its 0.5 the cable's iterations, which alternate ~0.07 and ~0.57, took 1.3 Jacobians per step, at 0.7 one:
-    docs/performance.md, "Issue 24, part 2"); ``linear_solver``: Exudyn LinearSolverType (EigenSparse or
-    EXUdense);
+    when an iteration reduces the residual by less than this factor (Exudyn's ``modifiedNewtonContractivity``, its
+    default 0.5 kept: the cable's iterations alternate ~0.07 and ~0.57 and take 1.3 Jacobians per step; 0.7 takes
+    one and is 1.16x faster on the fixed orbit, but moves the results within Newton's tolerance (a claims-table
+    cell in its third digit), so it is an option, not the default: docs/performance.md, "Issue 24, part 2");
+    ``linear_solver``: Exudyn LinearSolverType (EigenSparse or EXUdense);
     ``lobatto_axial_integration``: ANCF useReducedOrderIntegration = 2 (else 0, full Gauss);
     ``momentum_projection``: after each element split, give the whole model the rigid velocity change that restores
     its momentum and angular momentum (``momentum.restore_momentum``; a rate jump's reaction is the hub's,
@@ -92,7 +93,7 @@ class ExudynOptions:
     newton_relative_tolerance: float = 1e-10
     newton_absolute_tolerance: float = 1e-8
     modified_newton: bool = True
-    newton_contractivity: float = 0.7
+    newton_contractivity: float = 0.5
     linear_solver: str = "EigenSparse"
     lobatto_axial_integration: bool = True
     momentum_projection: bool = True
