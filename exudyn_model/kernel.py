@@ -18,6 +18,21 @@ from numpy.typing import NDArray
 
 
 @njit(cache=True)
+def euler_parameter_dcm(e0: float, e1: float, e2: float, e3: float, A: NDArray) -> None:
+    """``A`` (3, 3) = the rotation matrix of the unit Euler parameters (Exudyn's node rotation: body components to
+    the simulation frame's, C_NB)."""
+    A[0, 0] = 1 - 2 * (e2 * e2 + e3 * e3)
+    A[0, 1] = 2 * (e1 * e2 - e0 * e3)
+    A[0, 2] = 2 * (e1 * e3 + e0 * e2)
+    A[1, 0] = 2 * (e1 * e2 + e0 * e3)
+    A[1, 1] = 1 - 2 * (e1 * e1 + e3 * e3)
+    A[1, 2] = 2 * (e2 * e3 - e0 * e1)
+    A[2, 0] = 2 * (e1 * e3 - e0 * e2)
+    A[2, 1] = 2 * (e2 * e3 + e0 * e1)
+    A[2, 2] = 1 - 2 * (e1 * e1 + e2 * e2)
+
+
+@njit(cache=True)
 def _tidal(x: float, y: float, z: float, R: NDArray, muR3: NDArray, mu: float, out: NDArray) -> None:
     """Tidal acceleration at r = (x, y, z) relative to the orbit point R (gravity.tidal_acceleration)."""
     px, py, pz = R[0] + x, R[1] + y, R[2] + z
@@ -126,15 +141,7 @@ def step_loads(
     for c in range(4):
         p[c] /= nrm2
     e0, e1, e2, e3 = p[0], p[1], p[2], p[3]
-    A[0, 0] = 1 - 2 * (e2 * e2 + e3 * e3)
-    A[0, 1] = 2 * (e1 * e2 - e0 * e3)
-    A[0, 2] = 2 * (e1 * e3 + e0 * e2)
-    A[1, 0] = 2 * (e1 * e2 + e0 * e3)
-    A[1, 1] = 1 - 2 * (e1 * e1 + e3 * e3)
-    A[1, 2] = 2 * (e2 * e3 - e0 * e1)
-    A[2, 0] = 2 * (e1 * e3 - e0 * e2)
-    A[2, 1] = 2 * (e2 * e3 + e0 * e1)
-    A[2, 2] = 1 - 2 * (e1 * e1 + e2 * e2)
+    euler_parameter_dcm(e0, e1, e2, e3, A)
     q = np.empty((n_nodes, 6))
     qd = np.empty((n_nodes, 6))
     for i in range(n_nodes):
@@ -416,15 +423,7 @@ def output_rows(
         wl2 = 2.0 * (-e3 * pd[0] + e2 * pd[1] - e1 * pd[2] + e0 * pd[3])
         nrm2 = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3)
         e0, e1, e2, e3 = e0 / nrm2, e1 / nrm2, e2 / nrm2, e3 / nrm2
-        A[0, 0] = 1 - 2 * (e2 * e2 + e3 * e3)
-        A[0, 1] = 2 * (e1 * e2 - e0 * e3)
-        A[0, 2] = 2 * (e1 * e3 + e0 * e2)
-        A[1, 0] = 2 * (e1 * e2 + e0 * e3)
-        A[1, 1] = 1 - 2 * (e1 * e1 + e3 * e3)
-        A[1, 2] = 2 * (e2 * e3 - e0 * e1)
-        A[2, 0] = 2 * (e1 * e3 - e0 * e2)
-        A[2, 1] = 2 * (e2 * e3 + e0 * e1)
-        A[2, 2] = 1 - 2 * (e1 * e1 + e2 * e2)
+        euler_parameter_dcm(e0, e1, e2, e3, A)
         for i in range(3):
             om[i] = A[i, 0] * wl0 + A[i, 1] * wl1 + A[i, 2] * wl2
             for j in range(3):
