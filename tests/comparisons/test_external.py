@@ -223,3 +223,44 @@ def test_the_legacy_convention_name_is_the_scenarios_own(exported):
     for c in ("roll_rad", "yaw_rad", "pitch_rad"):
         np.testing.assert_array_equal(plain[c], legacy[c])
     assert legacy.attrs["model_settings"]["angle_convention"] == sc.attitude.convention
+
+
+def test_a_stored_judgement_of_an_export_is_refused_once_its_file_or_map_changes(exported, tmp_path, capsys):
+    """A certificate of a folder of exports is bound to the bytes of each file and of the map (the folder model's
+    fingerprint): certified again into the same folder it is reused while both are unchanged, and refused, named,
+    once the export is edited (its pitch scaled by 1.5: then the scenario fails) or the map changes."""
+    import shutil
+
+    import pandas as pd
+
+    _, _, root = exported
+    folder = tmp_path / "theirs"
+    shutil.copytree(root / "theirs", folder)
+    cmap = tmp_path / "map.toml"
+    cmap.write_text(MAP)
+    out = tmp_path / "cert"
+    args = ["certify", "their_tool", "--trajectories", str(folder), "--map", str(cmap), "--suites", "analytic",
+            "--out", str(out), "--set", SHORT[0], "--no-plots"]  # fmt: skip
+
+    def _log(capsys) -> str:
+        captured = capsys.readouterr()
+        return captured.out + captured.err
+
+    def verdict() -> str:
+        doc = json.loads((out / "conformance.json").read_text())
+        return {r["name"]: r["verdict"] for r in doc["results"]}[CERTIFIED]
+
+    assert main(args) == 0 and verdict() == "pass"
+    capsys.readouterr()
+    assert main(args) == 0
+    assert f"{CERTIFIED} vs their_tool: pass (finished earlier with the same identity, reused)" in _log(capsys)
+    edited = pd.read_csv(folder / f"{CERTIFIED}.csv")
+    edited["pitch"] *= 1.5
+    edited.to_csv(folder / f"{CERTIFIED}.csv", index=False)
+    assert main(args) == 1 and verdict() == "fail"
+    assert f"{CERTIFIED} vs their_tool: the stored result is not reused: model their_tool: code changed" in (
+        _log(capsys)
+    )
+    cmap.write_text(MAP.replace('H_x_Nms = "hx"', 'H_x_Nms = { from = "hx", scale = 1.0 }'))
+    main(args)
+    assert f"{CERTIFIED} vs their_tool: the stored result is not reused" in _log(capsys)
