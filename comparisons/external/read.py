@@ -14,34 +14,12 @@ from comparisons.core.errors import InputError
 from comparisons.core.inputs import export_row_limit, quote
 from comparisons.external.column_map import ANGLE_COLUMNS, RATE_COLUMNS, ColumnMap, ColumnMapError, ScenarioMap
 from scenarios import trajectory as schema
-from scenarios.frames import CONVENTIONS, angles_from_dcm
+from scenarios.frames import angles_from_dcm
 
 if TYPE_CHECKING:
     import pandas as pd
 
     from scenarios.schema import Scenario
-
-
-def _rot_stack(axis: int, angle: np.ndarray) -> np.ndarray:
-    """Frame rotations about ``axis`` (``scenarios.frames.rot1/2/3``) for every angle, (n, 3, 3)."""
-    c, s = np.cos(angle), np.sin(angle)
-    j, k = (axis + 1) % 3, (axis + 2) % 3
-    R = np.zeros((angle.size, 3, 3))
-    R[:, axis, axis] = 1.0
-    R[:, j, j] = c
-    R[:, k, k] = c
-    R[:, j, k] = s
-    R[:, k, j] = -s
-    return R
-
-
-def dcm_stack(roll: np.ndarray, yaw: np.ndarray, pitch: np.ndarray, convention: str) -> np.ndarray:
-    """``C_BO`` of every sample, (n, 3, 3): ``scenarios.frames.dcm_body_from_orbital`` for arrays."""
-    value = {"roll": np.asarray(roll, float), "yaw": np.asarray(yaw, float), "pitch": np.asarray(pitch, float)}
-    C = np.broadcast_to(np.eye(3), (value["roll"].size, 3, 3))
-    for name, axis in CONVENTIONS[convention]:
-        C = _rot_stack(axis, value[name]) @ C
-    return C
 
 
 def convert_angles(
@@ -51,7 +29,9 @@ def convert_angles(
     unwraps it)."""
     if source == target:
         return roll, yaw, pitch
-    return angles_from_dcm(dcm_stack(roll, yaw, pitch, source), target)
+    from comparisons.external.attitude import dcm_from_schema_angles
+
+    return angles_from_dcm(dcm_from_schema_angles(roll, yaw, pitch, source), target)
 
 
 def _unwrap(x: np.ndarray) -> np.ndarray:

@@ -175,7 +175,7 @@ def test_angles_of_another_convention_are_mapped_back_to_round_off(tmp_path, con
 
     import pandas as pd
 
-    from comparisons.external.read import dcm_stack
+    from comparisons.external.attitude import dcm_from_schema_angles as dcm_stack
     from scenarios.frames import angles_from_dcm
 
     sc = scenarios.load(ROLLING, SHORT)
@@ -198,9 +198,10 @@ def test_angles_of_another_convention_are_mapped_back_to_round_off(tmp_path, con
 
 
 def test_the_dcm_stack_is_the_frames_dcm():
-    """``external.dcm_stack`` (the vectorised C_BO of the conversion) equals ``scenarios.frames.dcm_body_from_orbital``
-    sample by sample in every convention (to 1e-15: the same products in another order)."""
-    from comparisons.external.read import dcm_stack
+    """``attitude.dcm_from_schema_angles`` (the vectorised C_BO of the conversion) equals
+    ``scenarios.frames.dcm_body_from_orbital`` sample by sample in every convention (to 1e-15: the same products in
+    another order)."""
+    from comparisons.external.attitude import dcm_from_schema_angles as dcm_stack
     from scenarios.frames import CONVENTIONS, dcm_body_from_orbital
 
     rng = np.random.default_rng(3)

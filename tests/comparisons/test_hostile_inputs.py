@@ -222,7 +222,7 @@ def _long_parquet(tmp_path: Path, ref: Path) -> Path:
 
 def _converted(df: Any) -> Any:
     """Their CSV with the attitude written in the convention roll_x0_yaw_y_pitch_z (NAME's is roll_y0_yaw_x)."""
-    from comparisons.external.read import dcm_stack
+    from comparisons.external.attitude import dcm_from_schema_angles as dcm_stack
     from scenarios.frames import angles_from_dcm
 
     sc = scenarios.load(NAME, [SHORT])
