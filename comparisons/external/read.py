@@ -68,7 +68,9 @@ def expected_frequencies_radps(scenario: Scenario, channels: list[str]) -> dict[
     resampler's resolution check: the booms' tips their first clamped-free bending frequency at the shortest length
     the boom has (1.8751^2 sqrt(EI / rho A) / L^2, the stiffer plane; a tip body only lowers it), every other
     channel the orbital rate or the hub's initial spin, whichever is higher."""
-    beta1_sq = 1.875104068711961**2
+    from scenarios.shapes import BETA1
+
+    beta1_sq = BETA1**2
     slow = max(scenario.orbit.kepler.mean_motion_radps, float(np.linalg.norm(scenario.initial_omega_BN_B())))
     out: dict[str, float] = {}
     for c in channels:
