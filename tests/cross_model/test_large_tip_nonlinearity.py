@@ -12,9 +12,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from oracles import nonlinear_cantilever
+from scipy.interpolate import CubicSpline
 
+from comparisons.core.align import align
+from comparisons.core.metrics import all_metrics
 from scenarios.library import load
 
 SMALL = 0.005  # mode coordinate of the small-amplitude run: its shifts are 1 % of those at 0.05
@@ -149,3 +153,120 @@ def test_the_displaced_spinning_boom_distance_grows_as_the_square_of_its_initial
     c0 = d[0.05] - c2 * 0.05**2
     assert c0 + c2 * 0.0125**2 == pytest.approx(d[0.0125], rel=0.10)
     assert c2 * 0.05**2 >= 0.9 * d[0.05]
+
+
+#: ``gg_tip_planar_one_boom`` at the base settings of the suite paper-converged (16 elements, 1 s steps, 5 modes):
+#: at Exudyn's defaults its period error (-3.9e-4 of the antisymmetric mode at 8 elements and 2 s steps, measured)
+#: is as large as the curvature's share at a = 0.0125, and the small-amplitude distance 0.05 (0.02 at 16 elements
+#: and 2 s steps), so that the distance's amplitude-independent part would hide the a^2 growth
+ONE_BOOM_SETTINGS = [
+    "exudyn.newton_absolute_tolerance=1e-8",
+    "exudyn.elements_per_boom=16",
+    "exudyn.step_s=1.0",
+    "reference.modes_per_direction=5",
+]
+ONE_BOOM_CHANNELS = ("pitch_rad", "omega_z_radps", "boom1_tip_v_m", "boom2_tip_v_m")  # the converged table's failing
+
+
+@pytest.fixture(scope="module")
+def one_boom() -> dict:
+    """a -> (scenario, reference, exudyn) of ``gg_tip_planar_one_boom`` with boom 1's first-mode coordinate a (tip
+    2 a L) and boom 2 straight, over its whole orbit (the converged table's window: no excursion here)."""
+    pytest.importorskip("exudyn")
+    import exudyn_model
+    import reference_model
+
+    out = {}
+    for a in (0.05, 0.025, SMALL):
+        sc = load("gg_tip_planar_one_boom", [*ONE_BOOM_SETTINGS, f"booms.1.mode1_v_initial_fraction={a}"])
+        out[a] = (sc, reference_model.simulate(sc), exudyn_model.simulate(sc))
+    return out
+
+
+def mirror_modes(trajectory) -> pd.DataFrame:
+    """The two modes the mirror symmetry separates: "symmetric", (tip 1 - tip 2) / 2 (the booms as cantilevers, the
+    hub still: the mode of ``gg_tip_planar_symmetric``), and "antisymmetric", (tip 1 + tip 2) / 2 (the hub pitching
+    with them: ``gg_tip_planar_antisymmetric``'s). One boom's tip is half of each, so it beats between them."""
+    t1, t2 = (trajectory[f"boom{i}_tip_v_m"].to_numpy() for i in (1, 2))
+    return pd.DataFrame(
+        {"t_s": trajectory["t_s"].to_numpy(), "symmetric": (t1 - t2) / 2, "antisymmetric": (t1 + t2) / 2}
+    )
+
+
+def metrics(sc, ref, exu) -> dict:
+    """The converged table's per-channel metrics (``comparisons.core.metrics``) in the scenario's window."""
+    crit = sc.criteria
+    return all_metrics(align(ref, exu, math.radians(crit.large_excursion_angle_deg), crit.large_excursion_channels))
+
+
+@pytest.mark.slow
+def test_the_one_boom_tip_beats_two_modes_each_shifted_by_the_curvature_nonlinearity(one_boom):
+    """``gg_tip_planar_one_boom`` (boom 1's tip 10 % of L, boom 2 straight): its tips beat between the symmetric and the
+    antisymmetric mode, which the mirror symmetry separates exactly (:func:`mirror_modes`), so each mode's frequency
+    is read off by its zero crossings as in the two cases above. Exudyn's frequency over the reference model's, less
+    its value at a = 0.005 (the discretisation's part: 2.0e-5 and -1.0e-5), per mode:
+
+    * grows as a^2: from a = 0.025 to 0.05 by 4 (measured 4.10 and 4.10: within 10 %, as for the antisymmetric case);
+    * the symmetric mode's is the oracle's curvature term of two modes (Lindstedt-Poincare on each boom's cubic with
+      the mode amplitudes S = A = a / 2: (3/8) (alpha_c / beta^4) (S^2 + 2 A^2), 3/4 of the one-mode term at a):
+      2.28e-3 predicted, 2.42e-3 measured (within 10 %). Two thirds of it is the cross term 2 A^2, whose coefficient
+      takes the antisymmetric mode's shape on each boom for the cantilever's; with that mode's own coefficient
+      instead (1.32 x the cantilever's, the antisymmetric case's 4.06e-3 against 3.07e-3) it would be 21 % higher,
+      so the measured 6 % is that approximation's, and 10 % bounds it;
+    * the antisymmetric mode's is of the same size and sign (measured 2.76e-3, 1.21 x the symmetric prediction:
+      within a factor 1.5, as for the antisymmetric case, whose mode the oracle does not describe)."""
+    grown = {}
+    for mode in ("symmetric", "antisymmetric"):
+        rel = {
+            a: tip_frequency_hz(mirror_modes(exu), mode) / tip_frequency_hz(mirror_modes(ref), mode) - 1.0
+            for a, (_sc, ref, exu) in one_boom.items()
+        }
+        grown[mode] = {a: rel[a] - rel[SMALL] for a in (0.05, 0.025)}
+        assert grown[mode][0.05] / grown[mode][0.025] == pytest.approx(4.0, rel=0.10)
+    two_modes = 0.75 * (nonlinear_cantilever.frequency_shift(0.05)[0] - nonlinear_cantilever.frequency_shift(SMALL)[0])
+    assert grown["symmetric"][0.05] == pytest.approx(two_modes, rel=0.10)
+    assert two_modes / 1.5 < grown["antisymmetric"][0.05] < 1.5 * two_modes
+
+
+@pytest.mark.slow
+def test_the_one_boom_distances_are_the_two_modes_phase_drift_and_grow_as_the_square_of_the_tip(one_boom):
+    """The converged table's distances of ``gg_tip_planar_one_boom`` (its 4 failing channels, 0.34-0.45 at 10 %) are
+    the curvature nonlinearity's:
+
+    * each tip's distance at a = 0.05 is the phase drift of the two modes' frequency differences: Exudyn's modes
+      (:func:`mirror_modes`) replayed at the reference model's frequencies (time scaled by the ratio of their zero
+      crossings' frequencies, cubic interpolation) are the reference's tips within 0.012 of their peak (asserted:
+      within the table's 0.02, so without the drift these channels would pass), and the distance of that replay to
+      Exudyn's tips is the measured one within 5 % (0.410 for 0.407, 0.446 for 0.442): the replay leaves out the
+      amplitude and shape differences, that 0.012, 3 % of a 0.4 distance at most;
+    * in a linear model every channel's largest difference is proportional to the initial tip, so D = max |e| / a is
+      amplitude-independent, whatever the discretisation or linear modelling difference. Measured D = c0 + c2 a^2:
+      the amplitude-independent part c0 is at most D(0.005), which is 1.1 % (tips), 1.6 % (pitch) and 4.6 % (pitch
+      rate) of D(0.05) (asserted: at most 10 %, the quadratic share 90 % or more, as for the displaced spinning
+      boom); and for the tips and the pitch c2 from a = 0.025 is c2 from a = 0.05 within 10 % (measured 0.1 %, 3 %
+      and 6 %; a part linear in a would give 0.5 x, a quartic 0.25 x). The pitch rate's c2 from 0.025 is 18 % below
+      the one from 0.05 (growing faster than a^2 at the largest tip; not asserted): the rate weighs the higher
+      frequencies the nonlinearity adds at large amplitude."""
+    sc, ref, exu = one_boom[0.05]
+    t = ref["t_s"].to_numpy()
+    m_ref, m_exu = mirror_modes(ref), mirror_modes(exu)
+    replayed = {}
+    for mode in ("symmetric", "antisymmetric"):
+        ratio = tip_frequency_hz(m_exu, mode) / tip_frequency_hz(m_ref, mode)
+        replayed[mode] = CubicSpline(t, m_exu[mode].to_numpy())(t / ratio)  # t / ratio <= t: inside the record
+    predicted_ref = {
+        "boom1_tip_v_m": replayed["symmetric"] + replayed["antisymmetric"],
+        "boom2_tip_v_m": replayed["antisymmetric"] - replayed["symmetric"],
+    }
+    measured = {a: metrics(*runs) for a, runs in one_boom.items()}
+    for channel, p in predicted_ref.items():
+        a, b = ref[channel].to_numpy(), exu[channel].to_numpy()
+        assert np.abs(p - a).max() / np.abs(a).max() < 0.02
+        assert np.abs(b - p).max() / np.abs(a).max() == pytest.approx(measured[0.05][channel].normalized, rel=0.05)
+
+    for channel in ONE_BOOM_CHANNELS:
+        D = {a: measured[a][channel].max_abs / a for a in measured}
+        assert D[SMALL] <= 0.10 * D[0.05]
+        if channel != "omega_z_radps":
+            c2 = {a: (D[a] - D[SMALL]) / (a**2 - SMALL**2) for a in (0.05, 0.025)}
+            assert c2[0.025] == pytest.approx(c2[0.05], rel=0.10)
