@@ -241,12 +241,12 @@ def test_the_one_boom_distances_are_the_two_modes_phase_drift_and_grow_as_the_sq
       amplitude and shape differences, that 0.012, 3 % of a 0.4 distance at most;
     * in a linear model every channel's largest difference is proportional to the initial tip, so D = max |e| / a is
       amplitude-independent, whatever the discretisation or linear modelling difference. Measured D = c0 + c2 a^2:
-      the amplitude-independent part c0 is at most D(0.005), which is 1.1 % (tips), 1.6 % (pitch) and 4.6 % (pitch
+      the amplitude-independent part c0 is at most D(0.005), which is 1.0-1.1 % (tips), 1.6 % (pitch) and 4.6 % (pitch
       rate) of D(0.05) (asserted: at most 10 %, the quadratic share 90 % or more, as for the displaced spinning
       boom); and for the tips and the pitch c2 from a = 0.025 is c2 from a = 0.05 within 10 % (measured 0.1 %, 3 %
-      and 6 %; a part linear in a would give 0.5 x, a quartic 0.25 x). The pitch rate's c2 from 0.025 is 18 % below
-      the one from 0.05 (growing faster than a^2 at the largest tip; not asserted): the rate weighs the higher
-      frequencies the nonlinearity adds at large amplitude."""
+      and 6 %; a part linear in a would give 1.8 x, a quartic 0.26 x). The pitch rate's c2 from 0.025 is 18 % below
+      the one from 0.05 (it grows faster than a^2 at the largest tip; not asserted): its spectrum at 0.05 has a line
+      at 7.4 mHz, 2.5 x the antisymmetric mode's, that the smaller tips lack; not explained yet."""
     sc, ref, exu = one_boom[0.05]
     t = ref["t_s"].to_numpy()
     m_ref, m_exu = mirror_modes(ref), mirror_modes(exu)
