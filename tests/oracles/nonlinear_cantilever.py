@@ -44,8 +44,15 @@ def _mode(s: np.ndarray, derivative: int) -> np.ndarray:
     return b**derivative * forms[derivative]
 
 
+@functools.cache
+def _nodes() -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1], computed once (the nested integral of alpha_i maps them to 4160
+    intervals: recomputing them each time took 20 s)."""
+    return np.polynomial.legendre.leggauss(_POINTS)
+
+
 def _gauss(a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(_POINTS)
+    x, w = _nodes()
     return a + (b - a) * (x + 1) / 2, w * (b - a) / 2
 
 
