@@ -12,7 +12,8 @@ implementation), ``bench_exudyn.py`` (the Exudyn model against its previous impl
 reference model), ``bench_validate.py`` (a suite serially and on Dask), ``bench_scaling.py`` (each model's cost
 against its work: booms, modes, elements, links, with fitted exponents), ``bench_sweep.py`` (a sweep's throughput
 serially, on 1 and 2 local workers and through an external scheduler), ``bench_converged.py`` (the converged paper
-suite against the default-setting validation of the same scenarios). ``--only KEY ...`` runs some of them and keeps
+suite against the default-setting validation of the same scenarios), ``bench_paper_suite.py`` (the paper suite
+against a previous implementation). ``--only KEY ...`` runs some of them and keeps
 the others' stored results. ``tests/repo/test_readme.py`` holds the README's
 table to :func:`render` of the stored results.
 """
@@ -41,6 +42,7 @@ RUNS = {
     "scaling": ["bench_scaling.py", "--json"],
     "sweep": ["bench_sweep.py", "--json"],
     "converged": ["bench_converged.py", "--json", "--workers", "2"],  # ~30 min on 2 cores
+    "paper_suite": ["bench_paper_suite.py", "--json", "--repeat", "2"],  # ~15 min on 2 cores
 }  # fmt: skip
 
 
@@ -179,6 +181,18 @@ def render(results: dict) -> str:
             f"{cv['workers']} workers: {cv['converged_s'] / 60:.1f} min | `xval validate` of the same suite (its base "
             f"settings, no refinement runs): {cv['validate_base_s']:.0f} s | {cv['ratio']:.1f}x |"
         )
+    if "paper_suite" in results:
+        ps = results["paper_suite"]
+        machines.append(ps["machine"])
+        for variant, r in ps["variants"].items():
+            j, s = r["judgements"], r["now"]["summary"]
+            verdicts = "verdicts identical" if not j["verdicts_differ"] else "verdicts DIFFER"
+            rows.append(
+                f"| `xval validate --suite {ps['suite']} --workers {ps['workers']}`, {variant} ({s['scenarios']} "
+                f"scenarios, {s['passed']} pass; {verdicts}, {j['moved']} of {j['metric_values']} normalized distances moved, "
+                f"at most by {j['largest_move']:.2g} of a channel's scale) | {r['now']['wall_s']:.1f} s wall | previous "
+                f"implementation ({ps['against']}): {r['previous']['wall_s']:.1f} s | speed-up {r['speedup']:.2f}x |"
+            )
     lines = rows + ["", "Machine: " + "; ".join(dict.fromkeys(machines)) + "."]
     return "\n".join(lines)
 
