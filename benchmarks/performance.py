@@ -189,9 +189,10 @@ def render(results: dict) -> str:
             verdicts = "verdicts identical" if not j["verdicts_differ"] else "verdicts DIFFER"
             rows.append(
                 f"| `xval validate --suite {ps['suite']} --workers {ps['workers']}`, {variant} ({s['scenarios']} "
-                f"scenarios, {s['passed']} pass; {verdicts}, {j['moved']} of {j['metric_values']} normalized distances moved, "
-                f"at most by {j['largest_move']:.2g} of a channel's scale) | {r['now']['wall_s']:.1f} s wall | previous "
-                f"implementation ({ps['against']}): {r['previous']['wall_s']:.1f} s | speed-up {r['speedup']:.2f}x |"
+                f"scenarios, {s['passed']} pass; {verdicts}, {j['moved']} of {j['metric_values']} normalized "
+                f"distances moved, at most by {j['largest_move']:.2g} of a channel's scale) | "
+                f"{r['now']['wall_s']:.1f} s wall | previous implementation ({ps['against']}): "
+                f"{r['previous']['wall_s']:.1f} s | speed-up {r['speedup']:.2f}x |"
             )
     lines = rows + ["", "Machine: " + "; ".join(dict.fromkeys(machines)) + "."]
     return "\n".join(lines)
