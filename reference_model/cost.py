@@ -11,6 +11,7 @@ from collections.abc import Mapping
 
 from reference_model.method import bending_cycles
 from reference_model.options import MAX_BENDING_CYCLES, ReferenceOptions, options_of
+from reference_model.quasi_static import refuse_quasi_static
 from scenarios.schema import Scenario
 from scenarios.tables import ScenarioError
 
@@ -35,6 +36,9 @@ def check_scenario(scenario: Scenario, options: ReferenceOptions | None = None) 
     """Refuse a scenario whose highest modelled mode oscillates more than MAX_BENDING_CYCLES times over the run
     (ScenarioError naming the boom's stiffness key and what to change)."""
     opts = options if options is not None else options_of(scenario)
+    if opts.quasi_static_booms:  # the modes are not integrated, so their cycles do not bound the run (doc 5.4)
+        refuse_quasi_static(scenario, opts)
+        return
     raw_booms = scenario.raw.get("booms", [])
     duration = scenario.output.duration_s
     for i, b in enumerate(scenario.booms):

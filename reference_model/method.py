@@ -34,6 +34,9 @@ AUTO_FREQUENCY_SPREAD = 20.0
 #: what ``auto`` takes for a driven hub (``[hub_drive]``): its few modal coordinates are not the stiff free-hub case
 #: the rule above exists for, and the compiled integrators take the free hub's state only
 AUTO_DRIVEN_HUB = "LSODA"
+#: what ``auto`` takes with ``quasi_static_booms = true`` (doc 5.4): only the rigid state ``[q, omega]`` is
+#: integrated, 7 smooth components that are not stiff
+QUASI_STATIC_METHOD = "DOP853"
 
 
 def highest_beta(options: ReferenceOptions) -> float:
@@ -102,9 +105,11 @@ def spin_rate_ratio(scenario: Scenario) -> float:
 def resolve_method(scenario: Scenario, options: ReferenceOptions) -> str:
     """The integrator a run uses: ``[reference] method``, with ``auto`` resolved by :func:`stiffness_ratio`,
     :func:`spin_rate_ratio` and :func:`frequency_spread` (the constants above; LSODA for all-rigid scenarios, and
-    :data:`AUTO_DRIVEN_HUB` for a driven hub)."""
+    :data:`AUTO_DRIVEN_HUB` for a driven hub, :data:`QUASI_STATIC_METHOD` with ``quasi_static_booms``)."""
     if options.method != "auto":
         return options.method
+    if options.quasi_static_booms:  # the rigid state alone (doc 5.4)
+        return QUASI_STATIC_METHOD
     if scenario.hub_drive is not None:
         return AUTO_DRIVEN_HUB
     ratio = stiffness_ratio(scenario, options)

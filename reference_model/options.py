@@ -70,7 +70,9 @@ class ReferenceOptions:
     (``auto``, the compiled ``radau5`` or ``dopri5``, or a scipy one); ``quadrature_points``: Gauss points per boom
     for the modal integrals; ``shape_functions``: cantilever eigenfunctions (``eigen``) or ``polynomial`` (xi^2,
     xi^3, ...); ``modal_integrals``: a uniform boom's modal integrals from constant tables (``tables``) or by the
-    Gauss sums over its points (``quadrature``, doc 4a).
+    Gauss sums over its points (``quadrature``, doc 4a); ``quasi_static_booms``: the booms' modal coordinates are not
+    integrated but slaved to the static balance of their elastic rows at the current rigid state (doc 5.4, a
+    reduction for booms far stiffer than every forcing, off by default; ``reference_model.quasi_static``).
     """
 
     # in the order of a trajectory's ``model_settings`` (reference_model.outputs.settings)
@@ -87,6 +89,7 @@ class ReferenceOptions:
     method: str = "auto"
     quadrature_points: int = 16
     modal_integrals: str = "tables"
+    quasi_static_booms: bool = False
 
 
 def parse_options(table: Mapping[str, Any]) -> ReferenceOptions:
@@ -107,6 +110,7 @@ def parse_options(table: Mapping[str, Any]) -> ReferenceOptions:
         quadrature_points=t.int("quadrature_points", d.quadrature_points),
         shape_functions=t.str("shape_functions", d.shape_functions, choices=SHAPE_FUNCTIONS),
         modal_integrals=t.str("modal_integrals", d.modal_integrals, choices=MODAL_INTEGRALS),
+        quasi_static_booms=t.bool("quasi_static_booms", d.quasi_static_booms),
     )
     t.finish()
     return opts

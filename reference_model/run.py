@@ -20,6 +20,7 @@ from reference_model.method import resolve_method
 from reference_model.model import ReferenceModel
 from reference_model.options import ReferenceOptions
 from reference_model.outputs import EXTRA_PREFIX, extras_columns, output_row, settings, to_frame
+from reference_model.quasi_static import refuse_quasi_static
 from reference_model.steppers import stepper_for
 from reference_model.timeline import cuts, output_times, pieces
 from scenarios import trajectory as traj_schema
@@ -30,6 +31,7 @@ def trajectory(scenario: Scenario, options: ReferenceOptions, progress: bool = F
     """The trajectory of ``scenario`` on its output grid (``progress``: a tqdm bar over simulated time, removed when
     done); a failure raises :class:`ReferenceModelError` with ``t_s``, ``state`` and ``partial``."""
     t_wall = time.perf_counter()
+    refuse_quasi_static(scenario, options)
     model = ReferenceModel(scenario, options)
     method = resolve_method(scenario, options)
     stepper = stepper_for(model, method, initial_state(model))
@@ -58,11 +60,17 @@ def trajectory(scenario: Scenario, options: ReferenceOptions, progress: bool = F
         t_done = 0.0
         for seg_start, seg_end in pairwise(cuts(scenario, t_end)):
             if seg_start > 0.0:
-                z = stepper.rate_jump(seg_start, z)
+                try:
+                    z = stepper.rate_jump(seg_start, z)
+                except Stop as stop:
+                    raise failure(stop.reason, stop.t_s, stop.state) from None
             stepper.begin_interval(seg_start, seg_end)
             for t0, t1 in pieces(seg_start, seg_end, stepper.piece_s):
                 after = rows[-1][0] if rows else None
-                samples = stepper.advance(t0, z, t1, output_times(times, t0, t1, last=t1 >= t_end, after=after))
+                try:
+                    samples = stepper.advance(t0, z, t1, output_times(times, t0, t1, last=t1 >= t_end, after=after))
+                except Stop as stop:  # a stepper that cannot go on (quasi_static: the booms' balance failed)
+                    raise failure(stop.reason, stop.t_s, stop.state) from None
                 n_ok = first_divergence(samples.Z, stepper.a_rows, limits)
                 reason = ""
                 if n_ok is not None:
