@@ -1,10 +1,11 @@
 """One run of the reference model: the time line's loop (docs/reference-model.md, section 5).
 
 From the scenario and its parsed options the run builds the model's data once (``model.ReferenceModel``), resolves
-the integrator (``method.resolve_method``) and takes the stepper of its hub (``steppers``: free or driven). It then
-walks the time line (``timeline``): at every cut the deployment-rate jump, on every interval between cuts the
-pieces the stepper integrates, and on every piece the output rows, the divergence test and the failures
-(``failures``), until the trajectory (``outputs``) is complete.
+the integrator (``method.resolve_method``) and takes the stepper of its hub (``steppers``: free or driven; with
+``quasi_static_booms`` the rigid state's, ``quasi_static``, 5.4). It then walks the time line (``timeline``): at
+every cut the deployment-rate jump, on every interval between cuts the pieces the stepper integrates, and on every
+piece the output rows, the divergence test and the failures (``failures``), until the trajectory (``outputs``) is
+complete.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from reference_model.method import resolve_method
 from reference_model.model import ReferenceModel
 from reference_model.options import ReferenceOptions
 from reference_model.outputs import EXTRA_PREFIX, extras_columns, output_row, settings, to_frame
-from reference_model.quasi_static import refuse_quasi_static
+from reference_model.quasi_static import QuasiStaticBooms, refuse_quasi_static
 from reference_model.steppers import stepper_for
 from reference_model.timeline import cuts, output_times, pieces
 from scenarios import trajectory as traj_schema
@@ -34,7 +35,8 @@ def trajectory(scenario: Scenario, options: ReferenceOptions, progress: bool = F
     refuse_quasi_static(scenario, options)
     model = ReferenceModel(scenario, options)
     method = resolve_method(scenario, options)
-    stepper = stepper_for(model, method, initial_state(model))
+    y0 = initial_state(model)
+    stepper = QuasiStaticBooms(model, method, y0) if options.quasi_static_booms else stepper_for(model, method, y0)
     limits = deflection_limits(model)
     times = scenario.times_s()
     t_end = float(times[-1])

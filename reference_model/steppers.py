@@ -301,11 +301,7 @@ class DrivenHub:
 
 
 def stepper_for(model: ReferenceModel, method: str, y0: NDArray[np.float64]) -> Stepper:
-    """The stepper of the model's scenario from the initial state ``y0``: ``quasi_static.QuasiStaticBooms`` with
-    ``quasi_static_booms = true`` (doc 5.4), :class:`DrivenHub` with a ``[hub_drive]``, else :class:`FreeHub`."""
-    if model.opts.quasi_static_booms:
-        from reference_model.quasi_static import QuasiStaticBooms  # it builds on this module's Samples
-
-        return QuasiStaticBooms(model, method, y0)
+    """The stepper of the model's scenario from the initial state ``y0``: :class:`DrivenHub` with a
+    ``[hub_drive]``, else :class:`FreeHub`."""
     hub = DrivenHub if model.scenario.hub_drive is not None else FreeHub
     return hub(model, method, y0)
