@@ -4,9 +4,10 @@ against the full model, in the same run.
 For each case: CPU time of ``simulate`` for the full model (``auto``) and for the reduction (compilation excluded by
 a short warm-up of each), the largest difference of every output channel relative to that channel's peak in the full
 model, the de-spin law ``I_z(t) omega_z(t) = H_0`` (rigid rods of the deployed lengths) of each, the drift of
-``|H|``, and the reduction's fixed point (balances, iterations, the largest contraction factor measured). The tip
-channels' difference is also split into the full model's vibration about its own running mean (over the first
-bending period of the longest boom) and the difference of that mean from the reduction.
+``|H|``. The tips' difference is the full model's undamped vibration, which the reduction leaves out: it is shown
+against the deflection the impulsive events released (the static deflection at t = 0, where the full model starts
+straight, and its jumps at the deployment-rate jumps), and the two models' means over windows of 50 s (15 first-mode
+periods of the 35 m booms and more), which that vibration averages out.
 
     python benchmarks/bench_quasi_static.py [--cases NAME ...] [--json]
 """
@@ -30,6 +31,10 @@ CASES = {
 }
 
 
+#: the windows over which the tips' means are compared (s)
+WINDOW_S = 50.0
+
+
 def spin_law_deviation(df, sc) -> float:
     """max |I_z(t) w_z(t) / H_0 - 1| with I_z(t) of rigid rods of the deployed lengths (booms radial from O_0)."""
     Iz = np.full(len(df), sc.hub.inertia[2, 2])
@@ -37,15 +42,6 @@ def spin_law_deviation(df, sc) -> float:
         Iz += b.density_kgpm * df[f"boom{i}_length_m"].to_numpy() ** 3 / 3
     H_z = Iz * df.omega_z_radps.to_numpy()
     return float(np.abs(H_z / H_z[0] - 1).max())
-
-
-def running_mean(x: np.ndarray, window: int) -> np.ndarray:
-    """Centred running mean over ``window`` samples (shorter at the ends)."""
-    c = np.concatenate(([0.0], np.cumsum(x)))
-    n = len(x)
-    lo = np.clip(np.arange(n) - window // 2, 0, n)
-    hi = np.clip(np.arange(n) + window // 2 + 1, 0, n)
-    return (c[hi] - c[lo]) / (hi - lo)
 
 
 def main() -> None:
@@ -57,7 +53,6 @@ def main() -> None:
     import scenarios
     from reference_model import simulate
     from scenarios import trajectory as traj_schema
-    from scenarios.shapes import CANTILEVER_BETAS
 
     qs_on = ["reference.quasi_static_booms=true"]
     for extra in ([], qs_on):  # compilation / cache load outside the timings
@@ -78,23 +73,29 @@ def main() -> None:
         for c in channels:
             peak = float(np.abs(full[c]).max())
             errors[c] = float(np.abs(qs[c] - full[c]).max() / peak) if peak > 0 else 0.0
-        # the tips: the full model's vibration about its running mean, and that mean against the reduction
-        b = sc.booms[0]
-        L_max = max(bb.total_length_m for bb in sc.booms)
-        w1 = CANTILEVER_BETAS[0] ** 2 * np.sqrt(b.bending_stiffness_v_Nm2 / b.density_kgpm) / L_max**2
-        window = max(1, int(round(2 * np.pi / w1 / sc.output.step_s)))
+        # the tips: the full model's free vibration, started by each jump of the static deflection (at t = 0 from the
+        # straight boom, then at each deployment-rate jump), against the deflection those jumps released
+        cut_times = sorted({float(t) for bb in sc.booms for t in bb.profile.breakpoints_s if 0.0 < t < qs.t_s.iloc[-1]})
+        tq = qs.t_s.to_numpy()
         tips = {}
         for c in [c for c in channels if "_tip_" in c]:
-            x = full[c].to_numpy()
+            x, xq = full[c].to_numpy(), qs[c].to_numpy()
             peak = float(np.abs(x).max())
             if peak == 0:
                 continue
-            mean = running_mean(x, window)
+            released = abs(xq[0])
+            for tc in cut_times:
+                k = int(np.searchsorted(tq, tc - 1e-9))
+                released += abs(xq[k] - xq[k - 1])
+            # means over windows of WINDOW_S (many first-mode periods: 3.3 s at 35 m), which the vibration averages out
+            k = (tq // WINDOW_S).astype(int)
+            means = [(x[k == j].mean(), xq[k == j].mean()) for j in np.unique(k) if np.count_nonzero(k == j) > 1]
             tips[c] = {
+                "window_means_diff": float(max(abs(m - mq) for m, mq in means) / peak),
                 "full_peak_m": peak,
-                "qs_peak_m": float(np.abs(qs[c]).max()),
-                "vibration_about_mean": float(np.abs(x - mean).max() / peak),
-                "mean_vs_qs": float(np.abs(mean - running_mean(qs[c].to_numpy(), window)).max() / peak),
+                "qs_peak_m": float(np.abs(xq).max()),
+                "released_m": released,
+                "max_diff_over_released": float(np.abs(xq - x).max() / released),
             }
         H = {}
         for label, df in (("full", full), ("qs", qs)):
@@ -115,7 +116,6 @@ def main() -> None:
                 "H_drift": H,
                 "errors_rel_peak": errors,
                 "tips": tips,
-                "running_mean_window_s": window * sc.output.step_s,
             }
         )
     out = {"machine": describe(), "results": results}
@@ -133,11 +133,12 @@ def main() -> None:
         print("  max |qs - full| / peak(full):")
         for c, e in r["errors_rel_peak"].items():
             print(f"    {c:24s} {e:.2e}")
-        print(f"  tips (running mean over {r['running_mean_window_s']:g} s):")
+        print("  tips (released: the jumps of the static deflection at t = 0 and at the rate jumps):")
         for c, d in r["tips"].items():
             print(
-                f"    {c:18s} peak full {d['full_peak_m']:.3e} m qs {d['qs_peak_m']:.3e} m; full's vibration about "
-                f"its mean {d['vibration_about_mean']:.2e}, mean vs qs {d['mean_vs_qs']:.2e} of the peak"
+                f"    {c:18s} peak full {d['full_peak_m']:.3e} m, qs {d['qs_peak_m']:.3e} m; released "
+                f"{d['released_m']:.3e} m; max |qs - full| = {d['max_diff_over_released']:.2f} x released; means "
+                f"over {WINDOW_S:g} s differ by {d['window_means_diff']:.2e} of the peak"
             )
 
 
