@@ -24,7 +24,6 @@ import argparse
 import json
 import math
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -39,17 +38,15 @@ VARIANTS = {"with plots and recordings": [], "no plots, no recordings": ["--no-p
 
 
 def run_suite(tree: Path, out: Path, workers: int, flags: list[str]) -> dict:
-    """One ``xval validate --suite paper`` in a fresh process of ``tree``: wall and CPU seconds (the process and its
-    Dask workers), and what it judged."""
+    """One ``xval validate --suite paper`` in a fresh process of ``tree``: its wall seconds and what it judged. (No CPU
+    figure: the Dask workers' processes are not all reaped by the CLI, so the children's rusage undercounts them.)"""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tree), os.environ.get("PYTHONPATH", "")]))
     env.pop("XVAL_WORKERS", None)
     cmd = [sys.executable, "-m", "comparisons.cli", "validate", "--suite", "paper", "--workers", str(workers),
            "--no-cache", "--quiet", "--out", str(out), *flags]  # fmt: skip
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode not in (0, 1):  # 1: some scenario failed its verdict, still a complete run
         raise RuntimeError(f"xval validate in {tree} exited {proc.returncode}:\n{proc.stderr[-3000:]}")
     doc = json.loads((out / "metrics.json").read_text())
@@ -57,8 +54,7 @@ def run_suite(tree: Path, out: Path, workers: int, flags: list[str]) -> dict:
         name: {"verdict": r["verdict"], "metrics": {c: m["normalized"] for c, m in r["metrics"].items()}}
         for name, r in doc["scenarios"].items()
     }
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall_s": wall, "cpu_s": cpu, "rc": proc.returncode, "summary": doc["summary"], "judged": judged}
+    return {"wall_s": wall, "rc": proc.returncode, "summary": doc["summary"], "judged": judged}
 
 
 def compare(now: dict, prev: dict, atol: float) -> dict:
@@ -131,16 +127,16 @@ def main() -> int:
             now, before = best["this tree"], best[args.against]
             same = compare(now["judged"], before["judged"], args.atol)
             results[variant] = {
-                "now": {k: now[k] for k in ("wall_s", "cpu_s", "rc", "summary")},
-                "previous": {k: before[k] for k in ("wall_s", "cpu_s", "rc", "summary")},
+                "now": {k: now[k] for k in ("wall_s", "rc", "summary")},
+                "previous": {k: before[k] for k in ("wall_s", "rc", "summary")},
                 "speedup": before["wall_s"] / now["wall_s"],
                 "ratio": now["wall_s"] / before["wall_s"],
                 "judgements": same,
             }
             s = now["summary"]
             print(
-                f"{variant}: {now['wall_s']:.1f} s wall ({now['cpu_s']:.0f} s cpu) against {before['wall_s']:.1f} s "
-                f"({before['cpu_s']:.0f} s cpu) at {args.against}: {before['wall_s'] / now['wall_s']:.2f}x; "
+                f"{variant}: {now['wall_s']:.1f} s wall against {before['wall_s']:.1f} s at {args.against}: "
+                f"{before['wall_s'] / now['wall_s']:.2f}x; "
                 f"{s['passed']} of {s['scenarios']} pass; verdicts "
                 f"{'identical' if not same['verdicts_differ'] else 'DIFFER: ' + ', '.join(same['verdicts_differ'])}; "
                 f"{same['moved']} of {same['metric_values']} normalized distances moved, at most by "
