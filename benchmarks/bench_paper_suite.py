@@ -54,7 +54,12 @@ def run_suite(tree: Path, out: Path, workers: int, flags: list[str]) -> dict:
         name: {"verdict": r["verdict"], "metrics": {c: m["normalized"] for c, m in r["metrics"].items()}}
         for name, r in doc["scenarios"].items()
     }
-    return {"wall_s": wall, "rc": proc.returncode, "summary": doc["summary"], "judged": judged}
+    model_s: dict[str, float] = {}  # each model's own time summed over the scenarios (as each run measured it)
+    for r in doc["scenarios"].values():
+        for model, seconds in (r.get("wall_time_s") or {}).items():
+            if isinstance(seconds, (int, float)) and math.isfinite(seconds):
+                model_s[model] = model_s.get(model, 0.0) + seconds
+    return {"wall_s": wall, "model_s": model_s, "rc": proc.returncode, "summary": doc["summary"], "judged": judged}
 
 
 def compare(now: dict, prev: dict, atol: float) -> dict:
@@ -127,8 +132,8 @@ def main() -> int:
             now, before = best["this tree"], best[args.against]
             same = compare(now["judged"], before["judged"], args.atol)
             results[variant] = {
-                "now": {k: now[k] for k in ("wall_s", "rc", "summary")},
-                "previous": {k: before[k] for k in ("wall_s", "rc", "summary")},
+                "now": {k: now[k] for k in ("wall_s", "model_s", "rc", "summary")},
+                "previous": {k: before[k] for k in ("wall_s", "model_s", "rc", "summary")},
                 "speedup": before["wall_s"] / now["wall_s"],
                 "ratio": now["wall_s"] / before["wall_s"],
                 "judgements": same,
