@@ -62,6 +62,13 @@ def run_suite(tree: Path, out: Path, workers: int, flags: list[str]) -> dict:
     return {"wall_s": wall, "model_s": model_s, "rc": proc.returncode, "summary": doc["summary"], "judged": judged}
 
 
+def _same_missing(x: float | None, y: float | None) -> bool:
+    """Both values absent, or both the same non-finite value (NaN is no value, and the same on both sides)."""
+    if x is None or y is None:
+        return x is None and y is None
+    return (math.isnan(x) and math.isnan(y)) or x == y
+
+
 def compare(now: dict, prev: dict, atol: float) -> dict:
     """Verdicts and metric values (each channel's normalized distance, a fraction of the channel's scale) of two
     runs: the scenarios whose verdict differs, how many values moved, the largest moves, and whether the two judge
@@ -79,7 +86,7 @@ def compare(now: dict, prev: dict, atol: float) -> dict:
             total += 1
             x, y = a.get(channel), b.get(channel)
             if x is None or y is None or not (math.isfinite(x) and math.isfinite(y)):
-                if x != y:  # a value on one side only, or NaN: a move of unknown size
+                if not _same_missing(x, y):  # a value on one side only, or NaN on one: a move of unknown size
                     moves.append((math.inf, math.inf, name, channel, x, y))
                 continue
             if x != y:
