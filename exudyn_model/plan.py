@@ -31,6 +31,13 @@ NEWTON_TOLERANCE_PER_FORCE = 1.0e-14
 #: elements per boom up to which the axial round-off floor is the one measured at the default 8 (above it the floor
 #: grows like elements^1.5: newton_absolute_tolerance)
 NEWTON_FLOOR_ELEMENTS = 8
+#: flexible booms of the cases the growth of the axial floor with the elements was measured on (the gravity-gradient
+#: satellite's two; the floor sums the round-off of every boom's coordinates into one norm: newton_absolute_tolerance)
+NEWTON_FLOOR_BOOMS = 2
+#: the margin of the axial term beyond NEWTON_FLOOR_ELEMENTS (times sqrt(booms / NEWTON_FLOOR_BOOMS)), reached at
+#: 3x that many elements: the stalls measured at 32-128 elements were 1-3.6x the n^1.5 extrapolation of the floor
+#: at 8 (newton_absolute_tolerance)
+NEWTON_FLOOR_MARGIN = 3.0
 
 #: the cost estimate's constants (seconds, the 2-core machine; fitted to the paper suite's runs, within ~40 %): per
 #: time step (solver, hub, pre-step callback) and per time step and ANCF element
@@ -101,14 +108,28 @@ def newton_absolute_tolerance(
     (1e-8, 2e-8] N at 64 elements, in (2e-8, 4e-8] N at 96 and 128, so the configured 1e-8 N failed the first
     step from 64 elements on; the factor gives 2.3e-8 and 6.4e-8 N, and is 1 up to 8 elements).
 
+    That extrapolation falls short of the floor beyond 8 elements, more so with more booms (the norm sums the
+    round-off of every flexible boom's coordinates; the growth with ``n`` was measured with two): the stalls
+    measured at 32-128 elements were 1-3.6 times ``3e-15 EA (n / 8)^1.5 sqrt(N / 2)`` for N flexible booms
+    (``gg_pitch_impulse_fixed_flexible`` above; ``spin_deploy_boom1_displaced``, four booms at 32 elements, 320 and
+    640 steps per bending period: the residual after Newton's second iteration, which sits on the floor, had a
+    median of 6e-9 to 9.5e-9 N and a largest value of 1.4e-8 N over 700 s, the same at h = 0.025 and 0.0125 s, so
+    every step met the 1e-8 N tolerance by a few 1e-9 N, the relative test never, and one step at t = 1007 s stalled
+    at 1.0e-8 to 1.2e-8 N for its 25 iterations: a Newton failure). So beyond 8 elements the axial term gets the
+    margin ``min(n / 8, 3 sqrt(max(1, N / 2)))``: 1 at 8 elements, so that the tolerance is continuous in ``n`` and
+    every run at 8 elements or fewer keeps the tolerance and force scale it had, three floors (with the boom count)
+    from 24-34 elements on: ``F_axial = EA max(1, n / 8)^1.5 min(max(1, n / 8), 3 sqrt(max(1, N / 2)))``, 3.2e-8 N
+    for those four booms at 32 elements, 6.8e-8 N at 64 elements on two booms.
+
     The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both (``EA``: the axial stiffness used per
     flexible boom, :func:`stiffness`): about 60 floors of the hub terms and 3 of the axial ones, never tighter than
     configured; the configured 1e-8 N for every library scenario but the EA = 1e7 N literature cases (1e-7 N).
     """
     J = float(np.linalg.eigvalsh(mp0.inertia_ref_B).max())
     w = float(np.linalg.norm(initial_omega_B(scenario)))
-    n = options.elements_per_boom
-    axial = max(EA.values(), default=0.0) * max(1.0, n / NEWTON_FLOOR_ELEMENTS) ** 1.5
+    growth = max(1.0, options.elements_per_boom / NEWTON_FLOOR_ELEMENTS)
+    booms = math.sqrt(max(1.0, len(EA) / NEWTON_FLOOR_BOOMS))
+    axial = max(EA.values(), default=0.0) * growth**1.5 * min(growth, NEWTON_FLOOR_MARGIN * booms)
     F = max(J * w * w, axial)
     return max(options.newton_absolute_tolerance, NEWTON_TOLERANCE_PER_FORCE * F), F
 

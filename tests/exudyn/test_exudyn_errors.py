@@ -56,10 +56,11 @@ def test_unreachable_newton_tolerance_is_raised_to_the_residual_floor():
 
 
 def test_the_axial_floor_grows_with_the_elements_only_above_the_default():
-    """The tolerance's axial term is EA (n / 8)^1.5 above 8 elements per boom (the floor measured there: in
-    (2e-8, 4e-8] N at 128 elements for EA = 1e5 N, docs/exudyn-model.md) and EA itself up to 8, so that every run at
-    the default 8 elements or fewer uses the tolerance it used before (compared exactly, for the library's EA = 1e5
-    and 1e7 N cases)."""
+    """The tolerance's axial term is EA (n / 8)^1.5 min(n / 8, 3 sqrt(N / 2)) above 8 elements per boom on N > 1
+    flexible booms (the floor measured there: in (2e-8, 4e-8] N at 128 elements on two booms for EA = 1e5 N, so three
+    floors at most 1.2e-7 N, and the margin's 3 gives 1.9e-7 N; docs/exudyn-model.md) and EA itself up to 8, so that
+    every run at the default 8 elements or fewer uses the tolerance it used before (compared exactly, for the
+    library's EA = 1e5 and 1e7 N cases)."""
     from exudyn_model.options import options_of
     from exudyn_model.plan import ExudynPlan
 
@@ -73,7 +74,44 @@ def test_the_axial_floor_grows_with_the_elements_only_above_the_default():
             assert F >= max(EA.values()) and tol == max(1e-8, 1e-14 * F)
             assert F == tolerance(scenarios.load(name))[1]
     tol, F, _ = tolerance(scenarios.load("gg_pitch_impulse_fixed_flexible", ["exudyn.elements_per_boom=128"]))
-    assert F == pytest.approx(1e5 * 16**1.5) and tol == pytest.approx(6.4e-8) and tol > 4e-8
+    assert F == pytest.approx(1e5 * 16**1.5 * 3.0) and tol == pytest.approx(1.92e-7) and tol > 3 * 4e-8
+
+
+def test_the_newton_tolerance_clears_the_floor_of_many_elements_on_four_booms():
+    """The absolute Newton tolerance of ``spin_deploy_boom1_displaced`` with 32 elements per boom (the finest
+    setting of the converged suite, ``docs/paper-converged.md``) is at least twice the largest round-off floor
+    measured on that run, and every library scenario at its own settings (8 elements or fewer) keeps the tolerance
+    and force scale of the formula before (``EA`` or ``J omega^2``, compared exactly).
+
+    The floor: the residual after Newton's second iteration (the first takes it from ~1e-2 N to ~2e-8 N with a
+    contraction of ~1e-6, so without round-off the second would end near 1e-14 N), over 300-1007 s of the 2.5 %
+    initial tip at 320 steps per bending period (28000 steps; the same at 640): median 6e-9 to 9.5e-9 N per 100 s,
+    largest 1.4e-8 N. The tolerance before was the configured 1e-8 N, inside that range: the step at t = 1007 s
+    stalled at 1.0e-8 to 1.2e-8 N for 25 iterations and the run failed (a Newton failure at t = 1007.28 s; the
+    measurement: docs/exudyn-model.md, "Tolerances"). Now 3.2e-8 N."""
+    import numpy as np
+
+    from exudyn_model.hub import deployment_at, hub_mass_properties
+    from exudyn_model.initial import initial_omega_B
+    from exudyn_model.options import options_of
+    from exudyn_model.plan import ExudynPlan
+
+    sc = scenarios.load("spin_deploy_boom1_displaced", ["exudyn.elements_per_boom=32"])
+    plan = ExudynPlan.of(sc, options_of(sc))
+    assert plan.newton_absolute_tolerance_N >= 2.0 * 1.4e-8
+    for sc in scenarios.list_library():
+        opt = options_of(sc)
+        if opt.element != "cable" or opt.elements_per_boom > 8:
+            continue
+        try:
+            plan = ExudynPlan.of(sc, opt)
+        except ExudynModelError:  # a scenario the cable refuses (anisotropic bending)
+            continue
+        J = float(np.linalg.eigvalsh(hub_mass_properties(sc, deployment_at(sc, 0.0)).inertia_ref_B).max())
+        w = float(np.linalg.norm(initial_omega_B(sc)))
+        F = max(J * w * w, max(plan.EA.values(), default=0.0))
+        assert plan.newton_force_scale_N == F, sc.name
+        assert plan.newton_absolute_tolerance_N == max(opt.newton_absolute_tolerance, 1e-14 * F), sc.name
 
 
 def test_anisotropic_bending_is_rejected():
