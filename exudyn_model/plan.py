@@ -106,7 +106,7 @@ def newton_absolute_tolerance(
     coordinate), summed into one L2 norm over ~sqrt(n) more coordinates, so the axial force counts
     ``EA (n / 8)^1.5`` (measured on ``gg_pitch_impulse_fixed_flexible``, EA = 1e5 N: the residual stalled in
     (1e-8, 2e-8] N at 64 elements, in (2e-8, 4e-8] N at 96 and 128, so the configured 1e-8 N failed the first
-    step from 64 elements on; the factor gives 2.3e-8 and 6.4e-8 N, and is 1 up to 8 elements).
+    step from 64 elements on; the factor gave 2.3e-8 and 6.4e-8 N, and is 1 up to 8 elements).
 
     That extrapolation falls short of the floor beyond 8 elements, more so with more booms (the norm sums the
     round-off of every flexible boom's coordinates; the growth with ``n`` was measured with two): the stalls
