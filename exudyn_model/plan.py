@@ -115,11 +115,14 @@ def newton_absolute_tolerance(
     640 steps per bending period: the residual after Newton's second iteration, which sits on the floor, had a
     median of 6e-9 to 9.5e-9 N and a largest value of 1.4e-8 N over 700 s, the same at h = 0.025 and 0.0125 s, so
     every step met the 1e-8 N tolerance by a few 1e-9 N, the relative test never, and one step at t = 1007 s stalled
-    at 1.0e-8 to 1.2e-8 N for its 25 iterations: a Newton failure). So beyond 8 elements the axial term gets the
-    margin ``min(n / 8, 3 sqrt(max(1, N / 2)))``: 1 at 8 elements, so that the tolerance is continuous in ``n`` and
-    every run at 8 elements or fewer keeps the tolerance and force scale it had, three floors (with the boom count)
-    from 24-34 elements on: ``F_axial = EA max(1, n / 8)^1.5 min(max(1, n / 8), 3 sqrt(max(1, N / 2)))``, 3.2e-8 N
-    for those four booms at 32 elements, 6.8e-8 N at 64 elements on two booms.
+    at 1.0e-8 to 1.2e-8 N for its 25 iterations: a Newton failure). So beyond 8 elements on more than two flexible
+    booms the axial term gets the margin ``min(n / 8, 3 sqrt(N / 2))``: 1 at 8 elements, so that the tolerance is
+    continuous in ``n`` and every run at 8 elements or fewer keeps the tolerance and force scale it had, three floors
+    (with the boom count) from 34 elements on: ``F_axial = EA max(1, n / 8)^1.5 min(max(1, n / 8), 3 sqrt(N / 2))``,
+    3.2e-8 N for those four booms at 32 elements. On one or two booms the margin is 1 at every ``n``: the
+    extrapolation was measured on two, no stall was seen there, and a margin on them loosened the two-boom fixed
+    orbits' Newton iteration into their results (measured: applied to two booms too, it raised Exudyn's own change of
+    `gg_pitch_impulse_fixed_flexible`'s tip between 16 and 32 elements from 0.0027 to 0.0139 in the converged table).
 
     The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both (``EA``: the axial stiffness used per
     flexible boom, :func:`stiffness`): about 60 floors of the hub terms and 3 of the axial ones, never tighter than
@@ -128,8 +131,10 @@ def newton_absolute_tolerance(
     J = float(np.linalg.eigvalsh(mp0.inertia_ref_B).max())
     w = float(np.linalg.norm(initial_omega_B(scenario)))
     growth = max(1.0, options.elements_per_boom / NEWTON_FLOOR_ELEMENTS)
-    booms = math.sqrt(max(1.0, len(EA) / NEWTON_FLOOR_BOOMS))
-    axial = max(EA.values(), default=0.0) * growth**1.5 * min(growth, NEWTON_FLOOR_MARGIN * booms)
+    margin = 1.0  # NEWTON_FLOOR_BOOMS or fewer: the extrapolation measured on them, unchanged
+    if len(EA) > NEWTON_FLOOR_BOOMS:
+        margin = min(growth, NEWTON_FLOOR_MARGIN * math.sqrt(len(EA) / NEWTON_FLOOR_BOOMS))
+    axial = max(EA.values(), default=0.0) * growth**1.5 * margin
     F = max(J * w * w, axial)
     return max(options.newton_absolute_tolerance, NEWTON_TOLERANCE_PER_FORCE * F), F
 

@@ -56,11 +56,11 @@ def test_unreachable_newton_tolerance_is_raised_to_the_residual_floor():
 
 
 def test_the_axial_floor_grows_with_the_elements_only_above_the_default():
-    """The tolerance's axial term is EA (n / 8)^1.5 min(n / 8, 3 sqrt(N / 2)) above 8 elements per boom on N > 1
-    flexible booms (the floor measured there: in (2e-8, 4e-8] N at 128 elements on two booms for EA = 1e5 N, so three
-    floors at most 1.2e-7 N, and the margin's 3 gives 1.9e-7 N; docs/exudyn-model.md) and EA itself up to 8, so that
-    every run at the default 8 elements or fewer uses the tolerance it used before (compared exactly, for the
-    library's EA = 1e5 and 1e7 N cases)."""
+    """The tolerance's axial term is EA (n / 8)^1.5 above 8 elements per boom on one or two flexible booms (the floor
+    measured there: in (2e-8, 4e-8] N at 128 elements for EA = 1e5 N, docs/exudyn-model.md), times the margin
+    min(n / 8, 3 sqrt(N / 2)) on N > 2 booms, and EA itself up to 8, so that every run at the default 8 elements or
+    fewer, and every two-boom run at any count, uses the tolerance it used before (compared exactly, for the
+    library's EA = 1e5 and 1e7 N cases; two booms at 16, 32 and 128 elements against the formula before)."""
     from exudyn_model.options import options_of
     from exudyn_model.plan import ExudynPlan
 
@@ -73,8 +73,10 @@ def test_the_axial_floor_grows_with_the_elements_only_above_the_default():
             tol, F, EA = tolerance(scenarios.load(name, [f"exudyn.elements_per_boom={n}"]))
             assert F >= max(EA.values()) and tol == max(1e-8, 1e-14 * F)
             assert F == tolerance(scenarios.load(name))[1]
-    tol, F, _ = tolerance(scenarios.load("gg_pitch_impulse_fixed_flexible", ["exudyn.elements_per_boom=128"]))
-    assert F == pytest.approx(1e5 * 16**1.5 * 3.0) and tol == pytest.approx(1.92e-7) and tol > 3 * 4e-8
+    for n in (16, 32, 128):  # two booms: the formula before, exactly
+        tol, F, _ = tolerance(scenarios.load("gg_pitch_impulse_fixed_flexible", [f"exudyn.elements_per_boom={n}"]))
+        assert F == 1e5 * (n / 8) ** 1.5 and tol == max(1e-8, 1e-14 * F)
+    assert tol == pytest.approx(6.4e-8) and tol > 4e-8
 
 
 def test_the_newton_tolerance_clears_the_floor_of_many_elements_on_four_booms():
