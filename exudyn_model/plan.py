@@ -122,7 +122,7 @@ def newton_absolute_tolerance(
     3.2e-8 N for those four booms at 32 elements. On one or two booms the margin is 1 at every ``n``: the
     extrapolation was measured on two, no stall was seen there, and a margin on them loosened the two-boom fixed
     orbits' Newton iteration into their results (measured: applied to two booms too, it raised Exudyn's own change of
-    `gg_pitch_impulse_fixed_flexible`'s tip between 16 and 32 elements from 0.0027 to 0.0139 in the converged table).
+    `gg_pitch_impulse_fixed_flexible`'s tip, by its time-step study, from 0.0027 to 0.0139 in the converged table).
 
     The tolerance is ``max(newton_absolute_tolerance, 1e-14 F)`` over both (``EA``: the axial stiffness used per
     flexible boom, :func:`stiffness`): about 60 floors of the hub terms and 3 of the axial ones, never tighter than
