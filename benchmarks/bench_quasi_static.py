@@ -23,7 +23,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))  # oracles.despin_law
 from machine import describe  # noqa: E402
+from oracles.despin_law import spin_law_deviation  # noqa: E402
 
 CASES = {
     "stiff_EI1e4": ("analytic_spin_deploy_stiff", []),
@@ -33,15 +35,6 @@ CASES = {
 
 #: the windows over which the tips' means are compared (s)
 WINDOW_S = 50.0
-
-
-def spin_law_deviation(df, sc) -> float:
-    """max |I_z(t) w_z(t) / H_0 - 1| with I_z(t) of rigid rods of the deployed lengths (booms radial from O_0)."""
-    Iz = np.full(len(df), sc.hub.inertia[2, 2])
-    for i, b in enumerate(sc.booms, start=1):
-        Iz += b.density_kgpm * df[f"boom{i}_length_m"].to_numpy() ** 3 / 3
-    H_z = Iz * df.omega_z_radps.to_numpy()
-    return float(np.abs(H_z / H_z[0] - 1).max())
 
 
 def main() -> None:

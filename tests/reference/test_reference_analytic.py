@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles.despin_law import spin_law_deviation  # tests/ is on sys.path (conftest)
 from oracles.linearised import linear_frequencies  # noqa: E402 - tests/ is on sys.path (conftest)
 from scipy.integrate import solve_ivp
 
@@ -134,15 +135,6 @@ def test_eccentric_orbit_planar_pitch():
     sol = solve_ivp(f, (nu[0], nu[-1]), [0.0, 0.0], t_eval=nu, rtol=1e-12, atol=1e-14, method="DOP853")
     assert np.abs(sol.y[0]).max() > 0.05, "eccentricity must drive a visible pitch motion"
     np.testing.assert_allclose(df.pitch_rad.to_numpy(), sol.y[0], atol=1e-6)
-
-
-def spin_law_deviation(df, sc) -> float:
-    """max |I_z(t) w_z(t) / H_0 - 1| with I_z(t) of rigid rods of the deployed lengths (booms radial from O_0)."""
-    Iz = np.full(len(df), sc.hub.inertia[2, 2])
-    for i, b in enumerate(sc.booms, start=1):
-        Iz += b.density_kgpm * df[f"boom{i}_length_m"].to_numpy() ** 3 / 3
-    H_z = Iz * df.omega_z_radps.to_numpy()
-    return float(np.abs(H_z / H_z[0] - 1).max())
 
 
 @pytest.mark.parametrize("rtol", [1e-8, 1e-10])

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracles.despin_law import spin_law_deviation  # tests/ is on sys.path (conftest)
 
 import scenarios
 from reference_model import ReferenceModelError, check_scenario, parse_options, quasi_static, simulate
@@ -18,15 +19,6 @@ from scenarios.tables import ScenarioError
 
 QS = "reference.quasi_static_booms=true"
 STIFF = "analytic_spin_deploy_stiff"
-
-
-def spin_law_deviation(df, sc) -> float:
-    """max |I_z(t) w_z(t) / H_0 - 1| with I_z(t) of rigid rods of the deployed lengths (booms radial from O_0)."""
-    Iz = np.full(len(df), sc.hub.inertia[2, 2])
-    for i, b in enumerate(sc.booms, start=1):
-        Iz += b.density_kgpm * df[f"boom{i}_length_m"].to_numpy() ** 3 / 3
-    H_z = Iz * df.omega_z_radps.to_numpy()
-    return float(np.abs(H_z / H_z[0] - 1).max())
 
 
 @pytest.mark.parametrize("hub_inertia", [1e9, 18.0])
