@@ -33,11 +33,11 @@ from numpy.typing import NDArray
 from scipy import integrate as scipy_integrate
 
 from reference_model import integrators
-from reference_model.failures import Stop, divergence_reason
+from reference_model.failures import Stop
 from reference_model.method import QUASI_STATIC_METHOD
 from reference_model.model import ReferenceModel
 from reference_model.options import ReferenceOptions
-from reference_model.steppers import Samples, atol_vector, quat_multiply
+from reference_model.steppers import FullState, Samples, atol_vector, quat_multiply
 from reference_model.timeline import rate_jumps
 from scenarios.schema import Scenario
 from scenarios.shapes import CANTILEVER_BETAS
@@ -94,13 +94,11 @@ def refuse_quasi_static(scenario: Scenario, options: ReferenceOptions) -> None:
             )
 
 
-class QuasiStaticBooms:
+class QuasiStaticBooms(FullState):
     """The stepper of ``quasi_static_booms = true`` (``steppers.Stepper``): the run's state is the full state
     ``[q, omega, a, adot]`` with ``a`` slaved to the static balance and ``adot = 0``; only ``[q, omega]`` is
     integrated (scipy ``solve_ivp``), and ``a`` is re-solved at every right-hand side and every sample, warm-started
     from the last balance."""
-
-    extra_columns: tuple[str, ...] = ()
 
     def __init__(self, model: ReferenceModel, method: str, y0: NDArray[np.float64]):
         self.model = model
@@ -270,12 +268,3 @@ class QuasiStaticBooms:
 
     def end_state(self, samples: Samples, t0: float, y: NDArray[np.float64], t1: float) -> NDArray[np.float64]:
         return samples.Z[:, -1].copy()
-
-    def full_state(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
-        return y
-
-    def divergence_reason(self, y: NDArray[np.float64], limits: NDArray[np.float64]) -> str:
-        return divergence_reason(self.model, y, limits)
-
-    def extra_values(self, t: float, y: NDArray[np.float64]) -> list[float]:
-        return []

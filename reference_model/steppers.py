@@ -103,11 +103,27 @@ def atol_vector(model: ReferenceModel) -> NDArray[np.float64]:
     )
 
 
-class FreeHub:
+class FullState:
+    """What a stepper whose state is the model's full state ``[q, omega, a, adot]`` shares (:class:`FreeHub`,
+    ``quasi_static.QuasiStaticBooms``): the state is the full state, its divergence is the model's test, and it
+    writes no extra columns. Needs ``self.model``."""
+
+    model: ReferenceModel
+    extra_columns: tuple[str, ...] = ()
+
+    def full_state(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        return y
+
+    def divergence_reason(self, y: NDArray[np.float64], limits: NDArray[np.float64]) -> str:
+        return divergence_reason(self.model, y, limits)
+
+    def extra_values(self, t: float, y: NDArray[np.float64]) -> list[float]:
+        return []
+
+
+class FreeHub(FullState):
     """The free hub: the full state, in pieces of about 1/40 of the run (a long run shows progress and keeps its
     finished part on failure)."""
-
-    extra_columns: tuple[str, ...] = ()
 
     def __init__(self, model: ReferenceModel, method: str, y0: NDArray[np.float64]):
         self.model = model
@@ -178,15 +194,6 @@ class FreeHub:
         if tail.status != 0:
             raise Stop(f"the integrator failed ({tail.message})", float(tail.t[-1]), tail.y[:, -1])
         return tail.y[:, -1].copy()
-
-    def full_state(self, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
-        return y
-
-    def divergence_reason(self, y: NDArray[np.float64], limits: NDArray[np.float64]) -> str:
-        return divergence_reason(self.model, y, limits)
-
-    def extra_values(self, t: float, y: NDArray[np.float64]) -> list[float]:
-        return []
 
 
 def quat_multiply(p: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
