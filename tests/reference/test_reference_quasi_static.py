@@ -129,3 +129,27 @@ def test_off_by_default_and_validated():
         assert sc.model_table("reference").get("quasi_static_booms", False) is False, sc.name
     with pytest.raises(ScenarioError, match=r"reference\.quasi_static_booms"):
         parse_options({"quasi_static_booms": 1})
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1, "true", "yes", [True], {"on": True}, None])
+def test_a_hostile_value_is_refused_by_name(value):
+    """Not a boolean (NaN, inf, a negative number, a string that reads like one, a list, a table, None): refused
+    with the key named (ScenarioError, the CLI's exit 2), never taken as truthy."""
+    with pytest.raises(ScenarioError, match=r"reference\.quasi_static_booms"):
+        parse_options({"quasi_static_booms": value})
+
+
+def test_a_cached_full_run_is_not_believed_for_a_reduced_one(tmp_path):
+    """The option is part of the model's identity (its parsed options), so a trajectory cached for the full model is
+    not reused for the reduced one, nor the other way round (the cache key differs; the entry stored for one is not
+    found for the other)."""
+    from comparisons.cache import cache_key, cached_trajectory, model_identity, store
+
+    full = scenarios.load(STIFF, ["output.duration_s=5"])
+    reduced = scenarios.load(STIFF, ["output.duration_s=5", QS])
+    id_full, id_reduced = model_identity("reference", full), model_identity("reference", reduced)
+    assert id_full["options"] != id_reduced["options"]
+    assert cache_key("reference", full, id_full) != cache_key("reference", reduced, id_reduced)
+    store("reference", full, tmp_path, simulate(full), id_full)
+    assert cached_trajectory("reference", full, tmp_path, id_full) is not None
+    assert cached_trajectory("reference", reduced, tmp_path, id_reduced) is None
